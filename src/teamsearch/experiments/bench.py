@@ -1,0 +1,444 @@
+"""Monte Carlo benchmarks: every (scenario, planner, team size, episode), paired, resumable.
+
+A bench is a grid of episodes. Episode ``k`` of a bench with seed ``S`` runs with the seed of
+the ``k``-th child of ``numpy.random.SeedSequence(S)``, whatever its planner and team size, so
+all planners meet the same target and start positions in episode ``k`` (a paired comparison)
+and the results do not depend on how many workers run them, or in which order.
+
+The driver :func:`run_bench` writes into one folder:
+
+- ``bench.json``: the settings; a restart with other settings in the same folder is refused.
+- ``results.csv``: one row per finished episode (:mod:`teamsearch.experiments.results`),
+  appended durably as each episode finishes and sorted in task order at the end.
+- ``summary.json``: per scenario × planner × team size, the statistics of
+  :func:`summarize_rows` (written when every episode is done).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Protocol, TypeVar
+
+import numpy as np
+
+from teamsearch.errors import InputError
+from teamsearch.experiments.results import (
+    KEY_COLUMNS,
+    ResultsTable,
+    Row,
+    atomic_write_text,
+    row_key,
+)
+from teamsearch.experiments.stats import success_rate, summarize
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+WALL_CLOCK_COLUMNS: frozenset[str] = frozenset(
+    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean"}
+)
+"""Columns measured on the wall clock: they differ between runs of the same seed."""
+
+
+def episode_seed(seed: int, episode: int) -> int:
+    """The seed of episode ``episode`` of a bench seeded with ``seed``.
+
+    It is drawn from ``SeedSequence(seed).spawn(episode + 1)[episode]`` (equivalently the
+    sequence with ``spawn_key=(episode,)``) as one 63-bit integer, so that it can be written in
+    a CSV row and passed to any function that takes an ``int`` seed.
+
+    >>> episode_seed(7, 0) == episode_seed(7, 0), episode_seed(7, 0) == episode_seed(7, 1)
+    (True, False)
+    """
+    if seed < 0 or episode < 0:
+        raise ValueError(f"seed and episode must be >= 0, got {seed}, {episode}")
+    child = np.random.SeedSequence(seed).spawn(episode + 1)[episode]
+    return int(child.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """What a bench runs; stored in ``bench.json`` so that a restart can be checked.
+
+    Attributes:
+        scenarios: scenario ids, map paths or scenario files, as given by the user.
+        planners: planner names.
+        agents: team sizes to run, or ``None`` for each scenario's own team.
+        episodes: episodes per combination (> 0).
+        seed: the bench seed (≥ 0).
+        max_time_s: simulated time limit of an episode, ``None`` for the scenario's own.
+    """
+
+    scenarios: tuple[str, ...]
+    planners: tuple[str, ...]
+    agents: tuple[int, ...] | None
+    episodes: int
+    seed: int
+    max_time_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if not self.scenarios:
+            raise InputError("bench", "at least one scenario is needed", key="scenarios")
+        if not self.planners:
+            raise InputError("bench", "at least one planner is needed", key="planners")
+        if self.episodes <= 0:
+            raise InputError("bench", f"must be > 0, got {self.episodes}", key="episodes")
+        if self.seed < 0:
+            raise InputError("bench", f"must be >= 0, got {self.seed}", key="seed")
+        if self.agents is not None and (not self.agents or min(self.agents) <= 0):
+            raise InputError("bench", f"team sizes must be > 0, got {self.agents}", key="agents")
+        if self.max_time_s is not None and not self.max_time_s > 0:
+            raise InputError("bench", f"must be > 0, got {self.max_time_s}", key="max_time_s")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (lists for tuples)."""
+        d = asdict(self)
+        d["scenarios"] = list(self.scenarios)
+        d["planners"] = list(self.planners)
+        d["agents"] = None if self.agents is None else list(self.agents)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], *, source: str = "bench.json") -> BenchSettings:
+        """Inverse of :meth:`to_dict`; raises :class:`InputError` naming ``source``."""
+        try:
+            agents = d["agents"]
+            return cls(
+                scenarios=tuple(str(s) for s in d["scenarios"]),
+                planners=tuple(str(p) for p in d["planners"]),
+                agents=None if agents is None else tuple(int(a) for a in agents),
+                episodes=int(d["episodes"]),
+                seed=int(d["seed"]),
+                max_time_s=None if d.get("max_time_s") is None else float(d["max_time_s"]),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(source, f"not a bench settings file ({exc!r})") from None
+
+
+@dataclass(frozen=True)
+class BenchTask:
+    """One episode of a bench: picklable, so it can travel to a worker process or machine.
+
+    Attributes:
+        scenario: scenario id, map path or scenario file.
+        planner: planner name.
+        agents: team size.
+        episode: episode index (0-based); with the bench seed it fixes :attr:`seed`.
+        seed: the episode seed, :func:`episode_seed` of the bench seed and :attr:`episode`.
+        max_time_s: simulated time limit, ``None`` for the scenario's own.
+        override_agents: whether :attr:`agents` overrides the scenario's team size.
+    """
+
+    scenario: str
+    planner: str
+    agents: int
+    episode: int
+    seed: int
+    max_time_s: float | None = None
+    override_agents: bool = True
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        """``(scenario, planner, agents, episode)``, the identity of its results row."""
+        return (self.scenario, self.planner, self.agents, self.episode)
+
+
+def bench_tasks(
+    settings: BenchSettings, team_size: Callable[[str], int] | None = None
+) -> tuple[BenchTask, ...]:
+    """Every episode of a bench, in a fixed order: scenario, team size, episode, planner.
+
+    Args:
+        settings: the bench.
+        team_size: the scenario's own team size, used when ``settings.agents`` is ``None``.
+
+    Raises:
+        ValueError: if ``settings.agents`` is ``None`` and no ``team_size`` is given.
+
+    >>> s = BenchSettings(("a",), ("p", "q"), (1, 2), episodes=2, seed=0)
+    >>> [t.key for t in bench_tasks(s)][:3]
+    [('a', 'p', 1, 0), ('a', 'q', 1, 0), ('a', 'p', 1, 1)]
+    >>> len(bench_tasks(s))
+    8
+    """
+    seeds = [episode_seed(settings.seed, k) for k in range(settings.episodes)]
+    tasks: list[BenchTask] = []
+    for scenario in settings.scenarios:
+        if settings.agents is None:
+            if team_size is None:
+                raise ValueError("team_size is needed when settings.agents is None")
+            sizes: tuple[int, ...] = (team_size(scenario),)
+        else:
+            sizes = settings.agents
+        for n in sizes:
+            for k in range(settings.episodes):
+                for planner in settings.planners:
+                    tasks.append(
+                        BenchTask(
+                            scenario,
+                            planner,
+                            n,
+                            k,
+                            seeds[k],
+                            settings.max_time_s,
+                            override_agents=settings.agents is not None,
+                        )
+                    )
+    return tuple(tasks)
+
+
+class Backend(Protocol):
+    """Where episodes run: :class:`SerialBackend`, :class:`ProcessBackend` or Dask."""
+
+    def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """``fn(item)`` for every item, yielded as they finish (any order)."""
+        ...
+
+    def close(self) -> None:
+        """Release workers; after an interrupt, without waiting for running items."""
+        ...
+
+
+class SerialBackend:
+    """Runs every item in this process, in order."""
+
+    def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """``fn(item)`` for each item in order."""
+        for item in items:
+            yield fn(item)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def _ignore_sigint() -> None:
+    # Workers leave Ctrl-C to the parent, which stops them; no traceback from each worker.
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class ProcessBackend:
+    """A local ``concurrent.futures.ProcessPoolExecutor`` (``forkserver`` on Linux, else ``spawn``).
+
+    Neither start method forks a process that holds threads or numba state, so a worker starts
+    from a clean interpreter; numba's on-disk cache keeps the JIT cost to the first episode.
+
+    Args:
+        workers: number of worker processes (> 0).
+    """
+
+    def __init__(self, workers: int) -> None:
+        import multiprocessing
+        import sys
+        from concurrent.futures import ProcessPoolExecutor
+
+        if workers <= 0:
+            raise InputError("--workers", f"must be > 0, got {workers}")
+        method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+        self._pool = ProcessPoolExecutor(
+            max_workers=workers,
+            mp_context=multiprocessing.get_context(method),
+            initializer=_ignore_sigint,
+        )
+
+    def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        """Submit every item, yield results as they complete."""
+        from concurrent.futures import as_completed
+
+        futures = [self._pool.submit(fn, item) for item in items]
+        for fut in as_completed(futures):
+            yield fut.result()
+
+    def close(self) -> None:
+        """Cancel pending items and stop the workers without waiting for running ones."""
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        # ProcessPoolExecutor has no public terminate before Python 3.14.
+        procs = getattr(self._pool, "_processes", None) or {}
+        for p in list(procs.values()):
+            if p.is_alive():
+                p.terminate()
+        for p in list(procs.values()):
+            p.join(timeout=5)
+
+
+def _group_key(row: Mapping[str, Any]) -> tuple[str, str, int]:
+    scenario, planner, agents, _ = row_key(row)
+    return (scenario, planner, agents)
+
+
+def summarize_rows(
+    rows: Iterable[Mapping[str, Any]], *, confidence: float = 0.95
+) -> list[dict[str, Any]]:
+    """Statistics per ``(scenario, planner, agents)`` group of results rows.
+
+    For each group: ``episodes``; ``found``; ``success_rate`` (found / episodes);
+    ``time_to_find_s`` (:func:`~teamsearch.experiments.stats.summarize` over the episodes that
+    found the target: mean, median, std and the Student t ``confidence`` interval of the mean);
+    ``coverage_efficiency`` and ``time_to_95_coverage_s`` (over the episodes where they are
+    defined); ``plan_ms`` (median of the episodes' median plan times, and the max of their p95
+    and max); ``collisions`` (total). Groups come in first-seen order.
+
+    >>> rows = [{"scenario": "s", "planner": "p", "agents": 1, "episode": k, "found": f,
+    ...          "time_to_find_s": t} for k, (f, t) in enumerate([(True, 2.0), (False, None)])]
+    >>> g = summarize_rows(rows)[0]
+    >>> g["episodes"], g["success_rate"], g["time_to_find_s"]["mean"]
+    (2, 0.5, 2.0)
+    """
+    groups: dict[tuple[str, str, int], list[Mapping[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault(_group_key(r), []).append(r)
+    out: list[dict[str, Any]] = []
+    for (scenario, planner, agents), rs in groups.items():
+        found = [bool(r.get("found")) for r in rs]
+
+        def col(name: str, rs: list[Mapping[str, Any]] = rs) -> list[float | None]:
+            return [None if r.get(name) is None else float(r[name]) for r in rs]
+
+        med = [v for v in col("plan_ms_median") if v is not None]
+        p95 = [v for v in col("plan_ms_p95") if v is not None]
+        mx = [v for v in col("plan_ms_max") if v is not None]
+        out.append(
+            {
+                "scenario": scenario,
+                "planner": planner,
+                "agents": agents,
+                "episodes": len(rs),
+                "found": sum(found),
+                "success_rate": success_rate(found),
+                "time_to_find_s": summarize(
+                    [t if f else None for t, f in zip(col("time_to_find_s"), found)],
+                    confidence=confidence,
+                ).to_dict(),
+                "time_to_95_coverage_s": summarize(
+                    col("time_to_95_coverage_s"), confidence=confidence
+                ).to_dict(),
+                "coverage_efficiency": summarize(
+                    col("coverage_efficiency"), confidence=confidence
+                ).to_dict(),
+                "plan_ms": {
+                    "median": float(np.median(med)) if med else None,
+                    "p95": max(p95) if p95 else None,
+                    "max": max(mx) if mx else None,
+                },
+                "collisions": int(sum(int(r.get("collisions") or 0) for r in rs)),
+            }
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class BenchOutcome:
+    """What :func:`run_bench` did.
+
+    Attributes:
+        out_dir: the bench folder.
+        tasks: every task of the bench, in task order.
+        skipped: episodes found finished in ``results.csv`` at start (resumed).
+        ran: episodes run by this call.
+        groups: the per-group statistics (:func:`summarize_rows`) written to ``summary.json``.
+    """
+
+    out_dir: Path
+    tasks: tuple[BenchTask, ...]
+    skipped: int
+    ran: int
+    groups: tuple[dict[str, Any], ...]
+
+
+def _check_settings(out_dir: Path, settings: BenchSettings) -> None:
+    path = out_dir / "bench.json"
+    if path.exists():
+        try:
+            stored = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise InputError(str(path), f"unreadable ({exc})") from None
+        old = BenchSettings.from_dict(stored.get("settings", {}), source=str(path))
+        if old != settings:
+            diff = [k for k, v in settings.to_dict().items() if old.to_dict().get(k) != v]
+            raise InputError(
+                str(out_dir),
+                f"holds a bench with other settings ({', '.join(diff)} differ); "
+                "use another --out or the same settings to resume",
+            )
+    else:
+        text = json.dumps(
+            {"format": "teamsearch-bench-1", "settings": settings.to_dict()}, indent=2
+        )
+        atomic_write_text(path, text + "\n")
+
+
+def run_bench(
+    settings: BenchSettings,
+    out_dir: Path,
+    *,
+    runner: Callable[[BenchTask], Mapping[str, Any]],
+    backend: Backend | None = None,
+    team_size: Callable[[str], int] | None = None,
+    on_start: Callable[[int, int], None] | None = None,
+    on_row: Callable[[Row], None] | None = None,
+) -> BenchOutcome:
+    """Run (or resume) a bench into ``out_dir``.
+
+    Args:
+        settings: the bench.
+        out_dir: its folder (created); a folder holding another bench is refused.
+        runner: a picklable top-level function from a task to its row (a flat mapping that
+            includes the :data:`~teamsearch.experiments.results.KEY_COLUMNS` and ``seed``);
+            :func:`teamsearch.experiments.episode.run_task` runs a simulated episode.
+        backend: where to run; :class:`SerialBackend` by default. Not closed here.
+        team_size: each scenario's own team size (needed when ``settings.agents`` is None).
+        on_start: called once with ``(total, already_done)`` before any episode runs.
+        on_row: called with each new row after it is on disk (e.g. a progress bar).
+
+    Returns:
+        A :class:`BenchOutcome`.
+
+    Raises:
+        InputError: ``out_dir`` holds a bench with other settings, or a broken results file.
+    """
+    out_dir = Path(out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(
+            str(out_dir), f"cannot create the output folder ({exc.strerror})"
+        ) from None
+    tasks = bench_tasks(settings, team_size)
+    _check_settings(out_dir, settings)
+    table = ResultsTable.open(out_dir / "results.csv")
+    wanted = {t.key for t in tasks}
+    stray = table.done_keys() - wanted
+    if stray:
+        raise InputError(str(table.path), f"holds {len(stray)} episodes that are not in this bench")
+    done = table.done_keys()
+    todo = [t for t in tasks if t.key not in done]
+    if on_start is not None:
+        on_start(len(tasks), len(tasks) - len(todo))
+    backend = backend or SerialBackend()
+    ran = 0
+    for result in backend.map_unordered(runner, todo):
+        row: Row = dict(result)
+        missing = [c for c in (*KEY_COLUMNS, "seed") if c not in row]
+        if missing:
+            raise ValueError(f"runner returned a row without {missing}")
+        table.append(row)
+        ran += 1
+        if on_row is not None:
+            on_row(row)
+    table.finalize([t.key for t in tasks])
+    groups = summarize_rows(table.rows)
+    summary = {
+        "format": "teamsearch-bench-summary-1",
+        "settings": settings.to_dict(),
+        "statistics": {
+            "interval": "Student t interval of the mean, 95 % confidence",
+            "time_to_find_s": "over the episodes that found the target; see success_rate",
+        },
+        "groups": groups,
+    }
+    atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))

@@ -1,0 +1,291 @@
+"""Bench plumbing with a trivial picklable runner: tasks, seeds, resume, backends, statistics."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from teamsearch.errors import InputError
+from teamsearch.experiments.bench import (
+    BenchSettings,
+    BenchTask,
+    ProcessBackend,
+    SerialBackend,
+    bench_tasks,
+    episode_seed,
+    run_bench,
+    summarize_rows,
+)
+from teamsearch.experiments.results import ResultsTable, flatten_summary, format_cell, parse_cell
+from teamsearch.experiments.stats import summarize
+
+
+def fake_runner(task: BenchTask) -> Mapping[str, Any]:
+    """A deterministic stand-in for an episode: the row depends on the seed and team only."""
+    rng = np.random.default_rng(task.seed)
+    found = bool(rng.random() < 0.8)
+    t = float(rng.exponential(10.0) / task.agents)
+    return {
+        "scenario": task.scenario,
+        "planner": task.planner,
+        "agents": task.agents,
+        "episode": task.episode,
+        "seed": task.seed,
+        "found": found,
+        "time_to_find_s": t if found else None,
+        "coverage_efficiency": 0.5,
+        "collisions": 0,
+        "wall_s": 0.0,
+    }
+
+
+SETTINGS = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=3, seed=11)
+
+
+def _rows(out: Path) -> list[str]:
+    return (out / "results.csv").read_text().splitlines()
+
+
+# ---------------------------------------------------------------- tasks and seeds
+def test_tasks_cover_every_combination_once() -> None:
+    tasks = bench_tasks(SETTINGS)
+    keys = [t.key for t in tasks]
+    assert len(keys) == len(set(keys)) == 2 * 2 * 2 * 3
+
+
+def test_seeds_are_paired_across_planners_and_team_sizes() -> None:
+    tasks = bench_tasks(SETTINGS)
+    for t in tasks:
+        assert t.seed == episode_seed(11, t.episode)
+    assert len({t.seed for t in tasks}) == 3
+
+
+def test_episode_seed_is_the_spawned_child() -> None:
+    child = np.random.SeedSequence(5).spawn(3)[2]
+    expected = int(child.generate_state(1, dtype=np.uint64)[0]) >> 1
+    assert episode_seed(5, 2) == expected
+    # the same as the sequence with spawn_key=(2,): independent of how many were spawned
+    alt = np.random.SeedSequence(5, spawn_key=(2,))
+    assert episode_seed(5, 2) == int(alt.generate_state(1, dtype=np.uint64)[0]) >> 1
+
+
+def test_default_team_size_comes_from_the_scenario() -> None:
+    s = BenchSettings(("a", "b"), ("p",), None, episodes=1, seed=0)
+    tasks = bench_tasks(s, team_size={"a": 2, "b": 5}.__getitem__)
+    assert [(t.scenario, t.agents, t.override_agents) for t in tasks] == [
+        ("a", 2, False),
+        ("b", 5, False),
+    ]
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"episodes": 0}, {"agents": (0, 1)}, {"agents": ()}, {"seed": -1}, {"max_time_s": 0.0}],
+)
+def test_bad_settings_are_input_errors(kwargs: dict[str, Any]) -> None:
+    base: dict[str, Any] = {
+        "scenarios": ("a",),
+        "planners": ("p",),
+        "agents": (1,),
+        "episodes": 1,
+        "seed": 0,
+    }
+    with pytest.raises(InputError):
+        BenchSettings(**{**base, **kwargs})
+
+
+def test_settings_round_trip_through_json() -> None:
+    d = json.loads(json.dumps(SETTINGS.to_dict()))
+    assert BenchSettings.from_dict(d) == SETTINGS
+
+
+# ---------------------------------------------------------------- cells
+@given(
+    st.one_of(
+        st.none(),
+        st.booleans(),
+        st.integers(-(10**12), 10**12),
+        st.floats(allow_nan=False, allow_infinity=True),
+    )
+)
+def test_cells_round_trip(value: Any) -> None:
+    assert parse_cell(format_cell(value)) == value
+
+
+def test_flatten_keeps_scalars_and_encodes_per_agent_dicts() -> None:
+    row = flatten_summary(
+        {
+            "found": False,
+            "time_to_find_s": None,
+            "plan_ms": {"median": 1.0, "p95": 2.0, "max": 3.0, "count": 4},
+            "path_length_m": {"r1": 1.25, "r2": 0.5},
+            "coverage_curve": [[0.0, 0.0], [1.0, 0.1]],
+            "config": {"agents": [{"name": "r1"}]},
+        }
+    )
+    assert row == {
+        "found": False,
+        "time_to_find_s": None,
+        "plan_ms_median": 1.0,
+        "plan_ms_p95": 2.0,
+        "plan_ms_max": 3.0,
+        "plan_ms_count": 4,
+        "path_length_m": '{"r1":1.25,"r2":0.5}',
+    }
+
+
+# ---------------------------------------------------------------- driver and resume
+def test_serial_bench_writes_every_row_and_a_summary(tmp_path: Path) -> None:
+    out = run_bench(SETTINGS, tmp_path, runner=fake_runner)
+    assert out.ran == 24 and out.skipped == 0
+    lines = _rows(tmp_path)
+    assert len(lines) == 25
+    table = ResultsTable.open(tmp_path / "results.csv")
+    assert [(r["scenario"], r["planner"], r["agents"], r["episode"]) for r in table.rows] == [
+        t.key for t in out.tasks
+    ]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert len(summary["groups"]) == 8
+    assert summary["settings"] == SETTINGS.to_dict()
+
+
+def test_resume_skips_finished_and_drops_a_torn_line(tmp_path: Path) -> None:
+    ref = tmp_path / "ref"
+    run_bench(SETTINGS, ref, runner=fake_runner)
+    part = tmp_path / "part"
+    run_bench(SETTINGS, part, runner=fake_runner)
+    lines = _rows(part)
+    # keep 10 complete rows and half of the 11th, as a kill -9 mid-write would
+    torn = "\n".join(lines[:11]) + "\n" + lines[11][: len(lines[11]) // 2]
+    (part / "results.csv").write_text(torn)
+    (part / "summary.json").unlink()
+    out = run_bench(SETTINGS, part, runner=fake_runner)
+    assert out.skipped == 10 and out.ran == 14
+    assert _rows(part) == _rows(ref)
+    assert json.loads((part / "summary.json").read_text()) == json.loads(
+        (ref / "summary.json").read_text()
+    )
+
+
+def test_resume_of_a_finished_bench_runs_nothing(tmp_path: Path) -> None:
+    run_bench(SETTINGS, tmp_path, runner=fake_runner)
+    before = _rows(tmp_path)
+    out = run_bench(SETTINGS, tmp_path, runner=fake_runner)
+    assert out.ran == 0 and out.skipped == 24
+    assert _rows(tmp_path) == before
+
+
+def test_other_settings_in_the_same_folder_are_refused(tmp_path: Path) -> None:
+    run_bench(SETTINGS, tmp_path, runner=fake_runner)
+    other = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=4, seed=11)
+    with pytest.raises(InputError, match="episodes"):
+        run_bench(other, tmp_path, runner=fake_runner)
+
+
+def test_a_foreign_csv_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "results.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(InputError, match="not a teamsearch results table"):
+        run_bench(SETTINGS, tmp_path, runner=fake_runner)
+
+
+def test_new_columns_extend_the_header(tmp_path: Path) -> None:
+    table = ResultsTable.open(tmp_path / "r.csv")
+    key = {"scenario": "s", "planner": "p", "agents": 1, "seed": 0}
+    table.append({**key, "episode": 0, "x": 1})
+    table.append({**key, "episode": 1, "x": 2, "y": 3.5})
+    again = ResultsTable.open(tmp_path / "r.csv")
+    assert again.header == ["scenario", "planner", "agents", "seed", "episode", "x", "y"]
+    assert [r["y"] for r in again.rows] == [None, 3.5]
+
+
+def test_process_pool_gives_the_serial_rows(tmp_path: Path) -> None:
+    run_bench(SETTINGS, tmp_path / "serial", runner=fake_runner, backend=SerialBackend())
+    pool = ProcessBackend(2)
+    try:
+        run_bench(SETTINGS, tmp_path / "pool", runner=fake_runner, backend=pool)
+    finally:
+        pool.close()
+    assert _rows(tmp_path / "pool") == _rows(tmp_path / "serial")
+
+
+# ---------------------------------------------------------------- statistics
+def test_t_interval_by_hand() -> None:
+    s = summarize([2.0, 4.0, 9.0, float("nan"), None])
+    t_975_2 = 4.302652729911275  # Student t quantile, 2 degrees of freedom
+    half = t_975_2 * math.sqrt(13.0) / math.sqrt(3.0)
+    assert (s.n, s.mean, s.median) == (3, 5.0, 4.0)
+    assert s.std == pytest.approx(math.sqrt(13.0))
+    assert s.ci_low == pytest.approx(5.0 - half) and s.ci_high == pytest.approx(5.0 + half)
+
+
+def test_interval_is_undefined_below_two_values() -> None:
+    assert summarize([]).mean is None
+    one = summarize([3.0])
+    assert (one.mean, one.median, one.ci_low, one.ci_high) == (3.0, 3.0, None, None)
+
+
+@given(st.lists(st.floats(-1e6, 1e6), min_size=2, max_size=40))
+def test_interval_contains_the_mean(values: list[float]) -> None:
+    s = summarize(values)
+    assert s.ci_low is not None and s.ci_high is not None and s.mean is not None
+    tol = 1e-9 * (1 + abs(s.mean))
+    assert s.ci_low - tol <= s.mean <= s.ci_high + tol
+
+
+def test_group_statistics_by_hand() -> None:
+    rows = []
+    data = [(True, 4.0, 0.5, 2.0), (False, None, 0.3, 6.0), (True, 8.0, None, 4.0)]
+    for k, (found, t, eff, plan) in enumerate(data):
+        rows.append(
+            {
+                "scenario": "s",
+                "planner": "p",
+                "agents": 2,
+                "episode": k,
+                "found": found,
+                "time_to_find_s": t,
+                "coverage_efficiency": eff,
+                "plan_ms_median": plan,
+                "plan_ms_p95": plan * 2,
+                "plan_ms_max": plan * 3,
+                "collisions": k,
+            }
+        )
+    rows.append({**rows[0], "agents": 3})
+    groups = summarize_rows(rows)
+    assert [(g["agents"], g["episodes"]) for g in groups] == [(2, 3), (3, 1)]
+    g = groups[0]
+    assert g["found"] == 2 and g["success_rate"] == pytest.approx(2 / 3)
+    assert g["time_to_find_s"]["mean"] == 6.0 and g["time_to_find_s"]["n"] == 2
+    assert g["coverage_efficiency"]["mean"] == pytest.approx(0.4)
+    assert g["plan_ms"] == {"median": 4.0, "p95": 12.0, "max": 18.0}
+    assert g["collisions"] == 3
+
+
+def test_dask_local_cluster_gives_the_serial_rows(tmp_path: Path) -> None:
+    from teamsearch.experiments.distributed import DaskBackend
+
+    run_bench(SETTINGS, tmp_path / "serial", runner=fake_runner)
+    dask = DaskBackend("local", workers=2)
+    try:
+        run_bench(SETTINGS, tmp_path / "dask", runner=fake_runner, backend=dask)
+    finally:
+        dask.close()
+    assert _rows(tmp_path / "dask") == _rows(tmp_path / "serial")
+
+
+def test_an_unreachable_scheduler_is_an_input_error() -> None:
+    from teamsearch.experiments.distributed import DaskBackend
+
+    with pytest.raises(InputError, match="--scheduler"):
+        DaskBackend("tcp://127.0.0.1:9", timeout_s=1.0)
+    with pytest.raises(InputError, match="--scheduler"):
+        DaskBackend("not-an-address")
