@@ -1,0 +1,567 @@
+"""Shortest paths on occupancy grids: A*, one-to-many Dijkstra and a cost-aware variant.
+
+The graph follows the Moving AI benchmark rules (Sturtevant, "Benchmarks for Grid-Based
+Pathfinding", IEEE TCIAIG 4(2), 2012): cells are nodes, moves are 8-connected, a straight step has
+length 1 and a diagonal step √2 (in cells), and there is no corner cutting — a diagonal step is
+legal only if both orthogonally adjacent cells are enterable too. The paper (Kim, Gupta & Sentis,
+Algorithm 1) plans each candidate path with A*; the planner here evaluates many candidate goals of a
+robot with ONE Dijkstra search (:func:`shortest_path_tree`, :func:`shortest_paths_from`).
+
+Cost-aware search: an optional ``cost`` grid of per-cell multipliers ``c ≥ 1`` (``inf`` = blocked)
+weights the step ``u → v`` by the average of the two cells::
+
+    w(u, v) = |u v| · (c[u] + c[v]) / 2,      |u v| ∈ {1, √2}
+
+so the graph stays undirected (the cost from ``a`` to ``b`` equals the cost from ``b`` to ``a``)
+and a path's cost is ``Σ w``; with ``c ≡ 1`` it is the path length. A cell is *enterable* iff it is
+``passable`` and its cost is finite. :func:`traversal_cost` builds such a grid from a known map: an
+inflated obstacle is blocked, an unknown cell costs ``unknown_cost``, a free cell 1.
+
+Start escape: a robot hugging a wall sits in a passable cell whose cost is ``inf`` (inside the
+inflation). With ``start_escape=True`` (the default) the search may leave such a start through the
+inflation band — the passable, infinite-cost cells 8-connected to it — but only along the shortest
+ways out: the band cells within ``d_exit + 1`` cells of the start, where ``d_exit`` is the distance
+(inside the band) to the nearest band cell with a legal step into an enterable cell. Those cells
+are entered at the multiplier ``escape_cost`` (default 10), so the path leaves the band as directly
+as it can and never uses the band elsewhere (e.g. to squeeze through a gap narrower than the
+robot).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import ndimage
+
+from teamsearch.errors import OutOfBoundsError
+from teamsearch.geometry.frame import Frame
+from teamsearch.maps.grid import OccupancyMap
+from teamsearch.planning import _kernels
+
+__all__ = [
+    "GridPath",
+    "SearchTree",
+    "distance_field_from",
+    "shortest_path",
+    "shortest_path_tree",
+    "shortest_paths_from",
+    "traversal_cost",
+]
+
+SQRT2: float = math.sqrt(2.0)
+"""Length of a diagonal step, in cells."""
+
+_NO_GOALS = np.empty(0, dtype=np.int64)
+_NO_COST = np.empty(0, dtype=np.float64)
+_ESCAPE_SLACK_CELLS = 1.0
+
+
+def _readonly(a: NDArray[np.generic]) -> None:
+    a.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class GridPath:
+    """A path of grid cells, start and goal included.
+
+    Attributes:
+        cells: ``(N, 2)`` int64 ``(row, col)`` cells, ``N ≥ 1``; consecutive cells are king moves.
+            Stored read-only.
+        length: geometric length in cells, ``n_straight + √2 · n_diagonal`` (multiply by
+            ``Frame.resolution_m`` for metres).
+        cost: the search cost ``Σ |u v| · (c[u] + c[v]) / 2`` of the path (see the module
+            docstring); when omitted (NaN) it equals ``length``, as without a cost grid.
+
+    >>> p = GridPath(np.array([[0, 0], [1, 1], [1, 2]]), 1.0 + SQRT2)
+    >>> p.start, p.goal, round(p.length, 4), p.cost == p.length
+    ((0, 0), (1, 2), 2.4142, True)
+    >>> p.cumulative_length().round(4).tolist()
+    [0.0, 1.4142, 2.4142]
+    """
+
+    cells: NDArray[np.int64]
+    length: float
+    cost: float = field(default=math.nan)
+
+    def __post_init__(self) -> None:
+        cells = np.array(self.cells, dtype=np.int64, copy=True)
+        if cells.ndim != 2 or cells.shape[1] != 2 or cells.shape[0] < 1:
+            raise ValueError(f"cells must have shape (N >= 1, 2), got {np.shape(self.cells)}")
+        _readonly(cells)
+        object.__setattr__(self, "cells", cells)
+        object.__setattr__(self, "length", float(self.length))
+        cost = self.length if math.isnan(self.cost) else float(self.cost)
+        object.__setattr__(self, "cost", cost)
+
+    @classmethod
+    def from_cells(cls, cells: ArrayLike, cost: NDArray[np.float64] | None = None) -> GridPath:
+        """Build a path from its cells, computing the length (and the cost on a cost grid).
+
+        Raises:
+            ValueError: a step is not a king move.
+
+        >>> GridPath.from_cells([[2, 2], [2, 3], [3, 4]]).length == 1 + SQRT2
+        True
+        """
+        c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        d = np.abs(np.diff(c, axis=0))
+        if len(d) and np.any(d.max(axis=1) != 1):
+            raise ValueError("consecutive cells must be king moves (8-neighbours)")
+        step = np.where(d.sum(axis=1) == 2, SQRT2, 1.0)
+        length = float(step.sum())
+        if cost is None:
+            return cls(c, length)
+        cc = np.asarray(cost, dtype=np.float64)[c[:, 0], c[:, 1]]
+        return cls(c, length, float(np.sum(step * 0.5 * (cc[:-1] + cc[1:]))))
+
+    @property
+    def start(self) -> tuple[int, int]:
+        """``(row, col)`` of the first cell."""
+        return int(self.cells[0, 0]), int(self.cells[0, 1])
+
+    @property
+    def goal(self) -> tuple[int, int]:
+        """``(row, col)`` of the last cell."""
+        return int(self.cells[-1, 0]), int(self.cells[-1, 1])
+
+    def __len__(self) -> int:
+        """Number of cells ``N``."""
+        return int(self.cells.shape[0])
+
+    def length_m(self, frame: Frame) -> float:
+        """Length in metres on ``frame``."""
+        return self.length * frame.resolution_m
+
+    def cumulative_length(self) -> NDArray[np.float64]:
+        """Arc length in cells at each cell, ``(N,)``, from 0 to :attr:`length`."""
+        d = np.abs(np.diff(self.cells, axis=0))
+        step = np.where(d.sum(axis=1) == 2, SQRT2, 1.0)
+        return np.concatenate([[0.0], np.cumsum(step)])
+
+    def corner_cells(self) -> NDArray[np.int64]:
+        """The start, the cells where the direction changes and the goal, ``(M, 2)``.
+
+        The same path with collinear intermediate cells removed: good waypoints.
+
+        >>> GridPath.from_cells([[0, 0], [0, 1], [0, 2], [1, 3]]).corner_cells().tolist()
+        [[0, 0], [0, 2], [1, 3]]
+        """
+        c = self.cells
+        if len(c) <= 2:
+            return c.copy()
+        d = np.diff(c, axis=0)
+        turn = np.any(d[1:] != d[:-1], axis=1)
+        keep = np.concatenate([[True], turn, [True]])
+        corners: NDArray[np.int64] = c[keep]
+        return corners
+
+    def to_world(self, frame: Frame) -> NDArray[np.float64]:
+        """World ``[x, y]`` of the cell centres, ``(N, 2)`` metres."""
+        return frame.cell_to_world(self.cells)
+
+
+@dataclass(frozen=True)
+class SearchTree:
+    """The result of one Dijkstra search from a start: distances and the shortest-path tree.
+
+    Attributes:
+        start: ``(row, col)`` of the search's start.
+        distance: ``(rows, cols)`` float grid of the cost of the shortest path from the start
+            (the length in cells when no cost grid was given); ``inf`` where the search did not
+            settle the cell (unreachable, or beyond ``max_length``, or not needed once all goals
+            were settled). Read-only.
+        parent: ``(rows, cols)`` int64 grid of the flat index ``row * cols + col`` of each
+            settled cell's predecessor (the start is its own); -1 where not settled. Read-only.
+
+    >>> free = np.ones((3, 4), dtype=bool)
+    >>> tree = shortest_path_tree(free, (0, 0))
+    >>> round(float(tree.distance[2, 3]), 6)
+    3.828427
+    >>> path = tree.path_to((2, 3))
+    >>> path.start, path.goal, len(path), round(path.length, 6)
+    ((0, 0), (2, 3), 4, 3.828427)
+    """
+
+    start: tuple[int, int]
+    distance: NDArray[np.float64]
+    parent: NDArray[np.int64]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)`` of the searched grid."""
+        return (int(self.distance.shape[0]), int(self.distance.shape[1]))
+
+    @property
+    def reached_mask(self) -> NDArray[np.bool_]:
+        """Cells with a known shortest path (finite :attr:`distance`)."""
+        return np.isfinite(self.distance)
+
+    def path_to(self, cell: ArrayLike) -> GridPath | None:
+        """The shortest path from :attr:`start` to ``cell``, or ``None`` if it was not settled.
+
+        Raises:
+            OutOfBoundsError: ``cell`` is off the grid.
+        """
+        r, c = _cell(cell, self.shape, "cell")
+        d = float(self.distance[r, c])
+        if not math.isfinite(d):
+            return None
+        cols = self.shape[1]
+        start = self.start[0] * cols + self.start[1]
+        return _path(self.parent.reshape(-1), cols, start, r * cols + c, d)
+
+    def paths_to(self, cells: ArrayLike) -> tuple[GridPath | None, ...]:
+        """:meth:`path_to` for each cell of ``(G, 2)`` cells."""
+        return tuple(self.path_to(c) for c in _cells(cells, self.shape, "goals"))
+
+
+# --------------------------------------------------------------------------- public functions
+def shortest_path(
+    passable: ArrayLike,
+    start: ArrayLike,
+    goal: ArrayLike,
+    *,
+    cost: ArrayLike | None = None,
+    start_escape: bool = True,
+    escape_cost: float = 10.0,
+) -> GridPath | None:
+    """The shortest path from ``start`` to ``goal`` by A* with the octile heuristic.
+
+    ``h(v) = Δ_max + (√2 − 1) · Δ_min`` with ``Δ`` the row and column distances to the goal: the
+    exact distance on an empty grid, so admissible and consistent, also with a cost grid (every
+    multiplier is ≥ 1). Moves and weights as in the module docstring (Moving AI rules).
+
+    Args:
+        passable: ``(rows, cols)`` bool grid of the cells a robot may enter.
+        start: ``(row, col)`` of the start.
+        goal: ``(row, col)`` of the goal.
+        cost: optional ``(rows, cols)`` float multiplier grid, each ≥ 1 or ``inf`` (blocked).
+        start_escape: let a start inside a blocked-by-cost band leave it (module docstring).
+        escape_cost: the multiplier of the band cells crossed when escaping (≥ 1).
+
+    Returns:
+        The path (``length`` in cells, ``cost`` its weighted cost), a one-cell path of length 0
+        when ``start == goal``, or ``None`` when the goal is unreachable or the start or goal is
+        blocked.
+
+    Raises:
+        OutOfBoundsError: ``start`` or ``goal`` is off the grid.
+        ValueError: a grid has the wrong shape or ``cost`` has a value < 1 or NaN.
+
+    >>> grid = np.array([[1, 1, 1], [0, 0, 1], [1, 1, 1]], dtype=bool)
+    >>> p = shortest_path(grid, (0, 0), (2, 0))
+    >>> p.cells.tolist(), round(p.length, 4)
+    ([[0, 0], [0, 1], [0, 2], [1, 2], [2, 2], [2, 1], [2, 0]], 6.0)
+    >>> shortest_path(grid, (0, 0), (1, 0)) is None
+    True
+    """
+    grid = _Grid.build(passable, cost, start, start_escape, escape_cost)
+    g_r, g_c = _cell(goal, grid.shape, "goal")
+    if grid.start_flat < 0:
+        return None
+    goal_flat = g_r * grid.cols + g_c
+    if goal_flat == grid.start_flat:
+        return GridPath(np.array([[g_r, g_c]], dtype=np.int64), 0.0, 0.0)
+    if not grid.enterable[goal_flat]:
+        return None
+    g, parent, state = _kernels.search(
+        grid.enterable,
+        grid.cost,
+        grid.use_cost,
+        grid.rows,
+        grid.cols,
+        grid.start_flat,
+        goal_flat,
+        _NO_GOALS,
+        math.inf,
+    )
+    if state[goal_flat] != _kernels.CLOSED:
+        return None
+    return _path(parent, grid.cols, grid.start_flat, goal_flat, float(g[goal_flat]))
+
+
+def shortest_path_tree(
+    passable: ArrayLike,
+    start: ArrayLike,
+    *,
+    goals: ArrayLike | None = None,
+    cost: ArrayLike | None = None,
+    max_length: float | None = None,
+    start_escape: bool = True,
+    escape_cost: float = 10.0,
+) -> SearchTree:
+    """One Dijkstra search from ``start``: distances and shortest paths to every settled cell.
+
+    ``d(v) = min_u d(u) + w(u, v)``, ``d(start) = 0``, with the weights of the module docstring.
+    The search stops when every goal of ``goals`` is settled (if given), when the next cell is
+    farther than ``max_length``, or when nothing is left to settle. A blocked start (not
+    passable, or inside a cost band with ``start_escape=False``) gives a tree where nothing,
+    not even the start, is reached.
+
+    Args:
+        passable: ``(rows, cols)`` bool grid of the cells a robot may enter.
+        start: ``(row, col)`` of the start.
+        goals: optional ``(G, 2)`` cells; the search stops once all are settled.
+        cost: optional ``(rows, cols)`` float multiplier grid, each ≥ 1 or ``inf`` (blocked).
+        max_length: optional bound on the distance (the search cost; the length in cells when
+            ``cost`` is None); cells beyond it are not settled.
+        start_escape: let a start inside a blocked-by-cost band leave it (module docstring).
+        escape_cost: the multiplier of the band cells crossed when escaping (≥ 1).
+
+    Raises:
+        OutOfBoundsError: ``start`` or a goal is off the grid.
+        ValueError: a grid has the wrong shape, ``cost`` has a value < 1 or NaN, or
+            ``max_length`` is NaN or negative.
+    """
+    grid = _Grid.build(passable, cost, start, start_escape, escape_cost)
+    goal_flat = _NO_GOALS
+    if goals is not None:
+        gc = _cells(goals, grid.shape, "goals")
+        goal_flat = gc[:, 0] * grid.cols + gc[:, 1]
+        if goal_flat.size == 0:
+            goal_flat = np.array([max(grid.start_flat, 0)], dtype=np.int64)
+    bound = math.inf if max_length is None else float(max_length)
+    if math.isnan(bound) or bound < 0:
+        raise ValueError(f"max_length must be >= 0, got {max_length}")
+    if grid.start_flat < 0:
+        distance = np.full(grid.shape, np.inf)
+        parent = np.full(grid.shape, -1, dtype=np.int64)
+    else:
+        g, par, state = _kernels.search(
+            grid.enterable,
+            grid.cost,
+            grid.use_cost,
+            grid.rows,
+            grid.cols,
+            grid.start_flat,
+            -1,
+            goal_flat,
+            bound,
+        )
+        closed = state == _kernels.CLOSED
+        distance = np.where(closed, g, np.inf).reshape(grid.shape)
+        parent = np.where(closed, par, -1).reshape(grid.shape)
+    _readonly(distance)
+    _readonly(parent)
+    return SearchTree(grid.start_rc, distance, parent)
+
+
+def shortest_paths_from(
+    passable: ArrayLike,
+    start: ArrayLike,
+    goals: ArrayLike,
+    *,
+    cost: ArrayLike | None = None,
+    max_length: float | None = None,
+    start_escape: bool = True,
+    escape_cost: float = 10.0,
+) -> tuple[GridPath | None, ...]:
+    """Shortest paths from one start to many goals with ONE Dijkstra frontier.
+
+    Equivalent to ``[shortest_path(passable, start, g, cost=cost) for g in goals]`` in lengths
+    and costs (paths of equal cost may differ), but the search runs once and stops when every
+    goal is settled or the frontier passes ``max_length``.
+
+    Args:
+        passable: ``(rows, cols)`` bool grid of the cells a robot may enter.
+        start: ``(row, col)`` of the start.
+        goals: ``(G, 2)`` goal cells.
+        cost: optional ``(rows, cols)`` float multiplier grid, each ≥ 1 or ``inf`` (blocked).
+        max_length: optional bound on the path cost; farther goals get ``None``.
+        start_escape: let a start inside a blocked-by-cost band leave it (module docstring).
+        escape_cost: the multiplier of the band cells crossed when escaping (≥ 1).
+
+    Returns:
+        One entry per goal, in order: its path, or ``None`` if unreachable, blocked or farther
+        than ``max_length``.
+
+    Raises:
+        OutOfBoundsError: ``start`` or a goal is off the grid.
+
+    >>> grid = np.ones((4, 4), dtype=bool)
+    >>> a, b = shortest_paths_from(grid, (0, 0), [[0, 3], [3, 3]])
+    >>> a.length, round(b.length, 4)
+    (3.0, 4.2426)
+    """
+    tree = shortest_path_tree(
+        passable,
+        start,
+        goals=goals,
+        cost=cost,
+        max_length=max_length,
+        start_escape=start_escape,
+        escape_cost=escape_cost,
+    )
+    return tree.paths_to(goals)
+
+
+def distance_field_from(
+    passable: ArrayLike,
+    start: ArrayLike,
+    *,
+    cost: ArrayLike | None = None,
+    max_length: float | None = None,
+    start_escape: bool = True,
+    escape_cost: float = 10.0,
+) -> NDArray[np.float64]:
+    """The shortest-path distance (cost) from ``start`` to every cell; ``inf`` where unreachable.
+
+    The :attr:`SearchTree.distance` of :func:`shortest_path_tree` without goals (read-only).
+
+    >>> grid = np.array([[1, 0, 1], [1, 0, 1]], dtype=bool)
+    >>> distance_field_from(grid, (0, 0)).tolist()
+    [[0.0, inf, inf], [1.0, inf, inf]]
+    """
+    return shortest_path_tree(
+        passable,
+        start,
+        cost=cost,
+        max_length=max_length,
+        start_escape=start_escape,
+        escape_cost=escape_cost,
+    ).distance
+
+
+def traversal_cost(
+    known: OccupancyMap, *, inflation_radius_m: float, unknown_cost: float = 2.0
+) -> NDArray[np.float64]:
+    """Per-cell multiplier grid for cost-aware planning on a partially known map.
+
+    ``c = inf`` on occupied cells and on cells whose centre is closer than
+    ``inflation_radius_m + resolution_m / 2`` to an occupied cell's centre (a disc robot of that
+    radius at the cell centre would overlap the occupied square's axis-aligned face; computed with
+    a Euclidean distance transform), ``c = unknown_cost`` on other unknown cells (a robot planning
+    optimistically may cross them, at a price), ``c = 1`` on free cells. ``inflation_radius_m = 0``
+    blocks the occupied cells only. Unknown cells are not inflated.
+
+    Use it with ``passable = known.passable(unknown_is_free=True)``: the cells that are passable but
+    of infinite cost are the inflation band that ``start_escape`` lets a robot leave.
+
+    Args:
+        known: the robots' current map.
+        inflation_radius_m: robot radius (plus any safety margin), metres, ≥ 0.
+        unknown_cost: multiplier of unknown cells, ≥ 1 (``inf``: unknown cells are blocked).
+
+    Returns:
+        ``(rows, cols)`` float64 grid, each value ≥ 1 or ``inf``.
+
+    Raises:
+        ValueError: ``inflation_radius_m`` < 0 or not finite, or ``unknown_cost`` < 1 or NaN.
+
+    >>> from teamsearch.maps.grid import OccupancyMap
+    >>> occ = np.array([[0, 0, 0, 0], [0, 0, 0, 100], [-1, -1, 0, 0]], dtype=np.int8)
+    >>> known = OccupancyMap(Frame(0.0, 0.0, 0.5, 3, 4), occ)
+    >>> traversal_cost(known, inflation_radius_m=0.5).tolist()
+    [[1.0, 1.0, inf, inf], [1.0, 1.0, inf, inf], [2.0, 2.0, inf, inf]]
+    """
+    if not math.isfinite(inflation_radius_m) or inflation_radius_m < 0:
+        raise ValueError(f"inflation_radius_m must be finite and >= 0, got {inflation_radius_m}")
+    if math.isnan(unknown_cost) or unknown_cost < 1:
+        raise ValueError(f"unknown_cost must be >= 1, got {unknown_cost}")
+    occupied = known.occupied_mask
+    cost = np.ones(known.shape, dtype=np.float64)
+    cost[known.unknown_mask] = unknown_cost
+    if occupied.any():
+        res = known.frame.resolution_m
+        clearance_m = ndimage.distance_transform_edt(~occupied) * res
+        cost[clearance_m < inflation_radius_m + 0.5 * res] = np.inf
+    return cost
+
+
+# --------------------------------------------------------------------------- helpers
+def _cell(cell: ArrayLike, shape: tuple[int, int], what: str) -> tuple[int, int]:
+    a = np.asarray(cell)
+    if a.shape != (2,) or not (
+        np.issubdtype(a.dtype, np.integer) or np.all(np.equal(np.floor(a), a))
+    ):
+        raise ValueError(f"{what} must be a (row, col) pair of integers, got {cell!r}")
+    r, c = int(a[0]), int(a[1])
+    if not (0 <= r < shape[0] and 0 <= c < shape[1]):
+        raise OutOfBoundsError(f"{what} ({r}, {c}) is outside the grid {shape}")
+    return r, c
+
+
+def _cells(cells: ArrayLike, shape: tuple[int, int], what: str) -> NDArray[np.int64]:
+    a = np.asarray(cells)
+    if a.size == 0:
+        return np.empty((0, 2), dtype=np.int64)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise ValueError(f"{what} must have shape (G, 2), got {a.shape}")
+    if not np.issubdtype(a.dtype, np.integer) and not np.all(np.equal(np.floor(a), a)):
+        raise ValueError(f"{what} must be integer cells")
+    a = a.astype(np.int64)
+    inside = (a[:, 0] >= 0) & (a[:, 0] < shape[0]) & (a[:, 1] >= 0) & (a[:, 1] < shape[1])
+    if not np.all(inside):
+        bad = a[~inside][0]
+        raise OutOfBoundsError(f"{what}: cell ({bad[0]}, {bad[1]}) is outside the grid {shape}")
+    return a
+
+
+def _path(
+    parent: NDArray[np.int64], cols: int, start: int, goal: int, cost: float
+) -> GridPath:
+    cells, n_diag = _kernels.trace(parent, cols, start, goal)
+    n_steps = cells.shape[0] - 1
+    return GridPath(cells, (n_steps - n_diag) + n_diag * SQRT2, cost)
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """Validated, flattened search input. ``start_flat`` is -1 when the start is blocked."""
+
+    rows: int
+    cols: int
+    enterable: NDArray[np.bool_]
+    cost: NDArray[np.float64]
+    use_cost: bool
+    start_flat: int
+    start_rc: tuple[int, int]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.rows, self.cols)
+
+    @staticmethod
+    def build(
+        passable: ArrayLike,
+        cost: ArrayLike | None,
+        start: ArrayLike,
+        start_escape: bool,
+        escape_cost: float,
+    ) -> _Grid:
+        p = np.asarray(passable)
+        if p.ndim != 2 or p.size == 0:
+            raise ValueError(f"passable must be a non-empty 2-D grid, got shape {p.shape}")
+        p = np.ascontiguousarray(p, dtype=np.bool_)
+        rows, cols = int(p.shape[0]), int(p.shape[1])
+        sr, sc = _cell(start, (rows, cols), "start")
+        s = sr * cols + sc
+        flat_p = p.reshape(-1)
+        if cost is None:
+            blocked = not flat_p[s]
+            return _Grid(rows, cols, flat_p, _NO_COST, False, -1 if blocked else s, (sr, sc))
+        c = np.asarray(cost, dtype=np.float64)
+        if c.shape != p.shape:
+            raise ValueError(f"cost shape {c.shape} != passable shape {p.shape}")
+        if not bool(np.all(c >= 1.0)):  # also rejects NaN
+            raise ValueError("cost multipliers must be >= 1 (inf = blocked), without NaN")
+        if math.isnan(escape_cost) or escape_cost < 1:
+            raise ValueError(f"escape_cost must be >= 1, got {escape_cost}")
+        flat_c = np.ascontiguousarray(c).reshape(-1)
+        finite = np.isfinite(flat_c)
+        enterable = flat_p & finite
+        if not flat_p[s]:
+            return _Grid(rows, cols, enterable, flat_c, True, -1, (sr, sc))
+        if not finite[s]:
+            if not start_escape:
+                return _Grid(rows, cols, enterable, flat_c, True, -1, (sr, sc))
+            band = _kernels.escape_region(flat_p, finite, rows, cols, s, _ESCAPE_SLACK_CELLS)
+            flat_c = flat_c.copy()
+            flat_c[band] = escape_cost
+            flat_c[s] = escape_cost
+            enterable = enterable.copy()
+            enterable[band] = True
+        return _Grid(rows, cols, enterable, flat_c, True, s, (sr, sc))
