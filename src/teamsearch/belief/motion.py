@@ -1,0 +1,233 @@
+"""Target motion models ``p(x_k | x_{k-1})`` for the prediction step (the paper's eq. 1).
+
+Each model moves a grid belief by a shift ``V·Δt`` and blurs it with an isotropic Gaussian
+``Σ = σ² I``; the transition is restricted to the allowed cells and normalised per source cell,
+
+    b'(x) = Σ_x' T(x | x') b(x'),   T(x | x') = K(x − x') 1[x allowed] / Z(x'),
+    Z(x') = Σ_x K(x − x') 1[x allowed],
+
+so no probability leaks into blocked cells or off the map and a target near a wall stays near
+it. A source cell with ``Z = 0`` (every move blocked) keeps its mass in place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from teamsearch.geometry.frame import Frame
+
+__all__ = [
+    "ConstantVelocityMotion",
+    "MotionModel",
+    "RandomWalkMotion",
+    "StaticMotion",
+    "gaussian_shift_transition",
+]
+
+_Z_MIN = 1e-12
+
+
+@runtime_checkable
+class MotionModel(Protocol):
+    """A target motion model on a grid.
+
+    ``transition`` returns the predicted, unnormalised belief; it must be non-negative and
+    zero outside ``allowed``. :meth:`teamsearch.belief.TargetBelief.predict` renormalises.
+    """
+
+    def transition(
+        self,
+        probabilities: NDArray[np.float64],
+        frame: Frame,
+        dt_s: float,
+        allowed: NDArray[np.bool_],
+    ) -> NDArray[np.float64]:
+        """The predicted belief after ``dt_s`` seconds."""
+        ...
+
+
+def _shift_axis(a: NDArray[np.float64], d: float, axis: int) -> NDArray[np.float64]:
+    """Move mass by ``d`` cells along ``axis`` by linear interpolation; mass off the edge is lost.
+
+    A unit mass at ``j`` goes to ``j + k`` (weight ``1 − f``) and ``j + k + 1`` (weight
+    ``f``), with ``k = ⌊d⌋``, ``f = d − k``: its mean moves by exactly ``d``. The transpose of a
+    shift by ``d`` is the shift by ``−d``.
+    """
+    if d == 0.0:
+        return a
+    k = math.floor(d)
+    f = d - k
+    out = np.zeros_like(a)
+    n = a.shape[axis]
+    for offset, weight in ((k, 1.0 - f), (k + 1, f)):
+        if weight == 0.0 or abs(offset) >= n:
+            continue
+        src = [slice(None)] * a.ndim
+        dst = [slice(None)] * a.ndim
+        if offset >= 0:
+            src[axis] = slice(0, n - offset)
+            dst[axis] = slice(offset, n)
+        else:
+            src[axis] = slice(-offset, n)
+            dst[axis] = slice(0, n + offset)
+        out[tuple(dst)] += weight * a[tuple(src)]
+    return out
+
+
+def _shift(a: NDArray[np.float64], d_rows: float, d_cols: float) -> NDArray[np.float64]:
+    return _shift_axis(_shift_axis(a, d_rows, 0), d_cols, 1)
+
+
+def _blur(a: NDArray[np.float64], sigma_cells: float) -> NDArray[np.float64]:
+    if sigma_cells <= 0.0:
+        return a
+    result: NDArray[np.float64] = ndimage.gaussian_filter(
+        a, sigma_cells, mode="constant", cval=0.0, truncate=4.0
+    )
+    return result
+
+
+def gaussian_shift_transition(
+    probabilities: NDArray[np.float64],
+    allowed: NDArray[np.bool_],
+    d_rows: float,
+    d_cols: float,
+    sigma_cells: float,
+) -> NDArray[np.float64]:
+    """Apply ``T(x | x') ∝ N(x; x' + d, σ²) 1[x allowed]``, normalised per source cell.
+
+    Args:
+        probabilities: the belief ``[row, col]``.
+        allowed: bool, cells the target may occupy.
+        d_rows: mean shift along rows (y), cells.
+        d_cols: mean shift along columns (x), cells.
+        sigma_cells: Gaussian standard deviation, cells (0 = a pure shift).
+
+    Returns:
+        The predicted belief (non-negative, zero outside ``allowed``, total mass kept).
+
+    >>> p = np.zeros((1, 5)); p[0, 1] = 1.0
+    >>> gaussian_shift_transition(p, np.ones((1, 5), bool), 0.0, 1.5, 0.0).round(3).tolist()
+    [[0.0, 0.0, 0.5, 0.5, 0.0]]
+    """
+    a = allowed.astype(np.float64)
+    # Z(x') = Σ_x K(x − x') a(x): the adjoint of "shift then blur" is "blur then shift back".
+    z = _shift(_blur(a, sigma_cells), -d_rows, -d_cols)
+    movable = z > _Z_MIN
+    q = np.where(movable, probabilities / np.where(movable, z, 1.0), 0.0)
+    moved = _blur(_shift(q, d_rows, d_cols), sigma_cells) * a
+    stuck = np.where(movable, 0.0, probabilities)
+    return np.maximum(moved, 0.0) + stuck
+
+
+def _check_dt(dt_s: float) -> None:
+    if not (math.isfinite(dt_s) and dt_s >= 0.0):
+        raise ValueError(f"dt_s must be finite and >= 0, got {dt_s}")
+
+
+def _check_sigma(name: str, value: float) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and v >= 0.0):
+        raise ValueError(f"{name} must be finite and >= 0, got {v}")
+    return v
+
+
+class _GaussianShiftMotion:
+    """Shared ``transition`` of the built-in models: a shift plus a Gaussian blur."""
+
+    def moments_cells(self, frame: Frame, dt_s: float) -> tuple[float, float, float]:
+        """``(d_rows, d_cols, sigma_cells)`` of the step, in cells."""
+        raise NotImplementedError
+
+    def transition(
+        self,
+        probabilities: NDArray[np.float64],
+        frame: Frame,
+        dt_s: float,
+        allowed: NDArray[np.bool_],
+    ) -> NDArray[np.float64]:
+        """The predicted belief: :func:`gaussian_shift_transition` with this model's step."""
+        _check_dt(dt_s)
+        d_rows, d_cols, sigma_cells = self.moments_cells(frame, dt_s)
+        return gaussian_shift_transition(probabilities, allowed, d_rows, d_cols, sigma_cells)
+
+
+@dataclass(frozen=True)
+class StaticMotion(_GaussianShiftMotion):
+    """A static target: ``p(x_k | x_{k−1}) = N(x_{k−1}; x_k, Σ)``, ``Σ = sigma_m² I``.
+
+    ``sigma_m`` is the noise per prediction step, as in the paper (not scaled by ``dt_s``);
+    0 leaves the belief unchanged.
+
+    Attributes:
+        sigma_m: standard deviation of the per-step position noise, metres.
+    """
+
+    sigma_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sigma_m", _check_sigma("sigma_m", self.sigma_m))
+
+    def moments_cells(self, frame: Frame, dt_s: float) -> tuple[float, float, float]:
+        """No shift; blur by ``sigma_m``."""
+        return 0.0, 0.0, frame.metres_to_cells(self.sigma_m)
+
+
+@dataclass(frozen=True)
+class ConstantVelocityMotion(_GaussianShiftMotion):
+    """A target moving at a known velocity: ``N(x_{k−1}; x_k + V·Δt, Σ)`` (the paper's model).
+
+    The shift ``V·Δt`` is sub-cell exact (linear interpolation moves the mean by exactly
+    ``V·Δt`` away from walls and edges); ``Σ = sigma_m² I`` per step.
+
+    Attributes:
+        vx_mps: velocity along x, metres per second.
+        vy_mps: velocity along y, metres per second.
+        sigma_m: standard deviation of the per-step position noise, metres.
+    """
+
+    vx_mps: float
+    vy_mps: float
+    sigma_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("vx_mps", "vy_mps"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v):
+                raise ValueError(f"{name} must be finite, got {v}")
+            object.__setattr__(self, name, v)
+        object.__setattr__(self, "sigma_m", _check_sigma("sigma_m", self.sigma_m))
+
+    def moments_cells(self, frame: Frame, dt_s: float) -> tuple[float, float, float]:
+        """Shift by ``V·dt_s`` (rows along y, columns along x), blur by ``sigma_m``."""
+        return (
+            frame.metres_to_cells(self.vy_mps * dt_s),
+            frame.metres_to_cells(self.vx_mps * dt_s),
+            frame.metres_to_cells(self.sigma_m),
+        )
+
+
+@dataclass(frozen=True)
+class RandomWalkMotion(_GaussianShiftMotion):
+    """A target wandering at random: Gaussian noise with ``σ = speed_sigma_mps · √Δt``.
+
+    Attributes:
+        speed_sigma_mps: diffusion scale, metres per √second.
+    """
+
+    speed_sigma_mps: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "speed_sigma_mps", _check_sigma("speed_sigma_mps", self.speed_sigma_mps)
+        )
+
+    def moments_cells(self, frame: Frame, dt_s: float) -> tuple[float, float, float]:
+        """No shift; blur by ``speed_sigma_mps · √dt_s``."""
+        return 0.0, 0.0, frame.metres_to_cells(self.speed_sigma_mps * math.sqrt(dt_s))
