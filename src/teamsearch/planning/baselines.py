@@ -1,0 +1,237 @@
+"""Baseline team planners with the same :class:`~teamsearch.planning.types.Planner` interface.
+
+Every baseline reuses the candidate machinery of :mod:`teamsearch.planning.candidates` (same
+goals, same cost-aware multi-goal search, same IG and utility bookkeeping, so the numbers in
+their plans are comparable); only the choice differs:
+
+- ``nearest-frontier``: each robot goes to its nearest reachable frontier goal (shortest path),
+  no coordination (Yamauchi 1998). Without frontiers it falls back to decomposition waypoints.
+- ``coordinated-frontier`` (Burgard, Moors, Stachniss & Schneider, IEEE T-RO 21(3), 2005):
+  robots in rank order pick argmax_t U_t − β·V_t, with V_t the path length normalised by the
+  robot's longest candidate and β = 1; each target starts at U_t = 1 and after a robot picks t,
+  every target t' loses P(‖t − t'‖) = max(0, 1 − ‖t − t'‖ / range) of utility (the probability
+  that t' is seen from t, with the robot's sensor range).
+- ``random-frontier``: a uniformly random reachable frontier goal (uses the rng).
+- ``lawnmower``: a boustrophedon sweep: robots in rank order take the next decomposition cell in
+  sweep order (see :mod:`~teamsearch.planning.decomposition`) that they can reach, and their path
+  zig-zags through it in lanes 2h+1 cells apart (h the FOV half-width), staying inside the cell.
+- ``independent`` is :class:`~teamsearch.planning.hierarchical.HierarchicalPlanner` with
+  ``coordinate=False``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teamsearch.planning.candidates import PlanContext, plan_from_candidate
+from teamsearch.planning.decomposition import DecompCell
+from teamsearch.planning.information import ClaimLedger
+from teamsearch.planning.types import (
+    Candidate,
+    CandidateKind,
+    PlannerConfig,
+    PlanningView,
+    RobotPlan,
+    RobotState,
+    TeamPlan,
+)
+
+__all__ = [
+    "CoordinatedFrontierPlanner",
+    "LawnmowerPlanner",
+    "NearestFrontierPlanner",
+    "RandomFrontierPlanner",
+    "boustrophedon_cells",
+]
+
+_BURGARD_BETA = 1.0
+
+
+def _frontier_goals(
+    ctx: PlanContext, robot: RobotState
+) -> tuple[NDArray[np.int64], list[CandidateKind]]:
+    """Capped frontier goals of the robot, or decomposition waypoints when there is none."""
+    cfg = ctx.config
+    if ctx.local_goals.shape[0]:
+        idx = ctx.nearest(robot, ctx.local_goals, cfg.max_local_candidates)
+        return ctx.local_goals[idx], ["local"] * idx.size
+    idx = ctx.nearest(robot, ctx.global_goals, cfg.max_global_candidates)
+    return ctx.global_goals[idx], ["global"] * idx.size
+
+
+class _FrontierPlanner:
+    """Shared loop: per robot, score frontier candidates and let :meth:`choose` pick one."""
+
+    name = "frontier"
+
+    def __init__(self, config: PlannerConfig | None = None) -> None:
+        self.config = config or PlannerConfig()
+
+    def choose(
+        self, ctx: PlanContext, robot: RobotState, cands: tuple[Candidate, ...],
+        rng: np.random.Generator,
+    ) -> int | None:
+        raise NotImplementedError
+
+    def plan(
+        self, view: PlanningView, robots: Sequence[RobotState], rng: np.random.Generator
+    ) -> TeamPlan:
+        """One frontier per robot (see the module docstring)."""
+        ctx = PlanContext(view, self.config, robots)
+        ledger = ClaimLedger(ctx.value)  # never claimed: these baselines ignore IG overlap
+        plans: list[RobotPlan] = []
+        for robot in ctx.robots:
+            goals, kinds = _frontier_goals(ctx, robot)
+            cands = ctx.candidates(robot, ledger, goals, kinds)
+            best = self.choose(ctx, robot, cands, rng) if cands else None
+            plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
+        return TeamPlan(self.name, tuple(plans))
+
+
+class NearestFrontierPlanner(_FrontierPlanner):
+    """Each robot to its nearest reachable frontier (ties: first goal)."""
+
+    name = "nearest-frontier"
+
+    def choose(
+        self, ctx: PlanContext, robot: RobotState, cands: tuple[Candidate, ...],
+        rng: np.random.Generator,
+    ) -> int | None:
+        return int(np.argmin([c.length_m for c in cands]))
+
+
+class RandomFrontierPlanner(_FrontierPlanner):
+    """Each robot to a uniformly random reachable frontier (drawn from ``rng``)."""
+
+    name = "random-frontier"
+
+    def choose(
+        self, ctx: PlanContext, robot: RobotState, cands: tuple[Candidate, ...],
+        rng: np.random.Generator,
+    ) -> int | None:
+        return int(rng.integers(len(cands)))
+
+
+class CoordinatedFrontierPlanner(_FrontierPlanner):
+    """Burgard et al. 2005: utility minus normalised cost, utility discounted near taken goals."""
+
+    name = "coordinated-frontier"
+
+    def plan(
+        self, view: PlanningView, robots: Sequence[RobotState], rng: np.random.Generator
+    ) -> TeamPlan:
+        """Greedy assignment in rank order with utility discounting."""
+        ctx = PlanContext(view, self.config, robots)
+        ledger = ClaimLedger(ctx.value)
+        del rng
+        all_goals = ctx.local_goals if ctx.local_goals.shape[0] else ctx.global_goals
+        utility = np.ones(all_goals.shape[0])
+        res = view.frame.resolution_m
+        plans: list[RobotPlan] = []
+        for robot in ctx.robots:
+            goals, kinds = _frontier_goals(ctx, robot)
+            cands = ctx.candidates(robot, ledger, goals, kinds)
+            if not cands:
+                plans.append(plan_from_candidate(robot, cands, None, ctx.no_plan_reason(robot)))
+                continue
+            goal_idx = np.array([_index_of(all_goals, c.goal_cell) for c in cands])
+            lengths = np.array([c.length_m for c in cands])
+            v = lengths / max(float(lengths.max()), 1e-12)
+            best = int(np.argmax(utility[goal_idx] - _BURGARD_BETA * v))
+            plans.append(plan_from_candidate(robot, cands, best))
+            t = np.asarray(cands[best].goal_cell, dtype=np.float64)
+            d_m = np.hypot(*(all_goals - t).T) * res
+            utility = utility - np.clip(1.0 - d_m / robot.spec.range_m, 0.0, 1.0)
+        return TeamPlan(self.name, tuple(plans))
+
+
+def _index_of(goals: NDArray[np.int64], cell: tuple[int, int]) -> int:
+    hit = np.flatnonzero((goals[:, 0] == cell[0]) & (goals[:, 1] == cell[1]))
+    return int(hit[0])
+
+
+def boustrophedon_cells(cell: DecompCell, lane_cells: int) -> NDArray[np.int64]:
+    """Zig-zag corner cells ``(M, 2)`` through one decomposition cell.
+
+    Lanes are the columns ``cols[0] + lane/2, +lane, …`` (and the last column); each lane is
+    swept over its whole interval, alternating up and down, and the moves between lanes step
+    column by column inside the overlap of consecutive intervals, so every cell visited belongs
+    to the decomposition cell.
+
+    >>> import numpy as np
+    >>> c = DecompCell(0, np.arange(4), np.zeros(4, np.int64), np.full(4, 2), 12, (1.0, 1.5), None)
+    >>> boustrophedon_cells(c, 2).tolist()
+    [[0, 1], [2, 1], [2, 3], [0, 3]]
+    """
+    lane = max(1, int(lane_cells))
+    ncol = cell.cols.size
+    lanes = list(range(min(lane // 2, ncol - 1), ncol, lane))
+    if lanes[-1] != ncol - 1 and ncol - 1 - lanes[-1] > lane // 2:
+        lanes.append(ncol - 1)
+    lo, hi = cell.row_lo, cell.row_hi
+    pts: list[tuple[int, int]] = []
+    up = True
+    prev = lanes[0]
+    for k, j in enumerate(lanes):
+        if k > 0:  # walk from lane `prev` at row r to lane j inside the cell
+            r = pts[-1][0]
+            for i in range(prev, j):
+                a, b = max(lo[i], lo[i + 1]), min(hi[i], hi[i + 1])
+                r2 = int(min(max(r, a), b))
+                if r2 != r:
+                    pts.append((r, int(cell.cols[i])))
+                    pts.append((r2, int(cell.cols[i])))
+                    r = r2
+            pts.append((r, int(cell.cols[j])))
+        first, last = (lo[j], hi[j]) if up else (hi[j], lo[j])
+        if not pts or pts[-1] != (int(first), int(cell.cols[j])):
+            pts.append((int(first), int(cell.cols[j])))
+        pts.append((int(last), int(cell.cols[j])))
+        up = not up
+        prev = j
+    out = np.array(pts, dtype=np.int64).reshape(-1, 2)
+    keep = np.concatenate([[True], np.any(np.diff(out, axis=0) != 0, axis=1)])
+    result: NDArray[np.int64] = out[keep]
+    return result
+
+
+class LawnmowerPlanner:
+    """Boustrophedon coverage of the decomposition cells (see the module docstring)."""
+
+    name = "lawnmower"
+
+    def __init__(self, config: PlannerConfig | None = None) -> None:
+        self.config = config or PlannerConfig()
+
+    def plan(
+        self, view: PlanningView, robots: Sequence[RobotState], rng: np.random.Generator
+    ) -> TeamPlan:
+        """Robots in rank order take the next reachable cell in sweep order."""
+        del rng
+        ctx = PlanContext(view, self.config, robots)
+        ledger = ClaimLedger(ctx.value)
+        cells = ctx.decomposition.cells
+        taken: set[int] = set()
+        plans: list[RobotPlan] = []
+        for robot in ctx.robots:
+            h = ctx.half_width(robot)
+            sweeps = [boustrophedon_cells(c, 2 * h + 1) for c in cells]
+            entries = np.array([s[0] for s in sweeps], dtype=np.int64).reshape(-1, 2)
+            paths = ctx.search_paths(robot, entries)
+            order = [i for i in range(len(cells)) if i not in taken] + sorted(taken)
+            chosen = next((i for i in order if paths[i] is not None), None)
+            if chosen is None:
+                plans.append(plan_from_candidate(robot, (), None, ctx.no_plan_reason(robot)))
+                continue
+            taken.add(chosen)
+            path = paths[chosen]
+            assert path is not None
+            approach = ctx.waypoints(robot, path, entries[chosen])
+            sweep_xy = view.frame.cell_to_world(sweeps[chosen][1:])
+            wp = np.concatenate([approach, sweep_xy])
+            cand = ctx.score(robot, "global", entries[chosen], path, wp, ledger)
+            plans.append(plan_from_candidate(robot, (cand,), 0))
+        return TeamPlan(self.name, tuple(plans))

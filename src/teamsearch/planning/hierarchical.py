@@ -1,0 +1,76 @@
+"""The hierarchical information-theoretic team planner (Kim, Gupta & Sentis, Algorithm 1).
+
+    w_g ← waypoints of the vertical cell decomposition of M[m = 0.5]
+    w_l ← goals of the frontier clusters
+    for robots n = 1..N in rank order (1 = leader):
+        S_n ← paths from robot n to w_g ∪ w_l          (one multi-goal Dijkstra)
+        Ŝ_n ← reparameterize(S_n, speed_n, coverage_n)
+        U(s) = IG(s | S*_{1..n−1}) − w_c·|s|/v_n    for s ∈ Ŝ_n
+        s*_n ← argmax U;  claim the FOV union of s*_n for the robots below
+
+so a follower never gains from cells its leaders will already see, which spreads the team over
+the map (the hierarchical Bayesian model of eq. 3: each robot's decision is conditioned on the
+expected observations of the robots above it). The team objective is Σ_n U(s*_n) (eq. 6).
+
+Deterministic: ties in U go to the first candidate (global before local, nearer goals first).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from teamsearch.planning.candidates import PlanContext, argmax_utility, plan_from_candidate
+from teamsearch.planning.information import ClaimLedger
+from teamsearch.planning.types import PlannerConfig, PlanningView, RobotPlan, RobotState, TeamPlan
+
+__all__ = ["HierarchicalPlanner"]
+
+
+class HierarchicalPlanner:
+    """Algorithm 1. With ``coordinate=False`` every robot plans as if alone (``independent``).
+
+    Args:
+        config: planner options (default :class:`PlannerConfig`).
+        coordinate: whether followers skip the cells claimed by higher-ranked robots.
+        name: the registry name reported in :class:`TeamPlan`.
+
+    >>> from teamsearch.geometry import Frame
+    >>> from teamsearch.planning.types import RobotSpec
+    >>> occ = np.zeros((10, 10), np.int8); occ[:, 6:] = -1
+    >>> view = PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 10, 10), occ)
+    >>> robot = RobotState(RobotSpec("a", 1.0, 1.0, 2.0), 1.5, 4.5)
+    >>> plan = HierarchicalPlanner().plan(view, [robot], np.random.default_rng(0))
+    >>> plan.for_robot("a").status, plan.for_robot("a").information_gain_bits > 0
+    ('ok', True)
+    """
+
+    def __init__(
+        self, config: PlannerConfig | None = None, *, coordinate: bool = True,
+        name: str = "hierarchical",
+    ) -> None:
+        self.config = config or PlannerConfig()
+        self.coordinate = coordinate
+        self.name = name
+
+    def plan(
+        self, view: PlanningView, robots: Sequence[RobotState], rng: np.random.Generator
+    ) -> TeamPlan:
+        """One path per robot; ``rng`` is unused (the planner is deterministic).
+
+        Raises:
+            PlanningError: a robot starts outside the map or inside a known obstacle, or two
+                robots share a name.
+        """
+        del rng
+        ctx = PlanContext(view, self.config, robots)
+        ledger = ClaimLedger(ctx.value)
+        plans: list[RobotPlan] = []
+        for robot in ctx.robots:
+            cands = ctx.candidates(robot, ledger)
+            best = argmax_utility(cands)
+            plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
+            if best is not None and self.coordinate:
+                ctx.claim(robot, cands[best], ledger)
+        return TeamPlan(self.name, tuple(plans))

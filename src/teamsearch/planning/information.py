@@ -1,0 +1,215 @@
+"""Information gain of a sampled path, eq. (7) of Kim, Gupta & Sentis.
+
+    IG(s) = Σ_{j ∈ ∪_i FOV(s^i) \\ C} v_j
+
+where s^i are the path samples (:mod:`teamsearch.planning.reparam`), FOV(s^i) the square field of
+view centred on the sample's cell, C the cells already claimed by higher-ranked robots' chosen
+paths and v_j the per-cell value:
+
+- ``occupancy`` objective (the paper): v_j = H(m_j) = −p log₂ p − (1−p) log₂(1−p), bits;
+- ``target`` objective: v_j = Pd · p(x = j), the target-belief mass the path would observe
+  times the detection probability (the expected probability of detecting the target).
+
+Each cell counts once even when several samples see it (the union, not the sum the paper's
+approximation writes, which double counts overlapping squares). The FOV is the sensor's square
+WITHOUT occlusion: planning is optimistic about what walls hide, as in the paper.
+
+The square of half-width h cells around cell (r, c) is rows r−h..r+h × cols c−h..c+h clipped to
+the grid, with h = ⌊fov_half_width_m / resolution_m⌋ (cells whose centre is within the half-width).
+
+Evaluation uses per-row prefix sums P[r, c] = Σ_{c' < c} v_{r,c'}·[not claimed]: a candidate's
+union is merged row by row into disjoint column intervals, each summed in O(1), so one candidate
+costs O(K·(2h+1)) for K samples instead of O(K·(2h+1)²) cell visits.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["ClaimLedger", "fov_half_width_cells", "fov_mask", "information_gain"]
+
+
+def fov_half_width_cells(fov_half_width_m: float, resolution_m: float) -> int:
+    """h = ⌊fov_half_width_m / resolution_m⌋ (tolerant to rounding), cells.
+
+    >>> fov_half_width_cells(1.0, 0.5), fov_half_width_cells(0.3, 0.1)
+    (2, 3)
+    """
+    if not (math.isfinite(fov_half_width_m) and fov_half_width_m >= 0):
+        raise ValueError(f"fov_half_width_m must be finite and ≥ 0, got {fov_half_width_m!r}")
+    return math.floor(fov_half_width_m / resolution_m + 1e-9)
+
+
+def _as_cells(samples_cells: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    c = np.asarray(samples_cells, dtype=np.int64).reshape(-1, 2)
+    order = np.argsort(c[:, 1], kind="stable")  # kernels expect samples sorted by column
+    return np.ascontiguousarray(c[order, 0]), np.ascontiguousarray(c[order, 1])
+
+
+@nb.njit(cache=True)
+def _row_prefix(value: NDArray[np.float64], claimed: NDArray[np.bool_]) -> NDArray[np.float64]:
+    rows, cols = value.shape
+    p = np.zeros((rows, cols + 1))
+    for r in range(rows):
+        acc = 0.0
+        for c in range(cols):
+            if not claimed[r, c]:
+                acc += value[r, c]
+            p[r, c + 1] = acc
+    return p
+
+
+@nb.njit(cache=True)
+def _union_gain(
+    prefix: NDArray[np.float64], rs: NDArray[np.int64], cs: NDArray[np.int64], h: int
+) -> float:
+    """Σ over the union of squares of prefix-row differences; samples sorted by column."""
+    rows = prefix.shape[0]
+    cols = prefix.shape[1] - 1
+    k = rs.size
+    if k == 0:
+        return 0.0
+    r0 = max(0, rs.min() - h)
+    r1 = min(rows - 1, rs.max() + h)
+    total = 0.0
+    for r in range(r0, r1 + 1):
+        lo_run = -1
+        hi_run = -2
+        for i in range(k):
+            if abs(r - rs[i]) > h:
+                continue
+            lo = max(0, cs[i] - h)
+            hi = min(cols - 1, cs[i] + h)
+            if lo > hi:
+                continue
+            if lo > hi_run + 1:
+                if hi_run >= lo_run >= 0:
+                    total += prefix[r, hi_run + 1] - prefix[r, lo_run]
+                lo_run = lo
+                hi_run = hi
+            elif hi > hi_run:
+                hi_run = hi
+        if hi_run >= lo_run >= 0:
+            total += prefix[r, hi_run + 1] - prefix[r, lo_run]
+    return total
+
+
+@nb.njit(cache=True)
+def _paint_union(
+    mask: NDArray[np.bool_], rs: NDArray[np.int64], cs: NDArray[np.int64], h: int
+) -> None:
+    rows, cols = mask.shape
+    for i in range(rs.size):
+        for r in range(max(0, rs[i] - h), min(rows, rs[i] + h + 1)):
+            for c in range(max(0, cs[i] - h), min(cols, cs[i] + h + 1)):
+                mask[r, c] = True
+
+
+@nb.njit(cache=True)
+def _claim(
+    prefix: NDArray[np.float64], claimed: NDArray[np.bool_], value: NDArray[np.float64],
+    rs: NDArray[np.int64], cs: NDArray[np.int64], h: int,
+) -> None:
+    """Mark the union claimed and rebuild the prefix rows it touches."""
+    if rs.size == 0:
+        return
+    _paint_union(claimed, rs, cs, h)
+    rows, cols = value.shape
+    c0 = max(0, cs.min() - h)
+    for r in range(max(0, rs.min() - h), min(rows, rs.max() + h + 1)):
+        acc = prefix[r, c0]
+        for c in range(c0, cols):
+            if not claimed[r, c]:
+                acc += value[r, c]
+            prefix[r, c + 1] = acc
+
+
+def fov_mask(
+    samples_cells: ArrayLike, half_width_cells: int, shape: tuple[int, int]
+) -> NDArray[np.bool_]:
+    """Union of the FOV squares of half-width h around the sample cells, as a boolean grid.
+
+    >>> fov_mask([[1, 1]], 1, (3, 4)).astype(int).tolist()
+    [[1, 1, 1, 0], [1, 1, 1, 0], [1, 1, 1, 0]]
+    """
+    if half_width_cells < 0:
+        raise ValueError(f"half_width_cells must be ≥ 0, got {half_width_cells!r}")
+    mask = np.zeros(shape, dtype=bool)
+    rs, cs = _as_cells(samples_cells)
+    _paint_union(mask, rs, cs, int(half_width_cells))
+    return mask
+
+
+def information_gain(
+    samples_cells: ArrayLike,
+    half_width_cells: int,
+    value_grid: NDArray[np.float64],
+    claimed_mask: NDArray[np.bool_] | None = None,
+) -> float:
+    """IG(s): the value summed over the union of FOV squares, skipping claimed cells.
+
+    Args:
+        samples_cells: ``(K, 2)`` ``[row, col]`` of the path samples.
+        half_width_cells: h, the FOV half-width in cells (≥ 0).
+        value_grid: per-cell value v_j ≥ 0 (entropy in bits, or target mass).
+        claimed_mask: cells already claimed by higher-ranked robots, or None.
+
+    Returns:
+        IG in the unit of ``value_grid`` (bits for entropy), ≥ 0.
+
+    >>> v = np.ones((4, 4))
+    >>> information_gain([[1, 1], [1, 2]], 1, v)   # two overlapping 3x3 squares: 12 cells
+    12.0
+    >>> claimed = np.zeros((4, 4), bool); claimed[0, :] = True
+    >>> information_gain([[1, 1], [1, 2]], 1, v, claimed)
+    8.0
+    """
+    value = np.ascontiguousarray(value_grid, dtype=np.float64)
+    if half_width_cells < 0:
+        raise ValueError(f"half_width_cells must be ≥ 0, got {half_width_cells!r}")
+    claimed = (
+        np.zeros(value.shape, dtype=bool) if claimed_mask is None
+        else np.ascontiguousarray(claimed_mask, dtype=bool)
+    )
+    if claimed.shape != value.shape:
+        raise ValueError(f"claimed_mask shape {claimed.shape} != value shape {value.shape}")
+    rs, cs = _as_cells(samples_cells)
+    return float(_union_gain(_row_prefix(value, claimed), rs, cs, int(half_width_cells)))
+
+
+class ClaimLedger:
+    """The cells claimed so far during one team plan, with fast IG queries.
+
+    Holds the row prefix sums of the value grid with claimed cells zeroed; :meth:`claim` adds a
+    chosen path's FOV union and rebuilds only the rows it touches. Used inside one planning call;
+    the value grid is copied, never modified.
+
+    >>> led = ClaimLedger(np.ones((4, 4)))
+    >>> led.gain([[1, 1]], 1)
+    9.0
+    >>> led.claim([[1, 1]], 1); led.gain([[1, 2]], 1)
+    3.0
+    """
+
+    def __init__(self, value_grid: NDArray[np.float64]) -> None:
+        self.value = np.array(value_grid, dtype=np.float64, copy=True, order="C")
+        if self.value.ndim != 2:
+            raise ValueError("value_grid must be 2-D")
+        if self.value.size and (not np.all(np.isfinite(self.value)) or self.value.min() < 0):
+            raise ValueError("value_grid must be finite and ≥ 0")
+        self.claimed = np.zeros(self.value.shape, dtype=bool)
+        self._prefix = _row_prefix(self.value, self.claimed)
+
+    def gain(self, samples_cells: ArrayLike, half_width_cells: int) -> float:
+        """IG of the samples given the cells claimed so far."""
+        rs, cs = _as_cells(samples_cells)
+        return float(_union_gain(self._prefix, rs, cs, int(half_width_cells)))
+
+    def claim(self, samples_cells: ArrayLike, half_width_cells: int) -> None:
+        """Add the FOV union of the samples to the claimed cells."""
+        rs, cs = _as_cells(samples_cells)
+        _claim(self._prefix, self.claimed, self.value, rs, cs, int(half_width_cells))

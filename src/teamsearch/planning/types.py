@@ -1,0 +1,432 @@
+"""Value types of the planning layer: robots, the planner's input view, config and results.
+
+Everything here is frozen; arrays are stored as read-only copies so that a plan can be kept,
+compared and visualised after the maps it came from have moved on.
+
+The utility the planners maximise (Kim, Gupta & Sentis, eq. 6) is, per robot and candidate path s,
+
+    U(s) = IG(s) − w_c · |s| / v_max
+
+with IG(s) in bits (eq. 7, see :mod:`teamsearch.planning.information`), |s| the path length in
+metres, v_max the robot's top speed in m/s and w_c (``travel_cost_weight``) in bits per second,
+so that c(s) = w_c · |s| / v_max is the travel time priced in bits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from teamsearch.geometry.frame import Frame
+from teamsearch.maps.grid import OccupancyMap
+
+if TYPE_CHECKING:
+    from teamsearch.planning.paths import GridPath
+
+Objective = Literal["occupancy", "target"]
+CandidateKind = Literal["global", "local"]
+PlanStatus = Literal["ok", "no-plan"]
+
+__all__ = [
+    "Candidate",
+    "Objective",
+    "Planner",
+    "PlannerConfig",
+    "PlanningView",
+    "RobotPlan",
+    "RobotSpec",
+    "RobotState",
+    "TeamPlan",
+]
+
+
+def _frozen_array(a: ArrayLike, dtype: Any, *, shape2: bool = False) -> NDArray[Any]:
+    """A read-only C-contiguous copy of ``a`` (``(N, 2)`` when ``shape2``)."""
+    out = np.array(a, dtype=dtype, copy=True)
+    if shape2:
+        out = out.reshape(-1, 2)
+    out = np.ascontiguousarray(out)
+    out.setflags(write=False)
+    return out
+
+
+def _positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """What the planner needs to know about one robot (its "sensing capabilities" C_i).
+
+    Attributes:
+        name: unique robot name, used in plans and messages.
+        max_speed_mps: top speed v_max, m/s (> 0); sets the sample spacing ds = v·Δt.
+        fov_half_width_m: half the side of the square field of view, metres (≥ 0).
+        range_m: sensor range, metres (> 0); the Burgard baseline uses it as visibility radius.
+        radius_m: footprint radius, metres (≥ 0); obstacles are inflated by it.
+        rank: place in the hierarchy, 1 = leader; lower ranks plan first.
+        detection_probability: Pd of the target detector, scales the ``target`` objective.
+
+    >>> RobotSpec("r1", 1.0, 1.0, 2.0, 0.2, rank=1).rank
+    1
+    """
+
+    name: str
+    max_speed_mps: float
+    fov_half_width_m: float
+    range_m: float
+    radius_m: float = 0.0
+    rank: int = 1
+    detection_probability: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.name:
+            raise ValueError("RobotSpec.name must be non-empty")
+        _positive("max_speed_mps", self.max_speed_mps)
+        _positive("range_m", self.range_m)
+        for key in ("fov_half_width_m", "radius_m"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{key} must be finite and ≥ 0, got {v!r}")
+        if int(self.rank) != self.rank or self.rank < 1:
+            raise ValueError(f"rank must be an integer ≥ 1, got {self.rank!r}")
+        if not 0.0 <= self.detection_probability <= 1.0:
+            raise ValueError(
+                f"detection_probability must lie in [0, 1], got {self.detection_probability!r}"
+            )
+
+
+@dataclass(frozen=True)
+class RobotState:
+    """A robot's pose at planning time: world position in metres, heading in radians."""
+
+    spec: RobotSpec
+    x_m: float
+    y_m: float
+    theta_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.x_m) and math.isfinite(self.y_m)):
+            raise ValueError(f"robot {self.spec.name!r}: position must be finite")
+
+    @property
+    def name(self) -> str:
+        """The robot's name (``spec.name``)."""
+        return self.spec.name
+
+    @property
+    def xy(self) -> tuple[float, float]:
+        """``(x_m, y_m)``."""
+        return (self.x_m, self.y_m)
+
+
+@dataclass(frozen=True)
+class PlanningView:
+    """The planner's frozen input: what the team knows at planning time.
+
+    Attributes:
+        frame: the grid placement shared by every array below.
+        known: the current occupancy estimate (-1 unknown, 0 free, 100 occupied); unknown cells
+            form the paper's M[m = 0.5].
+        entropy_bits: binary occupancy entropy per cell, bits in [0, 1] (the value of the
+            ``occupancy`` objective, eq. 7).
+        target_probability: target belief p(x) per cell (sums to ≤ 1), or None; the value of
+            the ``target`` objective.
+
+    >>> f = Frame(0.0, 0.0, 1.0, 2, 2)
+    >>> v = PlanningView.from_arrays(f, np.array([[0, -1], [0, 100]]))
+    >>> v.entropy_bits.tolist()
+    [[0.0, 1.0], [0.0, 0.0]]
+    """
+
+    frame: Frame
+    known: OccupancyMap
+    entropy_bits: NDArray[np.float64]
+    target_probability: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        if self.known.frame != self.frame:
+            raise ValueError("PlanningView: known.frame differs from frame")
+        ent = _frozen_array(self.entropy_bits, np.float64)
+        if ent.shape != self.frame.shape:
+            raise ValueError(f"entropy_bits shape {ent.shape} != frame shape {self.frame.shape}")
+        if ent.size and not (np.all(np.isfinite(ent)) and ent.min() >= 0.0):
+            raise ValueError("entropy_bits must be finite and ≥ 0")
+        object.__setattr__(self, "entropy_bits", ent)
+        if self.target_probability is not None:
+            tp = _frozen_array(self.target_probability, np.float64)
+            if tp.shape != self.frame.shape:
+                raise ValueError(
+                    f"target_probability shape {tp.shape} != frame shape {self.frame.shape}"
+                )
+            if tp.size and not (np.all(np.isfinite(tp)) and tp.min() >= 0.0):
+                raise ValueError("target_probability must be finite and ≥ 0")
+            object.__setattr__(self, "target_probability", tp)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        frame: Frame,
+        occupancy: ArrayLike,
+        *,
+        entropy_bits: ArrayLike | None = None,
+        target_probability: ArrayLike | None = None,
+    ) -> PlanningView:
+        """A view from a plain occupancy array; entropy defaults to 1 bit per unknown cell."""
+        known = OccupancyMap(frame, np.asarray(occupancy, dtype=np.int8), "<planning view>")
+        ent = known.unknown_mask.astype(np.float64) if entropy_bits is None else entropy_bits
+        tp = None if target_probability is None else np.asarray(target_probability, np.float64)
+        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp)
+
+    @classmethod
+    def from_maps(cls, grid_map: Any, belief: Any | None = None) -> PlanningView:
+        """Build the view from an ``OccupancyGridMap`` and optionally a ``TargetBelief``.
+
+        Args:
+            grid_map: anything with ``.frame``, ``.to_occupancy_map() -> OccupancyMap`` and
+                ``.entropy_bits() -> float grid`` (``teamsearch.maps.logodds.OccupancyGridMap``).
+            belief: anything with ``.probabilities`` on the same frame (``TargetBelief``).
+        """
+        known = grid_map.to_occupancy_map()
+        ent = np.asarray(grid_map.entropy_bits(), dtype=np.float64)
+        tp = None if belief is None else np.asarray(belief.probabilities, dtype=np.float64)
+        return cls(known.frame, known, ent, tp)
+
+    def value_grid(self, objective: Objective) -> NDArray[np.float64]:
+        """The per-cell value IG sums: entropy (bits) or target probability mass."""
+        if objective == "occupancy":
+            return self.entropy_bits
+        if self.target_probability is None:
+            raise ValueError("objective 'target' needs a PlanningView with target_probability")
+        return self.target_probability
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Options shared by every planner (validated on construction).
+
+    Attributes:
+        objective: ``"occupancy"`` (the paper: occupancy entropy, eq. 7, bits) or ``"target"``
+            (target-belief probability mass the path would observe, scaled by Pd).
+        horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
+            sampled for IG.
+        sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
+        travel_cost_weight: w_c in c(s) = w_c·|s|/v_max, bits per second of travel (≥ 0).
+        min_frontier_cells: frontier clusters smaller than this are dropped.
+        frontier_tile_m: kept clusters are split by square tiles of this side, metres, so a
+            long frontier offers several local goals; None: one FOV (2·half-width) of the
+            widest robot.
+        frontier_adjacency: 4 or 8, how a free cell must touch an unknown one to be a frontier.
+        unknown_cost: per-cell cost multiplier (≥ 1) of unknown cells in the search, ``inf``
+            to forbid them (robots then plan only through known free space).
+        inflation_radius_m: obstacle inflation, metres; ``None`` uses each robot's radius.
+        max_global_candidates: cap on decomposition waypoints scored per robot (nearest first).
+        max_local_candidates: cap on frontier goals scored per robot (nearest first).
+        max_search_cells: when the map has more cells than this, the path search runs on a
+            grid coarsened by the smallest integer factor that brings it under the cap (blocked
+            if any fine cell is blocked, so coarse paths stay collision-free); IG is always
+            evaluated on the full-resolution grid.
+        search_downsample: force this coarsening factor instead (1 = exact search).
+        search_radius_factor: each robot's search first stops at a path cost of
+            factor · v_max · h metres (the horizon is all IG can use; farther goals only cost
+            more); only when no goal lies within it is the whole map searched (> 0).
+
+    >>> PlannerConfig(horizon_s=5.0).horizon_s
+    5.0
+    >>> PlannerConfig(sample_dt_s=0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: PlannerConfig.sample_dt_s must be a finite number > 0, got 0.0
+    """
+
+    objective: Objective = "occupancy"
+    horizon_s: float = 10.0
+    sample_dt_s: float = 1.0
+    travel_cost_weight: float = 1.0
+    min_frontier_cells: int = 3
+    frontier_tile_m: float | None = None
+    frontier_adjacency: int = 8
+    unknown_cost: float = 2.0
+    inflation_radius_m: float | None = None
+    max_global_candidates: int = 24
+    max_local_candidates: int = 24
+    max_search_cells: int = 65_536
+    search_downsample: int | None = None
+    search_radius_factor: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.objective not in ("occupancy", "target"):
+            raise ValueError(
+                f"PlannerConfig.objective must be 'occupancy' or 'target', got {self.objective!r}"
+            )
+        for key in ("horizon_s", "sample_dt_s", "search_radius_factor"):
+            try:
+                _positive(key, getattr(self, key))
+            except ValueError as e:
+                raise ValueError(f"PlannerConfig.{e}") from None
+        w = self.travel_cost_weight
+        if not (math.isfinite(w) and w >= 0):
+            raise ValueError(f"PlannerConfig.travel_cost_weight must be finite and ≥ 0, got {w!r}")
+        if self.frontier_adjacency not in (4, 8):
+            raise ValueError(
+                f"PlannerConfig.frontier_adjacency must be 4 or 8, got {self.frontier_adjacency!r}"
+            )
+        if math.isnan(self.unknown_cost) or self.unknown_cost < 1.0:
+            raise ValueError(
+                f"PlannerConfig.unknown_cost must be ≥ 1 (or inf), got {self.unknown_cost!r}"
+            )
+        t = self.frontier_tile_m
+        if t is not None and not (math.isfinite(t) and t > 0):
+            raise ValueError(f"PlannerConfig.frontier_tile_m must be > 0 or None, got {t!r}")
+        r = self.inflation_radius_m
+        if r is not None and not (math.isfinite(r) and r >= 0):
+            raise ValueError(f"PlannerConfig.inflation_radius_m must be ≥ 0 or None, got {r!r}")
+        for key in ("min_frontier_cells", "max_global_candidates", "max_local_candidates",
+                    "max_search_cells"):
+            v = getattr(self, key)
+            if int(v) != v or v < 1:
+                raise ValueError(f"PlannerConfig.{key} must be an integer ≥ 1, got {v!r}")
+        d = self.search_downsample
+        if d is not None and (int(d) != d or d < 1):
+            raise ValueError(f"PlannerConfig.search_downsample must be an integer ≥ 1, got {d!r}")
+
+    def downsample_for(self, shape: tuple[int, int]) -> int:
+        """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
+
+        >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000))
+        10
+        """
+        if self.search_downsample is not None:
+            return int(self.search_downsample)
+        n = shape[0] * shape[1]
+        f = 1
+        while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
+            f += 1
+        return f if n > self.max_search_cells else 1
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One scored candidate path of one robot.
+
+    Attributes:
+        kind: ``"global"`` (cell-decomposition waypoint) or ``"local"`` (frontier goal).
+        goal_cell: ``(row, col)`` of the goal on the view's frame.
+        path: the grid path found by the search (on the search grid, see ``waypoints_xy``).
+        waypoints_xy: ``(N, 2)`` world ``[x, y]`` of the path, metres; the first row is the
+            robot's own position.
+        samples_xy: ``(K, 2)`` world points every ds along the first v_max·h metres (start
+            excluded), where IG is evaluated.
+        information_gain_bits: IG(s), bits (``target`` objective: probability mass × Pd).
+        cost: c(s) = w_c·|s|/v_max, in the same unit as IG.
+        utility: U(s) = IG(s) − c(s).
+        length_m: |s|, metres.
+    """
+
+    kind: CandidateKind
+    goal_cell: tuple[int, int]
+    path: GridPath | None
+    waypoints_xy: NDArray[np.float64]
+    samples_xy: NDArray[np.float64]
+    information_gain_bits: float
+    cost: float
+    utility: float
+    length_m: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "waypoints_xy", _frozen_array(self.waypoints_xy, np.float64,
+                                                               shape2=True))
+        object.__setattr__(self, "samples_xy", _frozen_array(self.samples_xy, np.float64,
+                                                             shape2=True))
+
+
+@dataclass(frozen=True)
+class RobotPlan:
+    """The plan of one robot.
+
+    Attributes:
+        robot: robot name.
+        status: ``"ok"`` or ``"no-plan"`` (then ``reason`` says why and the path is empty).
+        reason: empty when ok.
+        waypoints_xy: ``(N, 2)`` world path, metres, starting at the robot (empty if no plan).
+        goal_xy: world ``(x, y)`` of the goal, or None.
+        utility: U(s*) of the chosen path (0 when no plan).
+        information_gain_bits: IG(s*) (0 when no plan).
+        cost: c(s*) (0 when no plan).
+        candidates: every candidate scored for this robot, in scoring order.
+        chosen: index of the chosen candidate in ``candidates``, or None.
+    """
+
+    robot: str
+    status: PlanStatus
+    reason: str = ""
+    waypoints_xy: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    goal_xy: tuple[float, float] | None = None
+    utility: float = 0.0
+    information_gain_bits: float = 0.0
+    cost: float = 0.0
+    candidates: tuple[Candidate, ...] = ()
+    chosen: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.status not in ("ok", "no-plan"):
+            raise ValueError(f"RobotPlan.status must be 'ok' or 'no-plan', got {self.status!r}")
+        object.__setattr__(self, "waypoints_xy", _frozen_array(self.waypoints_xy, np.float64,
+                                                               shape2=True))
+
+    @property
+    def ok(self) -> bool:
+        """True when the robot has a path."""
+        return self.status == "ok"
+
+    @property
+    def chosen_candidate(self) -> Candidate | None:
+        """The chosen :class:`Candidate`, or None."""
+        return None if self.chosen is None else self.candidates[self.chosen]
+
+
+@dataclass(frozen=True)
+class TeamPlan:
+    """One plan per robot, in rank order, from the planner named ``planner``."""
+
+    planner: str
+    plans: tuple[RobotPlan, ...]
+
+    def for_robot(self, name: str) -> RobotPlan:
+        """The plan of robot ``name``; KeyError if it is not in the team."""
+        for p in self.plans:
+            if p.robot == name:
+                return p
+        raise KeyError(f"no plan for robot {name!r}; robots: {[p.robot for p in self.plans]}")
+
+    @property
+    def total_information_gain_bits(self) -> float:
+        """Σ_i IG(s*_i) over the robots with a plan."""
+        return float(sum(p.information_gain_bits for p in self.plans))
+
+    @property
+    def total_utility(self) -> float:
+        """Σ_i U(s*_i), the paper's team objective (eq. 6)."""
+        return float(sum(p.utility for p in self.plans))
+
+
+@runtime_checkable
+class Planner(Protocol):
+    """What the simulator, CLI and ROS node call: one team plan from one view.
+
+    Robots are planned in ``spec.rank`` order (1 = leader, ties by name).
+    """
+
+    name: str
+
+    def plan(
+        self, view: PlanningView, robots: Sequence[RobotState], rng: np.random.Generator
+    ) -> TeamPlan:
+        """Plan one path per robot."""
+        ...
