@@ -1,1 +1,27 @@
-"""teamsearch.control."""
+"""teamsearch.control: local controllers (the Dynamic Window Approach) and unicycle kinematics."""
+
+from teamsearch.control.dwa import (
+    ClearanceField,
+    ControlCommand,
+    Controller,
+    DWACommand,
+    DWAConfig,
+    DWAController,
+    UnicycleState,
+    dwa_step,
+    dynamic_window,
+    unicycle_step,
+)
+
+__all__ = [
+    "ClearanceField",
+    "ControlCommand",
+    "Controller",
+    "DWACommand",
+    "DWAConfig",
+    "DWAController",
+    "UnicycleState",
+    "dwa_step",
+    "dynamic_window",
+    "unicycle_step",
+]

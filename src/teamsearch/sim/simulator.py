@@ -1,0 +1,679 @@
+"""The multi-robot search simulator: true world, robots, target, shared map and belief.
+
+Each :meth:`Simulator.step` of ``dt_s`` seconds runs, as in the paper's simulations:
+
+1. **control** — every robot's controller (DWA by default) picks ``(v, ω)`` toward its path's
+   next waypoint, avoiding the KNOWN obstacles and the other robots; the unicycle moves. A move
+   whose end cell is occupied in the TRUE map (or off the map) is rejected and counted as a
+   collision (the design keeps this at 0).
+2. **target** — the true target moves (static, constant velocity reflecting off walls, or
+   random waypoints along shortest paths).
+3. **sense** — every robot's :class:`~teamsearch.sensing.RaySensor` observes the true map and
+   the target.
+4. **fuse** — all observations update the shared log-odds map and the target belief:
+   ``b⁻ = predict(b, assumed motion)``, ``b ∝ b⁻ Π_i P(z_i | x)`` (eqs. 1–2); in continuous
+   mode the map certainty decays toward 0.5 with the configured half-life.
+5. **detect** — a true detection ends a one-time search; false alarms are counted.
+6. **replan** — the team is replanned (``planner.plan`` on a
+   :class:`~teamsearch.planning.types.PlanningView`) when a robot reaches its goal, its path
+   becomes blocked on the known map, its controller is stuck, or every ``replan_period_s``.
+
+Randomness: ``SeedSequence(seed)`` spawns the children ``placement``, ``target``, ``sensors``
+(one grandchild per robot) and ``planner``, so the same seed gives the same episode, and
+episodes with the same seed share starts and target across planners (paired comparisons).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teamsearch.belief import (
+    ConstantVelocityMotion,
+    MotionModel,
+    RandomWalkMotion,
+    StaticMotion,
+    TargetBelief,
+)
+from teamsearch.control.dwa import (
+    ClearanceField,
+    Controller,
+    DWAConfig,
+    DWAController,
+    UnicycleState,
+    unicycle_step,
+)
+from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
+from teamsearch.sensing import Observation, RaySensor, SensorSpec
+from teamsearch.sim.config import AgentSpec, ScenarioSpec, fits_mask, reachable_region
+from teamsearch.sim.metrics import (
+    EpisodeResult,
+    History,
+    PlanEvent,
+    Snapshot,
+    coverage_efficiency,
+    coverage_lower_bound_s,
+)
+
+__all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
+
+ControllerFactory = Callable[[AgentSpec, ScenarioSpec], Controller]
+
+
+# ============================================================================ placement
+@dataclass(frozen=True)
+class Placement:
+    """Initial poses ``(N, 3)`` ``[x, y, θ]`` in rank order and the target start ``(x, y)``."""
+
+    poses: NDArray[np.float64]
+    target_xy: tuple[float, float]
+
+
+def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
+    """Fill in random starts and target: reachable free cells drawn from ``rng``.
+
+    A random robot start is a cell its disc fits in, in the searched region, at least
+    ``r_i + r_j + 0.1`` m from the robots placed before it. A random target lies in the
+    region's free space outside every robot's initial field of view (unless the scenario's
+    ``min_start_distance_m`` says otherwise or no such cell exists).
+    """
+    m = spec.true_map
+    frame = m.frame
+    region = reachable_region(m, spec.agents, spec.agents_start_cell_hint())
+    cx, cy = frame.cell_centers()
+    poses = np.zeros((len(spec.agents), 3))
+    for i, a in enumerate(spec.agents):
+        if a.start_xy_m is not None:
+            x, y = a.start_xy_m
+        else:
+            ok = region & fits_mask(m, a.radius_m + 0.05)
+            if not ok.any():
+                ok = region & fits_mask(m, a.radius_m)
+            for j in range(i):
+                d = np.hypot(cx - poses[j, 0], cy - poses[j, 1])
+                far = ok & (d >= a.radius_m + spec.agents[j].radius_m + 0.1)
+                ok = far if far.any() else ok
+            cells = np.argwhere(ok)
+            r, c = cells[int(rng.integers(len(cells)))]
+            x, y = float(cx[r, c]), float(cy[r, c])
+        th = a.start_theta_rad if a.start_theta_rad is not None else float(
+            rng.uniform(-math.pi, math.pi))
+        poses[i] = (x, y, th)
+    t = spec.target
+    if t.start_xy_m is not None:
+        target = t.start_xy_m
+    else:
+        ok = region & m.passable()
+        hidden = ok.copy()
+        for i, a in enumerate(spec.agents):
+            if t.min_start_distance_m is not None:
+                hidden &= np.hypot(cx - poses[i, 0], cy - poses[i, 1]) >= t.min_start_distance_m
+            else:
+                inside = (np.abs(cx - poses[i, 0]) <= a.fov_half_width_m) & (
+                    np.abs(cy - poses[i, 1]) <= a.fov_half_width_m)
+                hidden &= ~inside
+        cells = np.argwhere(hidden if hidden.any() else ok)
+        r, c = cells[int(rng.integers(len(cells)))]
+        target = (float(cx[r, c]), float(cy[r, c]))
+    return Placement(poses, (float(target[0]), float(target[1])))
+
+
+# ============================================================================ the true target
+class _TrueTarget:
+    """The true target's motion (the robots never see this object)."""
+
+    def __init__(self, spec: ScenarioSpec, xy: tuple[float, float], rng: np.random.Generator):
+        self._spec = spec
+        self._rng = rng
+        self._passable = spec.true_map.passable()
+        self.xy = np.array(xy, dtype=np.float64)
+        heading = spec.target.heading_rad
+        if heading is None:
+            heading = float(rng.uniform(-math.pi, math.pi))
+        self._v = spec.target.speed_mps * np.array([math.cos(heading), math.sin(heading)])
+        self._path: NDArray[np.float64] = np.zeros((0, 2))
+        region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        self._goals = np.argwhere(region & self._passable)
+
+    def _free(self, xy: NDArray[np.float64]) -> bool:
+        frame = self._spec.true_map.frame
+        cells, inside = frame.world_to_cell_masked(xy.reshape(1, 2))
+        return bool(inside[0]) and bool(self._passable[cells[0, 0], cells[0, 1]])
+
+    def step(self, dt_s: float) -> None:
+        motion = self._spec.target.motion
+        if motion == "static" or self._spec.target.speed_mps == 0.0:
+            return
+        if motion == "constant-velocity":
+            nxt = self.xy + self._v * dt_s
+            if not self._free(nxt):
+                # Reflect: flip the component(s) whose move alone hits the wall.
+                flip_x = not self._free(self.xy + np.array([self._v[0] * dt_s, 0.0]))
+                flip_y = not self._free(self.xy + np.array([0.0, self._v[1] * dt_s]))
+                if not (flip_x or flip_y):
+                    flip_x = flip_y = True
+                self._v = self._v * np.array([-1.0 if flip_x else 1.0, -1.0 if flip_y else 1.0])
+                nxt = self.xy + self._v * dt_s
+            if self._free(nxt):
+                self.xy = nxt
+            return
+        self._waypoint_step(dt_s)
+
+    def _waypoint_step(self, dt_s: float) -> None:
+        from teamsearch.planning.paths import shortest_path
+
+        frame = self._spec.true_map.frame
+        budget = self._spec.target.speed_mps * dt_s
+        for _ in range(4):
+            if len(self._path) == 0:
+                start = frame.point_to_cell(float(self.xy[0]), float(self.xy[1]))
+                goal = self._goals[int(self._rng.integers(len(self._goals)))]
+                path = shortest_path(self._passable, start, (int(goal[0]), int(goal[1])))
+                if path is None or len(path.cells) < 2:
+                    return
+                self._path = frame.cell_to_world(path.cells[1:])
+            while budget > 0 and len(self._path):
+                d = self._path[0] - self.xy
+                n = float(np.hypot(d[0], d[1]))
+                if n <= budget:
+                    self.xy = self._path[0].copy()
+                    self._path = self._path[1:]
+                    budget -= n
+                else:
+                    self.xy = self.xy + d / n * budget
+                    budget = 0.0
+            if budget <= 0:
+                return
+
+
+# ============================================================================ robots
+@dataclass
+class Robot:
+    """A simulated robot: its spec, current unicycle state, sensor, controller and plan."""
+
+    spec: AgentSpec
+    state: UnicycleState
+    sensor: RaySensor
+    controller: Controller
+    rng: np.random.Generator
+    planning_spec: RobotSpec
+    path_length_m: float = 0.0
+    has_plan: bool = False
+    goal_xy: tuple[float, float] | None = None
+
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+        return self.spec.name
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """What one :meth:`Simulator.step` did."""
+
+    time_s: float
+    detected: bool
+    false_alarms: int
+    collisions: int
+    replanned: bool
+    done: bool
+
+
+def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
+    """A :class:`DWAController` from the agent's limits and the scenario's control tuning."""
+    c = spec.control
+    cfg = DWAConfig(
+        max_speed_mps=agent.max_speed_mps,
+        max_yaw_rate_rps=agent.max_yaw_rate_rps,
+        max_accel_mps2=agent.max_accel_mps2,
+        max_yaw_accel_rps2=agent.max_yaw_accel_rps2,
+        dt_s=spec.dt_s,
+        predict_time_s=c.predict_time_s,
+        v_samples=c.v_samples,
+        omega_samples=c.omega_samples,
+        heading_weight=c.heading_weight,
+        clearance_weight=c.clearance_weight,
+        speed_weight=c.speed_weight,
+        progress_weight=c.progress_weight,
+        robot_radius_m=agent.radius_m,
+        safety_margin_m=c.safety_margin_m,
+        rollout_step_s=max(spec.dt_s, 0.1),
+    )
+    res = spec.true_map.frame.resolution_m
+    return DWAController(cfg, lookahead_m=max(c.lookahead_m, 2 * res),
+                         goal_tolerance_m=max(c.goal_tolerance_m, res),
+                         stuck_steps=max(3, round(1.0 / spec.dt_s)),
+                         rotate_steps=max(5, round(3.0 / spec.dt_s)),
+                         backup_steps=max(3, round(1.0 / spec.dt_s)),
+                         progress_window_steps=max(10, round(8.0 / spec.dt_s)))
+
+
+def _motion_model(spec: ScenarioSpec) -> MotionModel:
+    m = spec.belief_motion
+    if m.model == "static":
+        return StaticMotion(m.sigma_m)
+    if m.model == "constant-velocity":
+        return ConstantVelocityMotion(m.vx_mps, m.vy_mps, m.sigma_m)
+    return RandomWalkMotion(m.speed_sigma_mps)
+
+
+# ============================================================================ simulator
+class Simulator:
+    """A seeded multi-robot search episode with a Gym-like ``reset`` / ``step`` / ``run``.
+
+    Args:
+        spec: the scenario.
+        planner: a :class:`~teamsearch.planning.Planner` or a registered planner name
+            (built with ``spec.planner``).
+        seed: the episode seed.
+        controller_factory: builds each robot's controller (default :func:`default_controller`).
+        record_history: keep a :class:`History` (poses every step, plans, snapshots).
+        snapshot_every_steps: known map + belief snapshot period when recording (default:
+            about every 2 s of simulated time); at most ``max_snapshots`` are kept (older ones
+            are thinned to every other one when the cap is hit).
+        max_snapshots: cap on snapshots kept.
+
+    Attributes (after :meth:`reset`): ``robots``, ``grid_map`` (the shared
+    :class:`~teamsearch.maps.logodds.OccupancyGridMap`), ``belief`` (the
+    :class:`~teamsearch.belief.TargetBelief`), ``last_plan``, ``time_s``, ``target_xy``.
+    """
+
+    def __init__(
+        self,
+        spec: ScenarioSpec,
+        planner: Any = "hierarchical",
+        seed: int = 0,
+        *,
+        controller_factory: ControllerFactory | None = None,
+        record_history: bool = False,
+        snapshot_every_steps: int | None = None,
+        max_snapshots: int = 150,
+    ) -> None:
+        if isinstance(planner, str):
+            from teamsearch.planning.registry import make_planner
+
+            planner = make_planner(planner, spec.planner)
+        self.spec = spec
+        self.planner = planner
+        self.seed = int(seed)
+        self._controller_factory = controller_factory or default_controller
+        self._record = bool(record_history)
+        self._snapshot_every = snapshot_every_steps or max(1, round(2.0 / spec.dt_s))
+        self._max_snapshots = max(2, int(max_snapshots))
+        frame = spec.true_map.frame
+        self._true_blocking = ~spec.true_map.passable()
+        self._region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        self._region_free = self._region & spec.true_map.passable()
+        self._region_count = max(1, int(self._region_free.sum()))
+        self.t_lb_s = coverage_lower_bound_s(
+            self._region_count * frame.resolution_m**2,
+            [a.fov_half_width_m for a in spec.agents], [a.max_speed_mps for a in spec.agents])
+        self._motion = _motion_model(spec)
+        bm = spec.belief_motion
+        self._skip_predict = bm.model == "static" and bm.sigma_m == 0
+        self.reset()
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, seed: int | None = None) -> StepInfo:
+        """Start the episode again (with a new seed if given): place, sense, plan."""
+        if seed is not None:
+            self.seed = int(seed)
+        spec = self.spec
+        frame = spec.true_map.frame
+        ss = np.random.SeedSequence(self.seed)
+        s_place, s_target, s_sensors, s_planner = ss.spawn(4)
+        self._planner_rng = np.random.default_rng(s_planner)
+        placement = place_agents(spec, np.random.default_rng(s_place))
+        self.robots: list[Robot] = []
+        for agent, pose, s in zip(spec.agents, placement.poses, s_sensors.spawn(len(spec.agents))):
+            sensor = RaySensor(SensorSpec(agent.fov_half_width_m, agent.range_m,
+                                          agent.detection_probability,
+                                          agent.false_alarm_probability))
+            pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
+                              agent.range_m, agent.radius_m, agent.rank,
+                              agent.detection_probability)
+            self.robots.append(Robot(agent, UnicycleState(*pose), sensor,
+                                     self._controller_factory(agent, spec),
+                                     np.random.default_rng(s), pspec))
+        self._target = _TrueTarget(spec, placement.target_xy, np.random.default_rng(s_target))
+        self.grid_map = OccupancyGridMap(frame)
+        self.belief = TargetBelief.uniform(frame, spec.search_mask)
+        self._obstacles = np.zeros(frame.shape, dtype=bool)
+        self._seen = np.zeros(frame.shape, dtype=bool)
+        self._covered = 0
+        self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
+        self._dirty = False
+        self.time_s = 0.0
+        self.steps = 0
+        self.last_plan: TeamPlan | None = None
+        self.last_observations: tuple[Observation, ...] = ()
+        self._last_plan_time = -math.inf
+        self._plan_ms: list[float] = []
+        self._no_plan_rounds = 0
+        self.collisions = 0
+        self.robot_contacts = 0
+        self.false_alarms = 0
+        self.detections = 0
+        self._in_view_steps = 0
+        self._in_view_prev = False
+        self._detect_prev = False
+        self._detection_times: list[float] = []
+        self.found = False
+        self.time_to_find_s: float | None = None
+        self.time_to_95_s: float | None = None
+        self.end_reason: str | None = None
+        self._entropy_curve: list[tuple[float, float]] = []
+        self._coverage_curve: list[tuple[float, float]] = []
+        self._curve_every = max(1, round(spec.max_time_s / spec.dt_s / 2000))
+        self._h_times: list[float] = []
+        self._h_poses: list[NDArray[np.float64]] = []
+        self._h_target: list[NDArray[np.float64]] = []
+        self._h_view: list[bool] = []
+        self._h_plans: list[PlanEvent] = []
+        self._h_snaps: list[Snapshot] = []
+        self._snap_stride = self._snapshot_every
+        self._wall0 = time.perf_counter()
+        self._sense_and_fuse()
+        self._record_step()
+        self._replan(("start",))
+        return StepInfo(0.0, self.found, 0, 0, True, self.done)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def target_xy(self) -> tuple[float, float]:
+        """The true target position (m)."""
+        return (float(self._target.xy[0]), float(self._target.xy[1]))
+
+    @property
+    def coverage(self) -> float:
+        """Fraction of the reachable free area observed so far."""
+        return self._covered / self._region_count
+
+    @property
+    def done(self) -> bool:
+        """True once the episode has ended."""
+        return self.end_reason is not None
+
+    @property
+    def clearance(self) -> ClearanceField:
+        """The controllers' clearance field (from the obstacles observed so far)."""
+        return self._clearance
+
+    # ------------------------------------------------------------------ one step
+    def step(self) -> StepInfo:
+        """Advance ``dt_s``: control, move target, sense, fuse, detect, replan."""
+        if self.done:
+            raise RuntimeError("the episode is over; call reset()")
+        spec = self.spec
+        dt = spec.dt_s
+        collisions0, false0 = self.collisions, self.false_alarms
+        reasons: list[str] = []
+        xy = np.array([[r.state.x_m, r.state.y_m] for r in self.robots])
+        for i, robot in enumerate(self.robots):
+            others = np.delete(xy, i, axis=0)
+            cmd = robot.controller.command(robot.state, self._clearance, others)
+            if cmd.replan:
+                reasons.append(f"{robot.name}:{'arrived' if cmd.arrived else 'stuck'}")
+            nxt = unicycle_step(robot.state, cmd.v_mps, cmd.omega_rps, dt)
+            if self._blocked_true(nxt.x_m, nxt.y_m):
+                self.collisions += 1
+                robot.state = UnicycleState(robot.state.x_m, robot.state.y_m,
+                                            robot.state.theta_rad, 0.0, 0.0)
+            else:
+                robot.path_length_m += math.hypot(nxt.x_m - robot.state.x_m,
+                                                  nxt.y_m - robot.state.y_m)
+                robot.state = nxt
+            xy[i] = (robot.state.x_m, robot.state.y_m)
+        if len(self.robots) > 1:
+            d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+            radii = np.array([r.spec.radius_m for r in self.robots])
+            lim = radii[:, None] + radii[None, :]
+            self.robot_contacts += int(np.triu(d < lim, 1).sum())
+        self._target.step(dt)
+        self.time_s = round(self.time_s + dt, 9)
+        self.steps += 1
+        self._sense_and_fuse()
+        self._record_step()
+        if self.found and spec.mode == "one-time":
+            self.end_reason = "found"
+        elif self.time_s >= spec.max_time_s - 1e-9:
+            self.end_reason = "max-time"
+        replanned = False
+        if not self.done:
+            if self._dirty:
+                reasons.extend(f"{r.name}:blocked" for r in self.robots if self._path_blocked(r))
+            if self.time_s - self._last_plan_time >= spec.replan_period_s - 1e-9:
+                reasons.append("period")
+            if reasons:
+                self._replan(tuple(reasons))
+                replanned = True
+        self._dirty = False
+        return StepInfo(self.time_s, self.found, self.false_alarms - false0,
+                        self.collisions - collisions0, replanned, self.done)
+
+    def run(self, max_time_s: float | None = None) -> EpisodeResult:
+        """Step until the episode ends (or ``max_time_s`` of simulated time), then report."""
+        limit = self.spec.max_time_s if max_time_s is None else min(max_time_s,
+                                                                     self.spec.max_time_s)
+        while not self.done:
+            if self.time_s >= limit - 1e-9:
+                self.end_reason = "max-time"
+                break
+            self.step()
+        return self.result()
+
+    # ------------------------------------------------------------------ pieces
+    def _blocked_true(self, x_m: float, y_m: float) -> bool:
+        frame = self.spec.true_map.frame
+        cells, inside = frame.world_to_cell_masked(np.array([[x_m, y_m]]))
+        return (not bool(inside[0])) or bool(self._true_blocking[cells[0, 0], cells[0, 1]])
+
+    def _sense_and_fuse(self) -> None:
+        spec = self.spec
+        frame = spec.true_map.frame
+        targets = self._target.xy.reshape(1, 2)
+        t_cell, t_inside = frame.world_to_cell_masked(targets)
+        obs: list[Observation] = []
+        in_view = False
+        detected = False
+        new_obstacle = False
+        for robot in self.robots:
+            o = robot.sensor.sense(self._true_blocking, frame, robot.state.x_m, robot.state.y_m,
+                                   targets, robot.rng, agent=robot.name)
+            obs.append(o)
+            self.grid_map.update(o.cells, o.occupied)
+            rows, cols = o.cells[:, 0], o.cells[:, 1]
+            occ_cells = o.cells[o.occupied]
+            if len(occ_cells) and not self._obstacles[occ_cells[:, 0], occ_cells[:, 1]].all():
+                self._obstacles[occ_cells[:, 0], occ_cells[:, 1]] = True
+                new_obstacle = True
+            fresh = ~self._seen[rows, cols]
+            if fresh.any():
+                fr, fc = rows[fresh], cols[fresh]
+                self._seen[fr, fc] = True
+                self._covered += int(self._region_free[fr, fc].sum())
+            if t_inside[0] and bool(np.any((rows == t_cell[0, 0]) & (cols == t_cell[0, 1]))):
+                in_view = True
+            if o.detected:
+                if o.false_alarm:
+                    self.false_alarms += 1
+                else:
+                    detected = True
+        self.last_observations = tuple(obs)
+        if spec.mode == "continuous" and spec.decay_half_life_s is not None and self.steps > 0:
+            self.grid_map.decay(spec.dt_s, spec.decay_half_life_s)
+        if self.steps > 0 and not self._skip_predict:
+            self.belief.predict(spec.dt_s, self._motion, self._obstacles)
+        self.belief.update(obs, self._obstacles)
+        if new_obstacle:
+            self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
+            self._dirty = True
+        if in_view:
+            self._in_view_steps += 1
+        if detected:
+            if not self._detect_prev:
+                self.detections += 1
+                self._detection_times.append(self.time_s)
+            if not self.found:
+                self.found = True
+                self.time_to_find_s = self.time_s
+        self._detect_prev = detected
+        self._in_view_prev = in_view
+        if self.time_to_95_s is None and self.coverage >= 0.95:
+            self.time_to_95_s = self.time_s
+
+    def _path_blocked(self, robot: Robot) -> bool:
+        path = getattr(robot.controller, "remaining_waypoints_xy", None)
+        if path is None or len(path) < 1:
+            return False
+        pts = np.vstack([[robot.state.x_m, robot.state.y_m], path])
+        seg = np.diff(pts, axis=0)
+        n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) /
+                                  (0.5 * self.spec.true_map.frame.resolution_m))).astype(int)
+        samples = np.concatenate([pts[i] + seg[i] * (np.arange(n[i])[:, None] / n[i])
+                                  for i in range(len(seg))] + [pts[-1:]])
+        clear = self._clearance.at(samples[1:])
+        # Only obstacles that cut the path count; tight spots the controller can squeeze by
+        # are left to it (the clearance field is a lower bound).
+        return bool(np.any(clear < -0.5 * self.spec.true_map.frame.resolution_m))
+
+    def _replan(self, reasons: tuple[str, ...]) -> None:
+        view = PlanningView.from_maps(self.grid_map, self.belief)
+        states = [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad)
+                  for r in self.robots]
+        t0 = time.perf_counter()
+        plan: TeamPlan = self.planner.plan(view, states, self._planner_rng)
+        ms = (time.perf_counter() - t0) * 1000.0
+        self._plan_ms.append(ms)
+        self._last_plan_time = self.time_s
+        self.last_plan = plan
+        any_ok = False
+        for robot in self.robots:
+            try:
+                rp = plan.for_robot(robot.name)
+            except KeyError:
+                continue
+            if rp.ok and len(rp.waypoints_xy):
+                robot.controller.set_path(np.asarray(rp.waypoints_xy))
+                robot.has_plan = True
+                robot.goal_xy = rp.goal_xy
+                any_ok = True
+            else:
+                robot.controller.set_path(np.zeros((0, 2)))
+                robot.has_plan = False
+                robot.goal_xy = None
+        self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
+        if self._no_plan_rounds >= 3 and self.spec.mode == "one-time" and not self.done:
+            self.end_reason = "exhausted"
+        if self._record:
+            wps = {r.name: np.asarray(plan.for_robot(r.name).waypoints_xy).copy()
+                   for r in self.robots if any(p.robot == r.name for p in plan.plans)}
+            cands = {p.robot: np.array([c.waypoints_xy[-1] for c in p.candidates
+                                        if len(c.waypoints_xy)]).reshape(-1, 2)
+                     for p in plan.plans}
+            self._h_plans.append(PlanEvent(self.time_s, reasons, wps, cands, ms))
+            if len(self._h_plans) > 4000:
+                self._h_plans = self._h_plans[::2]
+
+    def _record_step(self) -> None:
+        if self.steps % self._curve_every == 0 or self.done:
+            self._entropy_curve.append((self.time_s, self.grid_map.total_entropy_bits()))
+            self._coverage_curve.append((self.time_s, self.coverage))
+        if not self._record:
+            return
+        self._h_times.append(self.time_s)
+        self._h_poses.append(np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad]
+                                       for r in self.robots]))
+        self._h_target.append(self._target.xy.copy())
+        self._h_view.append(self._in_view_prev)
+        if self.steps % self._snap_stride == 0:
+            self._h_snaps.append(Snapshot(self.time_s, np.array(
+                self.grid_map.to_occupancy_map().occupancy),
+                np.asarray(self.belief.probabilities, dtype=np.float32).copy()))
+            if len(self._h_snaps) >= self._max_snapshots:
+                self._h_snaps = self._h_snaps[::2]
+                self._snap_stride *= 2
+
+    # ------------------------------------------------------------------ result
+    def result(self) -> EpisodeResult:
+        """The :class:`EpisodeResult` of the episode so far."""
+        if not self._coverage_curve or self._coverage_curve[-1][0] != self.time_s:
+            self._entropy_curve.append((self.time_s, self.grid_map.total_entropy_bits()))
+            self._coverage_curve.append((self.time_s, self.coverage))
+        gaps = np.diff(self._detection_times)
+        history = None
+        if self._record:
+            history = History(
+                agents=tuple(r.name for r in self.robots),
+                times_s=np.array(self._h_times),
+                poses=np.array(self._h_poses).reshape(-1, len(self.robots), 3),
+                target_xy=np.array(self._h_target).reshape(-1, 2),
+                in_view=np.array(self._h_view, dtype=bool),
+                plans=tuple(self._h_plans),
+                snapshots=tuple(self._h_snaps),
+                fov_half_width_m=tuple(r.spec.fov_half_width_m for r in self.robots),
+            )
+        recoveries = sum(int(getattr(r.controller, "recoveries", 0)) for r in self.robots)
+        return EpisodeResult(
+            scenario=self.spec.id,
+            planner=str(getattr(self.planner, "name", type(self.planner).__name__)),
+            seed=self.seed,
+            mode=self.spec.mode,
+            found=self.found,
+            time_to_find_s=self.time_to_find_s,
+            time_to_95_coverage_s=self.time_to_95_s,
+            coverage_efficiency=coverage_efficiency(self.t_lb_s, self.time_to_95_s),
+            t_lb_s=self.t_lb_s,
+            final_coverage=self.coverage,
+            collisions=self.collisions,
+            robot_contacts=self.robot_contacts,
+            false_alarms=self.false_alarms,
+            detections=self.detections,
+            fraction_in_view=self._in_view_steps / max(1, self.steps + 1),
+            mean_time_between_detections_s=float(gaps.mean()) if len(gaps) else None,
+            sim_time_s=self.time_s,
+            steps=self.steps,
+            end_reason=self.end_reason or "running",
+            plan_ms=np.array(self._plan_ms),
+            replans=len(self._plan_ms),
+            recoveries=recoveries,
+            wall_s=time.perf_counter() - self._wall0,
+            path_length_m={r.name: r.path_length_m for r in self.robots},
+            entropy_curve=np.array(self._entropy_curve).reshape(-1, 2),
+            coverage_curve=np.array(self._coverage_curve).reshape(-1, 2),
+            config=dict(self.spec.resolved),
+            history=history,
+        )
+
+
+def run_episode(
+    spec: ScenarioSpec | str,
+    planner_name: str = "hierarchical",
+    seed: int = 0,
+    *,
+    record_history: bool = False,
+    max_time_s: float | None = None,
+) -> EpisodeResult:
+    """Run one episode from start to end (picklable: use it in process pools and dask).
+
+    Args:
+        spec: a :class:`ScenarioSpec`, or a registered scenario id / file / map path.
+        planner_name: a registered planner.
+        seed: the episode seed.
+        record_history: keep the per-step :class:`History`.
+        max_time_s: stop earlier than the scenario's ``max_time_s``.
+    """
+    if isinstance(spec, str):
+        from teamsearch.sim.scenarios import resolve_scenario
+
+        spec = resolve_scenario(spec)
+    sim = Simulator(spec, planner_name, seed, record_history=record_history)
+    return sim.run(max_time_s)
+
