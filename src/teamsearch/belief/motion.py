@@ -7,13 +7,17 @@ Each model moves a grid belief by a shift ``V·Δt`` and blurs it with an isotro
     Z(x') = Σ_x K(x − x') 1[x allowed],
 
 so no probability leaks into blocked cells or off the map and a target near a wall stays near
-it. A source cell with ``Z = 0`` (every move blocked) keeps its mass in place.
+it. A source cell with ``Z = 0`` (every move blocked) keeps its mass in place. With blocked cells
+the step is taken in moves of at most one cell (:func:`gaussian_shift_transition`), so mass
+never tunnels through a wall.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -93,6 +97,42 @@ def _blur(a: NDArray[np.float64], sigma_cells: float) -> NDArray[np.float64]:
     return result
 
 
+def _blur3_axis(a: NDArray[np.float64], w: float, axis: int) -> NDArray[np.float64]:
+    """Three-tap kernel ``[w, 1 − 2w, w]`` along ``axis`` (variance ``2w``), zero outside."""
+    out = (1.0 - 2.0 * w) * a
+    n = a.shape[axis]
+    if n > 1:
+        lo = [slice(None)] * a.ndim
+        hi = [slice(None)] * a.ndim
+        lo[axis] = slice(0, n - 1)
+        hi[axis] = slice(1, n)
+        out[tuple(hi)] += w * a[tuple(lo)]
+        out[tuple(lo)] += w * a[tuple(hi)]
+    return out
+
+
+Operator = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+
+
+def _normalised_step(
+    p: NDArray[np.float64], allowed: NDArray[np.float64], forward: Operator, adjoint: Operator
+) -> NDArray[np.float64]:
+    """One transition ``K`` restricted to ``allowed`` and normalised per source cell."""
+    z = adjoint(allowed)  # Z(x') = Σ_x K(x | x') 1[x allowed]
+    movable = z > _Z_MIN
+    q = np.where(movable, p / np.where(movable, z, 1.0), 0.0)
+    moved = np.maximum(forward(q) * allowed, 0.0)
+    return moved + np.where(movable, 0.0, p)
+
+
+def _unit_steps(d: float) -> list[float]:
+    """Split a shift into steps of at most one cell: whole cells, then the fraction."""
+    n_whole = math.floor(abs(d))
+    steps = [math.copysign(1.0, d)] * n_whole
+    frac = d - math.copysign(n_whole, d)
+    return [*steps, frac] if frac != 0.0 else steps
+
+
 def gaussian_shift_transition(
     probabilities: NDArray[np.float64],
     allowed: NDArray[np.bool_],
@@ -102,8 +142,15 @@ def gaussian_shift_transition(
 ) -> NDArray[np.float64]:
     """Apply ``T(x | x') ∝ N(x; x' + d, σ²) 1[x allowed]``, normalised per source cell.
 
+    With every cell allowed this is one shift (linear interpolation, mean exact) and one
+    Gaussian blur. With blocked cells, one big jump could tunnel through a thin wall, so the
+    step is split into moves of at most one cell along one axis each: the shift into whole
+    cells plus one fraction per axis, the blur into three-tap kernels ``[w, 1 − 2w, w]`` per
+    axis (``w ≤ 1/3``, total variance exactly ``σ²``), each move normalised per source cell.
+    Mass then only flows through allowed cells, 4-connected, and never crosses a wall.
+
     Args:
-        probabilities: the belief ``[row, col]``.
+        probabilities: the belief ``[row, col]`` (not modified).
         allowed: bool, cells the target may occupy.
         d_rows: mean shift along rows (y), cells.
         d_cols: mean shift along columns (x), cells.
@@ -117,13 +164,32 @@ def gaussian_shift_transition(
     [[0.0, 0.0, 0.5, 0.5, 0.0]]
     """
     a = allowed.astype(np.float64)
-    # Z(x') = Σ_x K(x − x') a(x): the adjoint of "shift then blur" is "blur then shift back".
-    z = _shift(_blur(a, sigma_cells), -d_rows, -d_cols)
-    movable = z > _Z_MIN
-    q = np.where(movable, probabilities / np.where(movable, z, 1.0), 0.0)
-    moved = _blur(_shift(q, d_rows, d_cols), sigma_cells) * a
-    stuck = np.where(movable, 0.0, probabilities)
-    return np.maximum(moved, 0.0) + stuck
+    p = np.where(allowed, probabilities, 0.0)
+    if allowed.all():
+        # Adjoint of "shift then blur" is "blur then shift back" (symmetric kernel).
+        return _normalised_step(
+            p,
+            a,
+            lambda x: _blur(_shift(x, d_rows, d_cols), sigma_cells),
+            lambda x: _shift(_blur(x, sigma_cells), -d_rows, -d_cols),
+        )
+    for axis, d in ((0, d_rows), (1, d_cols)):
+        for step in _unit_steps(d):
+            p = _normalised_step(
+                p,
+                a,
+                partial(_shift_axis, d=step, axis=axis),
+                partial(_shift_axis, d=-step, axis=axis),
+            )
+    variance = sigma_cells * sigma_cells
+    if variance > 0.0:
+        n_blur = math.ceil(variance / (2.0 / 3.0))
+        w = variance / n_blur / 2.0
+        for _ in range(n_blur):
+            for axis in (0, 1):
+                blur = partial(_blur3_axis, w=w, axis=axis)
+                p = _normalised_step(p, a, blur, blur)
+    return p
 
 
 def _check_dt(dt_s: float) -> None:

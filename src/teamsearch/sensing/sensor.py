@@ -1,7 +1,8 @@
 """The simulated ray sensor: visible cells plus a noisy target detector.
 
 A target whose cell is observed is detected with probability ``Pd``; when no target is
-detected, a false alarm fires with probability ``Pfa`` at a uniformly chosen observed cell. The
+detected, a false alarm fires with probability ``Pfa`` at a uniformly chosen observed free
+cell. The
 target belief uses the matching likelihood ``P(detect | x) = Pd`` if ``x`` is in view, else
 ``Pfa`` (:meth:`teamsearch.belief.TargetBelief.update`).
 """
@@ -161,8 +162,8 @@ class RaySensor:
             y_m: agent y, metres.
             targets_xy: ``(T, 2)`` true target positions, metres (``T`` may be 0); targets
                 off the map are never detected.
-            rng: the generator; exactly ``T + 2`` uniforms and one integer draw are used per
-                call whatever the outcome, so paired runs stay in step.
+            rng: the generator; exactly ``T + 2`` uniforms are drawn per call whatever the
+                outcome, so paired runs stay in step.
             agent: the agent's name, copied into the observation.
 
         Raises:
@@ -178,7 +179,7 @@ class RaySensor:
         targets = np.asarray(targets_xy, dtype=np.float64).reshape(-1, 2)
         u_detect = rng.random(targets.shape[0])
         u_false = float(rng.random())
-        pick = int(rng.integers(0, max(len(cells), 1)))
+        u_pick = float(rng.random())
         detection_xy: tuple[float, float] | None = None
         false_alarm = False
         if targets.shape[0]:
@@ -192,8 +193,14 @@ class RaySensor:
             if hits.size:
                 x, y = targets[hits[0]]
                 detection_xy = (float(x), float(y))
-        if detection_xy is None and len(cells) and u_false < self.spec.false_alarm_probability:
-            x, y = frame.cell_to_world(cells[pick : pick + 1])[0]
+        free_cells = cells[~occupied]
+        if (
+            detection_xy is None
+            and len(free_cells)
+            and u_false < self.spec.false_alarm_probability
+        ):
+            pick = min(int(u_pick * len(free_cells)), len(free_cells) - 1)
+            x, y = frame.cell_to_world(free_cells[pick : pick + 1])[0]
             detection_xy = (float(x), float(y))
             false_alarm = True
         return Observation(

@@ -1,0 +1,178 @@
+"""Ray-cast visibility: occlusion checked against an independent dense line sampling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from teamsearch.errors import OutOfBoundsError
+from teamsearch.geometry.frame import Frame
+from teamsearch.sensing import visible_cells
+
+RES = 0.5
+N = 12
+FRAME = Frame(-1.0, 2.0, RES, N, N)
+
+
+def _segment_blocked(
+    occ: np.ndarray, a: np.ndarray, b: np.ndarray, target: tuple[int, int]
+) -> bool:
+    """Dense sampling in cell units: does the open segment a→b touch an occupied cell != target?"""
+    t = np.linspace(0.0, 1.0, 2001)[1:-1]
+    pts = a[None, :] + t[:, None] * (b - a)[None, :]
+    cols = np.floor(pts[:, 0]).astype(int)
+    rows = np.floor(pts[:, 1]).astype(int)
+    hit = occ[rows, cols] & ~((rows == target[0]) & (cols == target[1]))
+    return bool(hit.any())
+
+
+def _face_points(u: float, v: float, r: int, c: int) -> list[np.ndarray]:
+    """Points just inside the faces of cell (r, c) that are turned toward (u, v)."""
+    pts = []
+    along = [*np.linspace(c + 0.02, c + 0.98, 49), min(max(u, c + 0.25), c + 0.75)]
+    if v < r or v > r + 1:
+        fv = r + 1e-6 if v < r else r + 1 - 1e-6
+        pts += [np.array([x, fv]) for x in along]
+    along = [*np.linspace(r + 0.02, r + 0.98, 49), min(max(v, r + 0.25), r + 0.75)]
+    if u < c or u > c + 1:
+        fu = c + 1e-6 if u < c else c + 1 - 1e-6
+        pts += [np.array([fu, y]) for y in along]
+    return pts
+
+
+grids = st.lists(st.booleans(), min_size=N * N, max_size=N * N).map(
+    lambda bits: np.array(bits, dtype=bool).reshape(N, N)
+)
+positions = st.tuples(
+    st.integers(0, N - 1), st.integers(0, N - 1), st.floats(0.0, 0.999), st.floats(0.0, 0.999)
+)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    grids,
+    positions,
+    st.floats(0.0, 4.0),
+    st.floats(0.1, 6.0),
+    st.floats(0.0, 1.0),
+)
+def test_every_observed_cell_has_a_clear_line_of_sight(
+    occ: np.ndarray,
+    pos: tuple[int, int, float, float],
+    half_w_m: float,
+    range_m: float,
+    density: float,
+) -> None:
+    r0, c0, fu, fv = pos
+    occ = occ & (np.add.outer(np.arange(N), np.arange(N)) % 7 < 7 * density)
+    occ[r0, c0] = False
+    u, v = c0 + fu, r0 + fv
+    x_m = FRAME.origin_x_m + u * RES
+    y_m = FRAME.origin_y_m + v * RES
+    cells, occupied = visible_cells(occ, FRAME, x_m, y_m, half_w_m, range_m)
+    agent = np.array([u, v])
+    listed = {tuple(cell) for cell in cells.tolist()}
+    assert len(listed) == len(cells)  # no duplicates
+    assert (r0, c0) in listed  # the agent's own cell, always
+    np.testing.assert_array_equal(occupied, occ[cells[:, 0], cells[:, 1]])
+    for (r, c), is_occ in zip(cells.tolist(), occupied.tolist()):
+        if (r, c) == (r0, c0):
+            continue
+        centre = np.array([c + 0.5, r + 0.5])
+        # Inside the square field of view and the range (cell centre, up to rounding).
+        assert np.all(np.abs(centre - agent) <= half_w_m / RES + 1e-6)
+        assert np.hypot(*(centre - agent)) <= range_m / RES + 1e-6
+        clear = not _segment_blocked(occ, agent, centre, (r, c))
+        if not clear and is_occ:
+            clear = any(
+                not _segment_blocked(occ, agent, p, (r, c)) for p in _face_points(u, v, r, c)
+            )
+        assert clear, f"cell {(r, c)} observed without a line of sight from {(u, v)}"
+
+
+@settings(max_examples=60, deadline=None)
+@given(grids, positions, st.integers(1, N - 1), st.booleans())
+def test_nothing_behind_a_full_wall_is_observed(
+    occ: np.ndarray, pos: tuple[int, int, float, float], wall: int, as_column: bool
+) -> None:
+    r0, c0, fu, fv = pos
+    grid = occ.T.copy() if as_column else occ.copy()
+    grid &= np.arange(N)[None, :] % 3 == 0  # sparse clutter
+    if as_column:
+        grid[:, wall] = True
+        c0 = min(c0, wall - 1)
+    else:
+        grid[wall, :] = True
+        r0 = min(r0, wall - 1)
+    grid[r0, c0] = False
+    x_m = FRAME.origin_x_m + (c0 + fu) * RES
+    y_m = FRAME.origin_y_m + (r0 + fv) * RES
+    cells, _ = visible_cells(grid, FRAME, x_m, y_m, 10.0, 20.0)
+    beyond = cells[:, 1] > wall if as_column else cells[:, 0] > wall
+    assert not beyond.any()
+
+
+def test_open_field_matches_square_and_disc_exactly() -> None:
+    frame = Frame(0.0, 0.0, 1.0, 5, 5)
+    free = np.zeros((5, 5), dtype=bool)
+    cells, occ = visible_cells(free, frame, 2.5, 2.5, 1.0, 1.0)
+    assert sorted(map(tuple, cells.tolist())) == [(1, 2), (2, 1), (2, 2), (2, 3), (3, 2)]
+    assert not occ.any()
+    cells, _ = visible_cells(free, frame, 2.5, 2.5, 1.0, 10.0)
+    assert len(cells) == 9
+    cells, _ = visible_cells(free, frame, 2.5, 2.5, 0.0, 10.0)
+    assert cells.tolist() == [[2, 2]]
+    # At the map corner the window is cut by the map edge, never wrapped.
+    # Centres within 2 m of x = 0.2 are 0.5 and 1.5 only.
+    cells, _ = visible_cells(free, frame, 0.2, 0.2, 2.0, 10.0)
+    assert sorted(map(tuple, cells.tolist())) == [(r, c) for r in range(2) for c in range(2)]
+
+
+def test_open_field_count_on_a_fine_grid() -> None:
+    frame = Frame(0.0, 0.0, 0.1, 200, 200)
+    free = np.zeros(frame.shape, dtype=bool)
+    x, y, w, rng_m = 10.03, 9.97, 2.0, 2.5
+    cells, _ = visible_cells(free, frame, x, y, w, rng_m)
+    xs, ys = frame.cell_centers()
+    expect = (np.abs(xs - x) <= w) & (np.abs(ys - y) <= w) & (np.hypot(xs - x, ys - y) <= rng_m)
+    got = np.zeros(frame.shape, dtype=bool)
+    got[cells[:, 0], cells[:, 1]] = True
+    np.testing.assert_array_equal(got, expect)
+
+
+def test_wall_seen_along_its_face_at_grazing_angles() -> None:
+    frame = Frame(0.0, 0.0, 0.1, 200, 200)
+    occ = np.zeros(frame.shape, dtype=bool)
+    occ[100, :] = True
+    cells, seen_occ = visible_cells(occ, frame, 10.05, 9.55, 2.0, 3.0)
+    wall = cells[seen_occ]
+    assert np.all(wall[:, 0] == 100)
+    assert sorted(wall[:, 1].tolist()) == list(range(80, 121))  # every wall cell in the square
+    assert not np.any(cells[:, 0] > 100)
+
+
+def test_diagonal_wall_does_not_leak() -> None:
+    frame = Frame(0.0, 0.0, 1.0, 6, 6)
+    occ = np.zeros((6, 6), dtype=bool)
+    for i in range(6):
+        occ[i, 5 - i] = True  # an anti-diagonal of cells touching at corners
+    cells, _ = visible_cells(occ, frame, 0.5, 0.5, 10.0, 20.0)
+    assert not np.any(cells.sum(axis=1) > 5)
+
+
+def test_agent_inside_obstacle_and_outside_map() -> None:
+    frame = Frame(0.0, 0.0, 1.0, 4, 4)
+    occ = np.zeros((4, 4), dtype=bool)
+    occ[1, 1] = True
+    cells, state = visible_cells(occ, frame, 1.5, 1.5, 3.0, 3.0)
+    assert cells.tolist() == [[1, 1]] and state.tolist() == [True]
+    with pytest.raises(OutOfBoundsError):
+        visible_cells(occ, frame, 4.0, 1.0, 1.0, 1.0)
+    with pytest.raises(OutOfBoundsError):
+        visible_cells(occ, frame, -0.1, 1.0, 1.0, 1.0)
+    with pytest.raises(ValueError):
+        visible_cells(occ[:3], frame, 1.0, 1.0, 1.0, 1.0)
+    with pytest.raises(ValueError):
+        visible_cells(occ, frame, 0.5, 0.5, -1.0, 1.0)
