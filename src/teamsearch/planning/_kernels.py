@@ -8,7 +8,7 @@ Graph (the Moving AI rules): 8-connected moves, straight step 1, diagonal step �
 cutting: a diagonal step is legal only if both orthogonally adjacent cells are enterable. With a
 cost grid ``c`` the weight of the step ``u → v`` is ``|u v| · (c[u] + c[v]) / 2``.
 
-Priority queue: a binary min-heap of ``(key, tie, cell)`` in three flat arrays, with lazy deletion
+Priority queue: a binary min-heap of int64 rows ``(key, tie, cell)``, with lazy deletion
 (a cell may be pushed again when its tentative distance improves; stale entries are skipped when
 popped because the cell is already closed). A* breaks ``f`` ties toward the smaller heuristic
 (the deeper node), which keeps the open list small on open maps.
@@ -16,82 +16,144 @@ popped because the cell is already closed). A* breaks ``f`` ties toward the smal
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
 SQRT2 = float(np.sqrt(2.0))
 
-UNSEEN: int = 0
-"""State of a cell never reached."""
-OPEN: int = 1
-"""State of a cell with a tentative distance, in the heap."""
-CLOSED: int = 2
-"""State of a settled cell: its distance and parent are final."""
-
-# Neighbour offsets: the four straight moves first, then the four diagonals.
-_DR = np.array([-1, 1, 0, 0, -1, -1, 1, 1], dtype=np.int64)
-_DC = np.array([0, 0, -1, 1, -1, 1, -1, 1], dtype=np.int64)
+@njit(cache=True, inline="always")
+def _octile(dr: int, dc: int) -> float:
+    """Octile distance ``max + (√2 − 1)·min`` of a ``(Δrow, Δcol)`` offset, in cells."""
+    a = abs(dr)
+    b = abs(dc)
+    return float((a + b) + (SQRT2 - 2.0) * min(a, b))
 
 
 @njit(cache=True, inline="always")
-def _less(hk: NDArray[np.float64], ht: NDArray[np.float64], i: int, j: int) -> bool:
-    return bool(hk[i] < hk[j] or (hk[i] == hk[j] and ht[i] < ht[j]))
+def _moves(
+    enterable: NDArray[np.bool_],
+    rows: int,
+    cols: int,
+    u: int,
+    out_v: NDArray[np.int64],
+    out_len: NDArray[np.float64],
+) -> int:
+    """All legal moves from flat cell ``u``: targets into ``out_v``, step lengths into
+    ``out_len``; returns their number (≤ 8).
+
+    Legal: on the grid, the target enterable and, for a diagonal, both orthogonal neighbours
+    enterable (no corner cutting); each orthogonal neighbour is looked up once.
+    """
+    ur = u // cols
+    uc = u % cols
+    up = ur > 0 and enterable[u - cols]
+    down = ur < rows - 1 and enterable[u + cols]
+    left = uc > 0 and enterable[u - 1]
+    right = uc < cols - 1 and enterable[u + 1]
+    n = 0
+    if up:
+        out_v[n] = u - cols
+        out_len[n] = 1.0
+        n += 1
+        if left and enterable[u - cols - 1]:
+            out_v[n] = u - cols - 1
+            out_len[n] = SQRT2
+            n += 1
+        if right and enterable[u - cols + 1]:
+            out_v[n] = u - cols + 1
+            out_len[n] = SQRT2
+            n += 1
+    if down:
+        out_v[n] = u + cols
+        out_len[n] = 1.0
+        n += 1
+        if left and enterable[u + cols - 1]:
+            out_v[n] = u + cols - 1
+            out_len[n] = SQRT2
+            n += 1
+        if right and enterable[u + cols + 1]:
+            out_v[n] = u + cols + 1
+            out_len[n] = SQRT2
+            n += 1
+    if left:
+        out_v[n] = u - 1
+        out_len[n] = 1.0
+        n += 1
+    if right:
+        out_v[n] = u + 1
+        out_len[n] = 1.0
+        n += 1
+    return n
+
+
+KEY_QUANTUM: float = 2.0**-24
+"""Heap keys are ``round(key / KEY_QUANTUM)`` (int64), about 6e-8 cells.
+
+Unit-grid distances are ``a + b·√2`` with integers ``a, b``: two different ones differ by far more
+than the quantum on any grid that fits in memory, and two equal ones computed along different
+paths differ by a few ulps only, so they get the same integer key and the tie-break decides.
+A* therefore pops the goal at most one quantum above the optimum (|error| ≤ 6e-8).
+"""
+
+
+@njit(cache=True, inline="always")
+def _quantize(x: float) -> int:
+    return int(np.rint(x * 16777216.0))  # 1 / KEY_QUANTUM
+
+
+@njit(cache=True, inline="always")
+def _less(heap: NDArray[np.int64], i: int, key: int, tie: int) -> bool:
+    """Entry ``i`` orders before ``(key, tie)``."""
+    return bool(heap[i, 0] < key or (heap[i, 0] == key and heap[i, 1] < tie))
 
 
 @njit(cache=True)
-def _heap_push(
-    hk: NDArray[np.float64],
-    ht: NDArray[np.float64],
-    hv: NDArray[np.int64],
-    size: int,
-    key: float,
-    tie: float,
-    cell: int,
-) -> None:
+def _heap_push(heap: NDArray[np.int64], size: int, key: int, tie: int, cell: int) -> None:
     """Insert at position ``size`` (capacity checked by the caller) and sift up."""
     i = size
     while i > 0:
         p = (i - 1) >> 1
-        if hk[p] < key or (hk[p] == key and ht[p] <= tie):
+        if not _less(heap, p, key, tie) and not (heap[p, 0] == key and heap[p, 1] == tie):
+            heap[i, 0] = heap[p, 0]
+            heap[i, 1] = heap[p, 1]
+            heap[i, 2] = heap[p, 2]
+            i = p
+        else:
             break
-        hk[i] = hk[p]
-        ht[i] = ht[p]
-        hv[i] = hv[p]
-        i = p
-    hk[i] = key
-    ht[i] = tie
-    hv[i] = cell
+    heap[i, 0] = key
+    heap[i, 1] = tie
+    heap[i, 2] = cell
 
 
 @njit(cache=True)
-def _heap_pop(
-    hk: NDArray[np.float64], ht: NDArray[np.float64], hv: NDArray[np.int64], size: int
-) -> int:
+def _heap_pop(heap: NDArray[np.int64], size: int) -> int:
     """Remove the minimum of a heap of ``size`` ≥ 1 entries and return its cell."""
-    top = int(hv[0])
+    top = int(heap[0, 2])
     last = size - 1
-    key = hk[last]
-    tie = ht[last]
-    cell = hv[last]
+    key = heap[last, 0]
+    tie = heap[last, 1]
+    cell = heap[last, 2]
     i = 0
     while True:
         child = 2 * i + 1
         if child >= last:
             break
-        if child + 1 < last and _less(hk, ht, child + 1, child):
+        if child + 1 < last and _less(heap, child + 1, heap[child, 0], heap[child, 1]):
             child += 1
-        if hk[child] < key or (hk[child] == key and ht[child] < tie):
-            hk[i] = hk[child]
-            ht[i] = ht[child]
-            hv[i] = hv[child]
+        if _less(heap, child, key, tie):
+            heap[i, 0] = heap[child, 0]
+            heap[i, 1] = heap[child, 1]
+            heap[i, 2] = heap[child, 2]
             i = child
         else:
             break
     if last > 0:
-        hk[i] = key
-        ht[i] = tie
-        hv[i] = cell
+        heap[i, 0] = key
+        heap[i, 1] = tie
+        heap[i, 2] = cell
     return top
 
 
@@ -106,8 +168,20 @@ def search(
     goal: int,
     goals: NDArray[np.int64],
     max_cost: float,
-) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.uint8]]:
+    g: NDArray[np.float64],
+    parent: NDArray[np.int32],
+    mark: NDArray[np.int32],
+    goal_mark: NDArray[np.int32],
+    gen: int,
+) -> int:
     """A* (``goal ≥ 0``) or Dijkstra (``goal < 0``) from ``start`` over flat grids.
+
+    The per-cell outputs go into a caller's workspace (``g``, ``parent``, ``mark``, each of at
+    least ``rows * cols`` entries) that is never cleared: a cell's entries are valid only where
+    ``mark`` says so for this search's generation ``gen`` (``mark == 2·gen`` open,
+    ``2·gen + 1`` closed; anything smaller: not reached). A reused workspace thus costs nothing
+    to reset and its memory pages stay mapped, which matters more than the search itself for
+    short queries on large grids. ``gen`` must exceed every generation used before on it.
 
     Args:
         enterable: flat bool grid of the cells a path may use (``start`` need not be one).
@@ -120,112 +194,108 @@ def search(
         goals: Dijkstra only: flat goal indices; the search stops once all are settled
             (empty: no such stop).
         max_cost: the search stops before settling a cell farther than this.
+        g: workspace, tentative distances.
+        parent: workspace, predecessor flat indices (the start is its own).
+        mark: workspace, per-cell generation stamps as above.
+        goal_mark: workspace for ``goals`` (``== gen``: a goal not yet settled); may be empty
+            when ``goals`` is.
+        gen: this search's generation, ≥ 1.
 
     Returns:
-        ``(g, parent, state)``: tentative distances (valid where ``state != UNSEEN``; the
-        array is uninitialised elsewhere), predecessor flat indices (same validity) and the
-        per-cell state (``UNSEEN``, ``OPEN`` or ``CLOSED``). Distances and parents of
-        ``CLOSED`` cells are final.
+        The number of closed (settled) cells. Their distances and parents are final.
     """
-    n = rows * cols
-    g = np.empty(n, dtype=np.float64)
-    parent = np.empty(n, dtype=np.int64)
-    state = np.zeros(n, dtype=np.uint8)
+    open_ = 2 * gen
+    closed = open_ + 1
     astar = goal >= 0
     gr = goal // cols if astar else 0
     gc = goal % cols if astar else 0
 
-    is_goal = np.zeros(n if goals.size > 0 else 0, dtype=np.uint8)
     remaining = 0
     for k in range(goals.size):
-        if is_goal[goals[k]] == 0:
-            is_goal[goals[k]] = 1
+        if goal_mark[goals[k]] != gen:
+            goal_mark[goals[k]] = gen
             remaining += 1
 
+    move_v = np.empty(8, dtype=np.int64)
+    move_len = np.empty(8, dtype=np.float64)
     capacity = 1024
-    hk = np.empty(capacity, dtype=np.float64)
-    ht = np.empty(capacity, dtype=np.float64)
-    hv = np.empty(capacity, dtype=np.int64)
+    heap = np.empty((capacity, 3), dtype=np.int64)
     size = 0
+    # A* only: successors whose key equals the key just popped are minimal too, so they skip
+    # the heap and go on a LIFO stack that is drained first (deepest first, like the tie-break).
+    stack = np.empty(1024, dtype=np.int64)
+    n_stack = 0
+    n_closed = 0
 
     g[start] = 0.0
     parent[start] = start
-    state[start] = OPEN
-    h0 = 0.0
-    if astar:
-        dr0 = abs(start // cols - gr)
-        dc0 = abs(start % cols - gc)
-        h0 = (dr0 + dc0) + (SQRT2 - 2.0) * min(dr0, dc0)
-    _heap_push(hk, ht, hv, size, h0, h0, start)
+    mark[start] = open_
+    h0 = _octile(start // cols - gr, start % cols - gc) if astar else 0.0
+    _heap_push(heap, size, _quantize(h0), _quantize(h0), start)
     size += 1
 
-    while size > 0:
-        u = _heap_pop(hk, ht, hv, size)
-        size -= 1
-        if state[u] == CLOSED:
+    while True:
+        if n_stack > 0:
+            n_stack -= 1
+            u = stack[n_stack]
+        elif size > 0:
+            u = _heap_pop(heap, size)
+            size -= 1
+        else:
+            break
+        if mark[u] == closed:
             continue
         gu = g[u]
         if gu > max_cost:
             break
-        state[u] = CLOSED
+        mark[u] = closed
+        n_closed += 1
         if astar:
             if u == goal:
                 break
-        elif remaining > 0 and is_goal[u] == 1:
+        elif remaining > 0 and goal_mark[u] == gen:
+            goal_mark[u] = gen - 1
             remaining -= 1
             if remaining == 0:
                 break
-        ur = u // cols
-        uc = u % cols
+        key_u = _quantize(gu + _octile(u // cols - gr, u % cols - gc)) if astar else -1
         cu = cost[u] if use_cost else 1.0
-        for k in range(8):
-            vr = ur + _DR[k]
-            vc = uc + _DC[k]
-            if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
+        n_moves = _moves(enterable, rows, cols, u, move_v, move_len)
+        for j in range(n_moves):
+            v = move_v[j]
+            mv = mark[v]
+            if mv == closed:
                 continue
-            v = vr * cols + vc
-            if not enterable[v] or state[v] == CLOSED:
-                continue
-            if k < 4:
-                step = 1.0
-            else:
-                # No corner cutting: both orthogonal neighbours must be enterable.
-                if not enterable[vr * cols + uc] or not enterable[ur * cols + vc]:
-                    continue
-                step = SQRT2
+            step = move_len[j]
             if use_cost:
                 step = step * 0.5 * (cu + cost[v])
             gv = gu + step
-            if state[v] == OPEN and gv >= g[v]:
+            if mv == open_ and gv >= g[v]:
                 continue
             g[v] = gv
             parent[v] = u
-            state[v] = OPEN
-            if astar:
-                dr = abs(vr - gr)
-                dc = abs(vc - gc)
-                h = (dr + dc) + (SQRT2 - 2.0) * min(dr, dc)
-                key = gv + h
-            else:
-                h = 0.0
-                key = gv
+            mark[v] = open_
+            h = _octile(v // cols - gr, v % cols - gc) if astar else 0.0
+            key = _quantize(gv + h)
+            if key == key_u:
+                if n_stack == stack.size:
+                    stack = np.concatenate((stack, np.empty_like(stack)))
+                stack[n_stack] = v
+                n_stack += 1
+                continue
             if size == capacity:
                 capacity *= 2
-                hk2 = np.empty(capacity, dtype=np.float64)
-                ht2 = np.empty(capacity, dtype=np.float64)
-                hv2 = np.empty(capacity, dtype=np.int64)
-                hk2[:size] = hk[:size]
-                ht2[:size] = ht[:size]
-                hv2[:size] = hv[:size]
-                hk, ht, hv = hk2, ht2, hv2
-            _heap_push(hk, ht, hv, size, key, h, v)
+                grown = np.empty((capacity, 3), dtype=np.int64)
+                grown[:size] = heap[:size]
+                heap = grown
+            _heap_push(heap, size, key, _quantize(h), v)
             size += 1
-    return g, parent, state
+    return n_closed
 
 
 @njit(cache=True)
 def trace(
-    parent: NDArray[np.int64], cols: int, start: int, goal: int
+    parent: NDArray[np.signedinteger[Any]], cols: int, start: int, goal: int
 ) -> tuple[NDArray[np.int64], int]:
     """Cells ``(N, 2)`` of ``(row, col)`` from ``start`` to a settled ``goal`` and the number of
     diagonal steps among them, following ``parent`` pointers."""
@@ -269,37 +339,32 @@ def escape_region(
     of the band cells settled within ``d_exit + slack``, i.e. the ways out no longer than the
     shortest one by more than ``slack`` cells. Empty when the band has no exit.
     """
-    inf = np.inf
+    n = rows * cols
     empty = np.empty(0, dtype=np.int64)
     band = passable & ~finite
+    g = np.empty(n, dtype=np.float64)
+    parent = np.empty(n, dtype=np.int32)
+    mark = np.zeros(n, dtype=np.int32)
+    move_v = np.empty(8, dtype=np.int64)
+    move_len = np.empty(8, dtype=np.float64)
     # Widen the band search geometrically until an exit is found or the band is exhausted.
     bound = 8.0
+    gen = 0
     while True:
-        g, _, state = search(band, np.empty(0), False, rows, cols, start, -1, empty, bound)
-        settled = np.flatnonzero(state == CLOSED)
-        d_exit = inf
-        for u in settled:
-            ur = u // cols
-            uc = u % cols
-            for k in range(8):
-                vr = ur + _DR[k]
-                vc = uc + _DC[k]
-                if vr < 0 or vr >= rows or vc < 0 or vc >= cols:
-                    continue
-                v = vr * cols + vc
-                if not finite[v] or not passable[v]:
-                    continue
-                if k >= 4 and (not passable[vr * cols + uc] or not passable[ur * cols + vc]):
-                    continue
-                if g[u] < d_exit:
+        gen += 1
+        search(band, np.empty(0), False, rows, cols, start, -1, empty, bound, g, parent, mark,
+               empty.astype(np.int32), gen)
+        settled = np.flatnonzero(mark == 2 * gen + 1)
+        d_exit = np.inf
+        for i in range(settled.size):
+            u = int(settled[i])
+            for j in range(_moves(passable, rows, cols, u, move_v, move_len)):
+                if finite[move_v[j]] and g[u] < d_exit:
                     d_exit = g[u]
-        exhausted = settled.size == np.count_nonzero(state)
+        exhausted = not np.any(mark == 2 * gen)
         if d_exit + slack <= bound or exhausted:
             break
         bound *= 4.0
-    if d_exit == inf:
+    if d_exit == np.inf:
         return empty
-    keep = np.zeros(settled.size, dtype=np.bool_)
-    for i in range(settled.size):
-        keep[i] = g[settled[i]] <= d_exit + slack
-    return settled[keep]
+    return settled[g[settled] <= d_exit + slack]

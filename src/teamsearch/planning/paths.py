@@ -30,7 +30,9 @@ robot).
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -267,20 +269,11 @@ def shortest_path(
         return GridPath(np.array([[g_r, g_c]], dtype=np.int64), 0.0, 0.0)
     if not grid.enterable[goal_flat]:
         return None
-    g, parent, state = _kernels.search(
-        grid.enterable,
-        grid.cost,
-        grid.use_cost,
-        grid.rows,
-        grid.cols,
-        grid.start_flat,
-        goal_flat,
-        _NO_GOALS,
-        math.inf,
-    )
-    if state[goal_flat] != _kernels.CLOSED:
+    closed = grid.run(goal_flat, _NO_GOALS, math.inf)
+    ws = _WORKSPACE
+    if ws.mark[goal_flat] != closed:
         return None
-    return _path(parent, grid.cols, grid.start_flat, goal_flat, float(g[goal_flat]))
+    return _path(ws.parent, grid.cols, grid.start_flat, goal_flat, float(ws.g[goal_flat]))
 
 
 def shortest_path_tree(
@@ -330,20 +323,12 @@ def shortest_path_tree(
         distance = np.full(grid.shape, np.inf)
         parent = np.full(grid.shape, -1, dtype=np.int64)
     else:
-        g, par, state = _kernels.search(
-            grid.enterable,
-            grid.cost,
-            grid.use_cost,
-            grid.rows,
-            grid.cols,
-            grid.start_flat,
-            -1,
-            goal_flat,
-            bound,
-        )
-        closed = state == _kernels.CLOSED
-        distance = np.where(closed, g, np.inf).reshape(grid.shape)
-        parent = np.where(closed, par, -1).reshape(grid.shape)
+        closed_mark = grid.run(-1, goal_flat, bound)
+        ws = _WORKSPACE
+        n = grid.rows * grid.cols
+        closed = ws.mark[:n] == closed_mark
+        distance = np.where(closed, ws.g[:n], np.inf).reshape(grid.shape)
+        parent = np.where(closed, ws.parent[:n].astype(np.int64), -1).reshape(grid.shape)
     _readonly(distance)
     _readonly(parent)
     return SearchTree(grid.start_rc, distance, parent)
@@ -501,11 +486,48 @@ def _cells(cells: ArrayLike, shape: tuple[int, int], what: str) -> NDArray[np.in
 
 
 def _path(
-    parent: NDArray[np.int64], cols: int, start: int, goal: int, cost: float
+    parent: NDArray[np.signedinteger[Any]], cols: int, start: int, goal: int, cost: float
 ) -> GridPath:
     cells, n_diag = _kernels.trace(parent, cols, start, goal)
     n_steps = cells.shape[0] - 1
     return GridPath(cells, (n_steps - n_diag) + n_diag * SQRT2, cost)
+
+
+class _Workspace(threading.local):
+    """Per-thread search buffers reused across queries (see :func:`_kernels.search`).
+
+    Reusing them avoids clearing (generation stamps) and, above all, the page faults of fresh
+    multi-megabyte arrays, which otherwise cost more than a short search. Private and
+    invisible to callers: every public function copies what it returns.
+    """
+
+    _MAX_GEN = (2**31 - 2) // 2
+
+    def __init__(self) -> None:
+        self.g = np.empty(0, dtype=np.float64)
+        self.parent = np.empty(0, dtype=np.int32)
+        self.mark = np.empty(0, dtype=np.int32)
+        self.goal_mark = np.empty(0, dtype=np.int32)
+        self.gen = 0
+
+    def next_generation(self, n: int, with_goals: bool) -> int:
+        """Make room for ``n`` cells and return a fresh generation number."""
+        if self.mark.size < n:
+            self.g = np.empty(n, dtype=np.float64)
+            self.parent = np.empty(n, dtype=np.int32)
+            self.mark = np.zeros(n, dtype=np.int32)
+            self.goal_mark = np.empty(0, dtype=np.int32)
+        if with_goals and self.goal_mark.size < n:
+            self.goal_mark = np.zeros(self.mark.size, dtype=np.int32)
+        self.gen += 1
+        if self.gen > self._MAX_GEN:
+            self.mark[:] = 0
+            self.goal_mark[:] = 0
+            self.gen = 1
+        return self.gen
+
+
+_WORKSPACE = _Workspace()
 
 
 @dataclass(frozen=True)
@@ -523,6 +545,28 @@ class _Grid:
     @property
     def shape(self) -> tuple[int, int]:
         return (self.rows, self.cols)
+
+    def run(self, goal: int, goals: NDArray[np.int64], max_cost: float) -> int:
+        """Search into the thread's workspace; returns the closed mark of this generation."""
+        ws = _WORKSPACE
+        gen = ws.next_generation(self.rows * self.cols, goals.size > 0)
+        _kernels.search(
+            self.enterable,
+            self.cost,
+            self.use_cost,
+            self.rows,
+            self.cols,
+            self.start_flat,
+            goal,
+            goals,
+            max_cost,
+            ws.g,
+            ws.parent,
+            ws.mark,
+            ws.goal_mark,
+            gen,
+        )
+        return 2 * gen + 1
 
     @staticmethod
     def build(
