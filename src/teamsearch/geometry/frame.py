@@ -105,11 +105,18 @@ class Frame:
 
     # ------------------------------------------------------------------ conversions
     def contains_world(self, xy: ArrayLike) -> NDArray[np.bool_]:
-        """Mask of the points ``(N, 2)`` of ``[x, y]`` that fall in some cell."""
+        """Mask of the points ``(N, 2)`` of ``[x, y]`` that fall in some cell.
+
+        Decided by the same floor division as :meth:`world_to_cell_unchecked`, so the mask
+        always agrees with :meth:`world_to_cell_masked`, even for points within rounding
+        error of the extent's edge; non-finite points are outside.
+        """
         p = _as_points(xy)
-        x0, x1, y0, y1 = self.extent
-        with np.errstate(invalid="ignore"):
-            return (p[:, 0] >= x0) & (p[:, 0] < x1) & (p[:, 1] >= y0) & (p[:, 1] < y1)
+        finite = np.isfinite(p).all(axis=1)
+        inside = np.zeros(p.shape[0], dtype=np.bool_)
+        if finite.any():
+            inside[finite] = self.contains_cell(self.world_to_cell_unchecked(p[finite]))
+        return inside
 
     def contains_cell(self, cells: ArrayLike) -> NDArray[np.bool_]:
         """Mask of the cells ``(N, 2)`` of ``[row, col]`` that lie on the grid."""
@@ -127,7 +134,10 @@ class Frame:
             raise OutOfBoundsError("world points must be finite")
         col = np.floor((p[:, 0] - self.origin_x_m) / self.resolution_m)
         row = np.floor((p[:, 1] - self.origin_y_m) / self.resolution_m)
-        return np.stack([row, col], axis=1).astype(np.int64)
+        # Far-away points: keep them far away (and outside) instead of overflowing int64.
+        rc = np.clip(np.stack([row, col], axis=1), -_FAR_CELLS, _FAR_CELLS)
+        cells: NDArray[np.int64] = rc.astype(np.int64)
+        return cells
 
     def world_to_cell_masked(
         self, xy: ArrayLike
@@ -174,6 +184,10 @@ class Frame:
         return length_m / self.resolution_m
 
 
+_FAR_CELLS = float(2**62)
+"""Cell indices are limited to ±2**62 before the cast to int64 (still far off any grid)."""
+
+
 def _as_points(xy: ArrayLike) -> NDArray[np.float64]:
     p = np.asarray(xy, dtype=np.float64)
     if p.ndim == 1:
@@ -189,7 +203,6 @@ def _as_cells(cells: ArrayLike) -> NDArray[np.int64]:
         c = c.reshape(1, -1)
     if c.ndim != 2 or c.shape[1] != 2:
         raise ValueError(f"expected cells of shape (N, 2), got {np.shape(cells)}")
-    if c.dtype.kind == "f":
-        if not np.all(np.equal(np.floor(c), c)):
-            raise ValueError("cells must be integers")
+    if c.dtype.kind == "f" and not np.all(np.equal(np.floor(c), c)):
+        raise ValueError("cells must be integers")
     return c.astype(np.int64)

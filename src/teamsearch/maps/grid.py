@@ -17,7 +17,7 @@ OCCUPIED: int = 100
 """Occupancy value of an occupied cell."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OccupancyMap:
     """An immutable occupancy grid on a :class:`Frame`.
 
@@ -50,6 +50,15 @@ class OccupancyMap:
         occ.setflags(write=False)
         object.__setattr__(self, "occupancy", occ)
 
+    def __eq__(self, other: object) -> bool:
+        """Equal frames and equal values (``source`` is not compared)."""
+        if not isinstance(other, OccupancyMap):
+            return NotImplemented
+        return self.frame == other.frame and np.array_equal(self.occupancy, other.occupancy)
+
+    def __hash__(self) -> int:
+        return hash((self.frame, self.occupancy.tobytes()))
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)``."""
@@ -58,17 +67,17 @@ class OccupancyMap:
     @property
     def free_mask(self) -> NDArray[np.bool_]:
         """Cells known to be free (value 0)."""
-        return self.occupancy == FREE
+        return np.equal(self.occupancy, FREE)
 
     @property
     def occupied_mask(self) -> NDArray[np.bool_]:
         """Cells known to be occupied (value 100; scale maps: value ≥ 50)."""
-        return self.occupancy >= 50
+        return np.greater_equal(self.occupancy, 50)
 
     @property
     def unknown_mask(self) -> NDArray[np.bool_]:
         """Cells of unknown state (value -1)."""
-        return self.occupancy == UNKNOWN
+        return np.equal(self.occupancy, UNKNOWN)
 
     def passable(self, *, unknown_is_free: bool = False) -> NDArray[np.bool_]:
         """Boolean ``[row, col]`` grid of cells a point robot may enter."""
@@ -77,6 +86,8 @@ class OccupancyMap:
             p = p | self.unknown_mask
         return p
 
-    def with_occupancy(self, occupancy: NDArray[np.int8], frame: Frame | None = None) -> OccupancyMap:
+    def with_occupancy(
+        self, occupancy: NDArray[np.int8], frame: Frame | None = None
+    ) -> OccupancyMap:
         """A new map with other values (and optionally another frame), same source."""
         return OccupancyMap(frame or self.frame, occupancy, self.source)

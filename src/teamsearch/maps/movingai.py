@@ -1,0 +1,165 @@
+"""Moving AI ``.map`` grids (Sturtevant 2012, https://movingai.com/benchmarks/formats.html).
+
+A ``.map`` file is four header lines (``type octile``, ``height H``, ``width W``, ``map``) and
+then ``H`` rows of ``W`` characters. ``.``, ``G`` and ``S`` are passable; ``@``, ``O``, ``T``
+and ``W`` are blocked. CRLF line ends and a missing final newline are accepted.
+
+Orientation. Moving AI's point ``(x, y)`` is column ``x`` of text row ``y`` counted from the
+TOP of the file. teamsearch arrays are ``[row, col]`` with row growing with world y, so the
+file's last text line is our row 0:
+
+    ``row = height - 1 - y``,  ``col = x``   (:func:`movingai_to_cell`)
+
+:func:`load_movingai_grid` returns the passable grid in the FILE's order (``grid[y, x]``),
+which is what the ``.scen`` start/goal coordinates index directly; :func:`load_movingai_map`
+returns an :class:`OccupancyMap` in teamsearch's order, with cells of ``resolution_m`` metres
+and the origin at the lower-left corner of the bottom text row.
+
+Reference: N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from teamsearch.errors import InputError
+from teamsearch.geometry.frame import Frame
+from teamsearch.maps._files import read_bytes
+from teamsearch.maps.grid import FREE, OCCUPIED, OccupancyMap
+
+PASSABLE_CHARS: bytes = b".GS"
+"""Characters of a passable cell."""
+BLOCKED_CHARS: bytes = b"@OTW"
+"""Characters of a blocked cell."""
+
+
+def load_movingai_grid(path: str | Path) -> NDArray[np.bool_]:
+    """The passable grid of a ``.map`` file in Moving AI's own order: ``grid[y, x]`` with
+    ``y = 0`` the file's FIRST map line (the top).
+
+    Args:
+        path: the ``.map`` file.
+
+    Returns:
+        Boolean array of shape ``(height, width)``; True where the character is ``.``/``G``/``S``.
+
+    Raises:
+        InputError: missing/unreadable file, a malformed header, a row count or row length
+            that does not match ``height``/``width``, or an unknown character.
+    """
+    src = str(path)
+    raw = read_bytes(Path(path))
+    lines = raw.replace(b"\r\n", b"\n").replace(b"\r", b"\n").split(b"\n")
+    header: dict[str, int | str] = {}
+    body_start = None
+    for i, line in enumerate(lines):
+        text = line.strip()
+        if not text:
+            continue
+        if text == b"map":
+            body_start = i + 1
+            break
+        parts = text.split()
+        if len(parts) != 2 or parts[0] not in (b"type", b"height", b"width"):
+            raise InputError(
+                src,
+                f"unexpected header line {i + 1}: {line[:40]!r} "
+                "(expected 'type', 'height', 'width' or 'map')",
+            )
+        key = parts[0].decode("ascii")
+        if key == "type":
+            header[key] = parts[1].decode("ascii", "replace")
+            continue
+        try:
+            value = int(parts[1])
+        except ValueError:
+            raise InputError(src, f"must be an integer, got {parts[1]!r}", key=key) from None
+        if value <= 0:
+            raise InputError(src, f"must be > 0, got {value}", key=key)
+        header[key] = value
+    if body_start is None:
+        raise InputError(src, "no 'map' line: not a Moving AI .map file")
+    for key in ("height", "width"):
+        if key not in header:
+            raise InputError(src, "required header line is missing", key=key)
+    height, width = int(header["height"]), int(header["width"])
+    body = lines[body_start:]
+    while body and not body[-1].strip():
+        body.pop()
+    if len(body) != height:
+        raise InputError(
+            src, f"header says {height} rows but the file has {len(body)}", key="height"
+        )
+    lengths = np.fromiter((len(r) for r in body), dtype=np.int64, count=len(body))
+    if np.any(lengths != width):
+        y = int(np.flatnonzero(lengths != width)[0])
+        raise InputError(
+            src,
+            f"header says {width} columns but map row y={y} has {int(lengths[y])}",
+            key="width",
+        )
+    chars = np.frombuffer(b"".join(body), dtype=np.uint8).reshape(height, width)
+    passable = np.isin(chars, np.frombuffer(PASSABLE_CHARS, np.uint8))
+    blocked = np.isin(chars, np.frombuffer(BLOCKED_CHARS, np.uint8))
+    bad = ~(passable | blocked)
+    if bad.any():
+        y, x = (int(v) for v in np.argwhere(bad)[0])
+        raise InputError(src, f"unknown map character {chr(chars[y, x])!r} at x={x}, y={y}")
+    return passable
+
+
+def load_movingai_map(path: str | Path, *, resolution_m: float | None = None) -> OccupancyMap:
+    """A ``.map`` file as an :class:`OccupancyMap` in teamsearch order (row 0 at the bottom).
+
+    Args:
+        path: the ``.map`` file.
+        resolution_m: cell side in metres (default 1.0), > 0.
+
+    Raises:
+        InputError: see :func:`load_movingai_grid`; also a bad resolution or no passable cell.
+    """
+    res = 1.0 if resolution_m is None else resolution_m
+    if not np.isfinite(res) or res <= 0:
+        raise InputError(str(path), f"must be finite and > 0, got {res}", key="resolution_m")
+    passable = load_movingai_grid(path)
+    if not passable.any():
+        raise InputError(str(path), "map has no free cell (every cell is blocked)")
+    occ = np.where(np.flipud(passable), FREE, OCCUPIED).astype(np.int8)
+    frame = Frame(0.0, 0.0, res, passable.shape[0], passable.shape[1])
+    return OccupancyMap(frame, occ, source=str(path))
+
+
+def movingai_to_cell(x: ArrayLike, y: ArrayLike, height: int) -> NDArray[np.int64]:
+    """teamsearch ``[row, col]`` cells of Moving AI points: ``row = height - 1 - y, col = x``.
+
+    Args:
+        x: Moving AI column(s).
+        y: Moving AI row(s), counted from the top.
+        height: the map's ``height``.
+
+    Returns:
+        ``(N, 2)`` int64 cells; raises ``ValueError`` for a point outside ``[0, height)``.
+
+    >>> movingai_to_cell([0, 3], [0, 1], height=5).tolist()
+    [[4, 0], [3, 3]]
+    """
+    xs = np.atleast_1d(np.asarray(x, dtype=np.int64))
+    ys = np.atleast_1d(np.asarray(y, dtype=np.int64))
+    if np.any(ys < 0) or np.any(ys >= height) or np.any(xs < 0):
+        raise ValueError(f"Moving AI point outside a map of height {height}")
+    return np.stack([height - 1 - ys, xs], axis=1)
+
+
+def cell_to_movingai(cells: ArrayLike, height: int) -> NDArray[np.int64]:
+    """Moving AI ``(x, y)`` of teamsearch cells, the inverse of :func:`movingai_to_cell`.
+
+    >>> cell_to_movingai([[4, 0], [3, 3]], height=5).tolist()
+    [[0, 0], [3, 1]]
+    """
+    c = np.atleast_2d(np.asarray(cells, dtype=np.int64))
+    if np.any(c[:, 0] < 0) or np.any(c[:, 0] >= height) or np.any(c[:, 1] < 0):
+        raise ValueError(f"cell outside a map of height {height}")
+    return np.stack([c[:, 1], height - 1 - c[:, 0]], axis=1)
