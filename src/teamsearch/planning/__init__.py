@@ -34,7 +34,7 @@ from teamsearch.planning.paths import (
     traversal_cost,
 )
 from teamsearch.planning.registry import available_planners, make_planner, register_planner
-from teamsearch.planning.reparam import path_length_m, reparameterize
+from teamsearch.planning.reparam import densify, path_length_m, reparameterize
 from teamsearch.planning.types import (
     Candidate,
     Planner,
@@ -67,6 +67,7 @@ __all__ = [
     "SearchTree",
     "TeamPlan",
     "available_planners",
+    "densify",
     "distance_field_from",
     "fov_half_width_cells",
     "fov_mask",

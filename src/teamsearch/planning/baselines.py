@@ -55,9 +55,10 @@ def _frontier_goals(
 ) -> tuple[NDArray[np.int64], list[CandidateKind]]:
     """Capped frontier goals of the robot, or decomposition waypoints when there is none."""
     cfg = ctx.config
-    if ctx.local_goals.shape[0]:
-        idx = ctx.nearest(robot, ctx.local_goals, cfg.max_local_candidates)
-        return ctx.local_goals[idx], ["local"] * idx.size
+    local = ctx.local_goals(robot)
+    if local.shape[0]:
+        idx = ctx.nearest(robot, local, cfg.max_local_candidates)
+        return local[idx], ["local"] * idx.size
     idx = ctx.nearest(robot, ctx.global_goals, cfg.max_global_candidates)
     return ctx.global_goals[idx], ["global"] * idx.size
 
@@ -127,9 +128,8 @@ class CoordinatedFrontierPlanner(_FrontierPlanner):
         ctx = PlanContext(view, self.config, robots)
         ledger = ClaimLedger(ctx.value)
         del rng
-        all_goals = ctx.local_goals if ctx.local_goals.shape[0] else ctx.global_goals
-        utility = np.ones(all_goals.shape[0])
         res = view.frame.resolution_m
+        taken: list[tuple[NDArray[np.float64], float]] = []  # (goal cell, range in cells)
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
             goals, kinds = _frontier_goals(ctx, robot)
@@ -137,20 +137,16 @@ class CoordinatedFrontierPlanner(_FrontierPlanner):
             if not cands:
                 plans.append(plan_from_candidate(robot, cands, None, ctx.no_plan_reason(robot)))
                 continue
-            goal_idx = np.array([_index_of(all_goals, c.goal_cell) for c in cands])
+            cells = np.array([c.goal_cell for c in cands], dtype=np.float64)
+            utility = np.ones(len(cands))
+            for t, reach in taken:  # U(t') -= P(|t - t'|), P(d) = max(0, 1 - d / range)
+                utility -= np.clip(1.0 - np.hypot(*(cells - t).T) / reach, 0.0, 1.0)
             lengths = np.array([c.length_m for c in cands])
             v = lengths / max(float(lengths.max()), 1e-12)
-            best = int(np.argmax(utility[goal_idx] - _BURGARD_BETA * v))
+            best = int(np.argmax(utility - _BURGARD_BETA * v))
             plans.append(plan_from_candidate(robot, cands, best))
-            t = np.asarray(cands[best].goal_cell, dtype=np.float64)
-            d_m = np.hypot(*(all_goals - t).T) * res
-            utility = utility - np.clip(1.0 - d_m / robot.spec.range_m, 0.0, 1.0)
+            taken.append((cells[best], max(robot.spec.range_m / res, 1e-12)))
         return TeamPlan(self.name, tuple(plans))
-
-
-def _index_of(goals: NDArray[np.int64], cell: tuple[int, int]) -> int:
-    hit = np.flatnonzero((goals[:, 0] == cell[0]) & (goals[:, 1] == cell[1]))
-    return int(hit[0])
 
 
 def boustrophedon_cells(cell: DecompCell, lane_cells: int) -> NDArray[np.int64]:

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from teamsearch.errors import PlanningError
 from teamsearch.geometry.frame import Frame
 from teamsearch.planning.decomposition import Decomposition, vertical_cell_decomposition
-from teamsearch.planning.frontiers import FrontierCluster, frontier_clusters
+from teamsearch.planning.frontiers import FrontierCluster, frontier_clusters, frontier_mask
 from teamsearch.planning.information import ClaimLedger, fov_half_width_cells
 from teamsearch.planning.paths import GridPath, shortest_path_tree, traversal_cost
 from teamsearch.planning.reparam import path_length_m, reparameterize
@@ -118,25 +118,37 @@ class PlanContext:
         self._grids: dict[float, SearchGrid] = {}
         self.robots = order_robots(robots)
         self.starts = {r.spec.name: self.start_cell(r) for r in self.robots}
-        radii = [self.inflation_m(r) for r in self.robots] or [0.0]
-        goal_ok = self.grid(min(radii)).enterable_fine
-        self.frontiers: tuple[FrontierCluster, ...] = frontier_clusters(
-            view.known, config.min_frontier_cells, adjacency=config.frontier_adjacency,
-            passable=goal_ok, tile_cells=self.frontier_tile_cells(),
-        )
+        # team-independent goals: a robot's candidates never depend on who else is planned
+        self._frontiers: dict[tuple[int, float], tuple[FrontierCluster, ...]] = {}
         self.decomposition: Decomposition = vertical_cell_decomposition(
-            view.known.unknown_mask, passable=goal_ok
+            view.known.unknown_mask, passable=self.grid(0.0).enterable_fine
         )
-        self.local_goals = np.array([c.goal_cell for c in self.frontiers],
-                                    dtype=np.int64).reshape(-1, 2)
         self.global_goals = self.decomposition.waypoints()
+        self.any_frontier = bool(
+            np.any(frontier_mask(view.known, adjacency=config.frontier_adjacency)))
 
-    def frontier_tile_cells(self) -> int:
-        """Frontier split tile: ``frontier_tile_m`` or else one FOV of the widest robot."""
+    def frontier_tile_cells(self, robot: RobotState) -> int:
+        """Frontier split tile, cells: ``frontier_tile_m``, else the robot's FOV side."""
         tile_m = self.config.frontier_tile_m
         if tile_m is None:
-            tile_m = 2.0 * max([r.spec.fov_half_width_m for r in self.robots], default=0.0)
+            tile_m = 2.0 * robot.spec.fov_half_width_m
         return max(1, round(tile_m / self.frame.resolution_m) + 1)
+
+    def frontiers(self, robot: RobotState) -> tuple[FrontierCluster, ...]:
+        """Frontier clusters, tiled for the robot's FOV, with goals it can enter (cached)."""
+        key = (self.frontier_tile_cells(robot), self.inflation_m(robot))
+        if key not in self._frontiers:
+            cfg = self.config
+            self._frontiers[key] = frontier_clusters(
+                self.view.known, cfg.min_frontier_cells, adjacency=cfg.frontier_adjacency,
+                passable=self.grid(key[1]).enterable_fine, tile_cells=key[0],
+            )
+        return self._frontiers[key]
+
+    def local_goals(self, robot: RobotState) -> NDArray[np.int64]:
+        """``(L, 2)`` frontier goal cells of the robot."""
+        return np.array([c.goal_cell for c in self.frontiers(robot)],
+                        dtype=np.int64).reshape(-1, 2)
 
     # ------------------------------------------------------------------ grids
     def inflation_m(self, robot: RobotState) -> float:
@@ -199,8 +211,9 @@ class PlanContext:
         """The robot's capped goals: global (decomposition) first, then local (frontier)."""
         cfg = self.config
         gi = self.nearest(robot, self.global_goals, cfg.max_global_candidates)
-        li = self.nearest(robot, self.local_goals, cfg.max_local_candidates)
-        goals = np.concatenate([self.global_goals[gi], self.local_goals[li]]).reshape(-1, 2)
+        local = self.local_goals(robot)
+        li = self.nearest(robot, local, cfg.max_local_candidates)
+        goals = np.concatenate([self.global_goals[gi], local[li]]).reshape(-1, 2)
         kinds: list[CandidateKind] = ["global"] * gi.size
         kinds += ["local"] * li.size
         return goals.astype(np.int64), kinds
@@ -307,7 +320,7 @@ class PlanContext:
     def no_plan_reason(self, robot: RobotState) -> str:
         """Why a robot has no candidate."""
         x, y = robot.x_m, robot.y_m
-        if self.global_goals.shape[0] == 0 and self.local_goals.shape[0] == 0:
+        if self.global_goals.shape[0] == 0 and not self.any_frontier:
             return "no candidate goal: the map has no frontier and no unknown cell left"
         return f"no candidate goal is reachable from ({x:.3f}, {y:.3f}) m"
 

@@ -94,14 +94,15 @@ def frontier_clusters(
     size = np.bincount(lab, minlength=n)
     keep = size[lab] >= min_cells
     rows, cols, lab = rows[keep], cols[keep], lab[keep]
+    key = lab.astype(np.int64)
     if tile_cells is not None:
         if tile_cells < 1:
             raise ValueError(f"tile_cells must be ≥ 1, got {tile_cells!r}")
         tiles_c = -(-known.shape[1] // tile_cells)
         tiles = (rows // tile_cells) * tiles_c + cols // tile_cells
-        key = lab.astype(np.int64) * (tiles.max(initial=0) + 1) + tiles
-        _, lab = np.unique(key, return_inverse=True)
-        lab = lab.reshape(-1)
+        key = key * (int(tiles.max(initial=0)) + 1) + tiles
+    _, lab = np.unique(key, return_inverse=True)  # compact ids, kept clusters only
+    lab = lab.reshape(-1)
     if lab.size == 0:
         return ()
     n = int(lab.max()) + 1

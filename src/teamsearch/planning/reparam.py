@@ -17,7 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ReparameterizedPath", "path_length_m", "reparameterize", "reparameterize_for"]
+__all__ = [
+    "ReparameterizedPath",
+    "densify",
+    "path_length_m",
+    "reparameterize",
+    "reparameterize_for",
+]
 
 
 @dataclass(frozen=True)
@@ -43,6 +49,27 @@ def path_length_m(path_xy: ArrayLike) -> float:
     """
     p = np.asarray(path_xy, dtype=np.float64).reshape(-1, 2)
     return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+
+
+def densify(path_xy: ArrayLike, step_m: float) -> NDArray[np.float64]:
+    """The polyline's vertices plus points every ≤ ``step_m`` metres along each segment.
+
+    Used to check which cells a path crosses (e.g. ``frame.world_to_cell(densify(p, res/4))``).
+
+    >>> densify([[0.0, 0.0], [1.0, 0.0]], 0.5).tolist()
+    [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]]
+    """
+    if not (math.isfinite(step_m) and step_m > 0):
+        raise ValueError(f"step_m must be finite and > 0, got {step_m!r}")
+    p = np.asarray(path_xy, dtype=np.float64).reshape(-1, 2)
+    if len(p) < 2:
+        return p.copy()
+    seg = np.hypot(*np.diff(p, axis=0).T)
+    n = np.maximum(1, np.ceil(seg / step_m).astype(np.int64))
+    idx = np.repeat(np.arange(len(seg)), n)
+    t = (np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
+    pts = p[idx] + t[:, None] * (p[idx + 1] - p[idx])
+    return np.concatenate([pts, p[-1:]])
 
 
 def reparameterize(

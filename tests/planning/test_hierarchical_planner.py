@@ -1,0 +1,201 @@
+"""The hierarchical team planner (Algorithm 1): exact cases and team properties."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from teamsearch.errors import PlanningError
+from teamsearch.geometry import Frame
+from teamsearch.planning import (
+    HierarchicalPlanner,
+    PlannerConfig,
+    PlanningView,
+    RobotSpec,
+    RobotState,
+    TeamPlan,
+    densify,
+    fov_mask,
+    information_gain,
+)
+
+RNG = np.random.default_rng(0)
+
+
+def _robot(name: str, rank: int, x: float, y: float, *, speed: float = 1.0,
+           fov: float = 1.0, radius: float = 0.0) -> RobotState:
+    return RobotState(RobotSpec(name, speed, fov, 3.0, radius, rank=rank), x, y)
+
+
+def _two_corridors() -> PlanningView:
+    """A known start room (cols 0-3) opening on two corridors (rows 2-4 and 6-8) that are
+    known up to col 6 and unknown beyond, separated by a wall on row 5."""
+    occ = np.full((11, 25), 100, dtype=np.int8)
+    occ[2:9, 0:4] = 0
+    occ[2:5, 4:7] = 0
+    occ[6:9, 4:7] = 0
+    occ[2:5, 7:] = -1
+    occ[6:9, 7:] = -1
+    return PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 11, 25), occ)
+
+
+def _corridor(plan_goal_y: float) -> str:
+    return "top" if plan_goal_y > 5.0 else "bottom"
+
+
+def _collision_free(view: PlanningView, waypoints: np.ndarray) -> bool:
+    cells = view.frame.world_to_cell(densify(waypoints, view.frame.resolution_m / 20))
+    return not bool(np.any(view.known.occupied_mask[cells[:, 0], cells[:, 1]]))
+
+
+def test_follower_takes_the_other_corridor() -> None:
+    view = _two_corridors()
+    robots = [_robot("leader", 1, 1.5, 5.5), _robot("follower", 2, 1.5, 5.5)]
+    plan = HierarchicalPlanner().plan(view, robots, RNG)
+    lead, foll = plan.for_robot("leader"), plan.for_robot("follower")
+    assert lead.ok and foll.ok
+    assert lead.goal_xy is not None and foll.goal_xy is not None
+    assert _corridor(lead.goal_xy[1]) != _corridor(foll.goal_xy[1])
+    assert foll.information_gain_bits > 0
+    # without the hierarchy both pick the same corridor
+    alone = HierarchicalPlanner(coordinate=False, name="independent").plan(view, robots, RNG)
+    goals = [p.goal_xy for p in alone.plans]
+    assert goals[0] is not None and goals[1] is not None
+    assert _corridor(goals[0][1]) == _corridor(goals[1][1])
+    for p in (*plan.plans, *alone.plans):
+        assert _collision_free(view, p.waypoints_xy)
+
+
+def test_robot_inside_obstacle_is_an_error_naming_it() -> None:
+    view = _two_corridors()
+    with pytest.raises(PlanningError, match=r"'bob' at \(10\.500, 5\.500\)"):
+        HierarchicalPlanner().plan(view, [_robot("bob", 1, 10.5, 5.5)], RNG)
+    with pytest.raises(PlanningError, match="outside"):
+        HierarchicalPlanner().plan(view, [_robot("bob", 1, -3.0, 5.5)], RNG)
+    with pytest.raises(PlanningError, match="unique"):
+        HierarchicalPlanner().plan(view, [_robot("a", 1, 1.5, 5.5), _robot("a", 2, 1.5, 4.5)],
+                                   RNG)
+
+
+def test_no_plan_status_with_reason() -> None:
+    occ = np.full((9, 9), -1, dtype=np.int8)
+    occ[2:7, 2:7] = 100
+    occ[3:6, 3:6] = 0          # a sealed free pocket
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 9, 9), occ)
+    plan = HierarchicalPlanner().plan(view, [_robot("a", 1, 4.5, 4.5)], RNG)
+    (p,) = plan.plans
+    assert p.status == "no-plan" and "reachable" in p.reason and p.waypoints_xy.shape == (0, 2)
+    known = np.zeros((5, 5), dtype=np.int8)
+    plan = HierarchicalPlanner().plan(PlanningView.from_arrays(Frame(0, 0, 1.0, 5, 5), known),
+                                      [_robot("a", 1, 2.5, 2.5)], RNG)
+    assert plan.plans[0].status == "no-plan" and "no frontier" in plan.plans[0].reason
+
+
+def test_no_frontier_global_waypoints_still_drive() -> None:
+    occ = np.full((12, 12), -1, dtype=np.int8)  # nothing known yet: no frontier at all
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 12, 12), occ)
+    plan = HierarchicalPlanner().plan(view, [_robot("a", 1, 1.5, 1.5)], RNG)
+    p = plan.plans[0]
+    assert p.ok and p.chosen_candidate is not None and p.chosen_candidate.kind == "global"
+    assert p.information_gain_bits > 0
+
+
+def test_heterogeneous_team_speed_and_coverage() -> None:
+    view = _two_corridors()
+    fast = _robot("fast", 1, 1.5, 5.5, speed=2.0, fov=1.0)
+    slow = _robot("slow", 2, 1.5, 5.5, speed=0.5, fov=0.0)
+    plan = HierarchicalPlanner(PlannerConfig(horizon_s=4.0)).plan(view, [slow, fast], RNG)
+    assert [p.robot for p in plan.plans] == ["fast", "slow"]  # rank order
+    cf = plan.for_robot("fast").chosen_candidate
+    cs = plan.for_robot("slow").chosen_candidate
+    assert cf is not None and cs is not None
+    # horizon 4 s: the fast robot samples every 2 m up to 8 m, the slow one every 0.5 m up
+    # to 2 m; both give at most 4 samples, the far candidates exactly 4
+    for p, ds in ((plan.for_robot("fast"), 2.0), (plan.for_robot("slow"), 0.5)):
+        counts = [len(c.samples_xy) for c in p.candidates]
+        assert max(counts) == 4
+        for c in p.candidates:
+            arc = np.hypot(*np.diff(np.concatenate([c.waypoints_xy[:1], c.samples_xy]),
+                                    axis=0).T)
+            assert np.all(arc <= ds + 1e-9)
+            if c.length_m >= 4 * ds:
+                assert len(c.samples_xy) == 4
+    # the slow robot sees a single cell per sample: IG ≤ number of samples
+    assert cs.information_gain_bits <= len(cs.samples_xy)
+    assert cf.information_gain_bits >= 0
+
+
+def test_target_objective_uses_belief_mass_times_pd() -> None:
+    view0 = _two_corridors()
+    p = np.zeros(view0.frame.shape)
+    p[3, 16] = 1.0  # the target is next to the bottom corridor's waypoint
+    view = PlanningView.from_arrays(view0.frame, view0.known.occupancy, target_probability=p)
+    robot = RobotState(RobotSpec("a", 1.0, 1.0, 3.0, 0.0, rank=1, detection_probability=0.8),
+                       1.5, 5.5)
+    cfg = PlannerConfig(objective="target", horizon_s=30.0, travel_cost_weight=0.001)
+    plan = HierarchicalPlanner(cfg).plan(view, [robot], RNG).plans[0]
+    assert plan.goal_xy is not None and _corridor(plan.goal_xy[1]) == "bottom"
+    assert plan.information_gain_bits == pytest.approx(0.8)
+
+
+def _random_view(seed: int) -> PlanningView:
+    g = np.random.default_rng(seed)
+    occ = np.where(g.random((16, 16)) < 0.15, 100, -1).astype(np.int8)
+    occ[g.random((16, 16)) < 0.3] = 0
+    occ[0:4, 0:4] = 0
+    ent = np.where(occ == -1, 1.0, 0.0) * g.uniform(0.2, 1.0, (16, 16))
+    return PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 16, 16), occ, entropy_bits=ent)
+
+
+def _team(n: int, seed: int) -> list[RobotState]:
+    g = np.random.default_rng(seed + 1)
+    return [
+        _robot(f"r{i}", i + 1, float(g.uniform(0.1, 1.9)), float(g.uniform(0.1, 1.9)),
+               speed=float(g.uniform(0.3, 1.5)), fov=float(g.uniform(0.0, 1.5)),
+               radius=float(g.choice([0.0, 0.2])))
+        for i in range(n)
+    ]
+
+
+@settings(max_examples=25)
+@given(st.integers(0, 10_000), st.integers(1, 4))
+def test_team_properties(seed: int, n: int) -> None:
+    view = _random_view(seed)
+    robots = _team(n + 1, seed)
+    planner = HierarchicalPlanner(PlannerConfig(horizon_s=6.0))
+    plan = planner.plan(view, robots[:n], RNG)
+    bigger = planner.plan(view, robots, RNG)
+    # adding a (lowest-ranked) robot never lowers the team's IG, and leaves the others' plans
+    assert bigger.total_information_gain_bits >= plan.total_information_gain_bits - 1e-9
+    for a, b in zip(plan.plans, bigger.plans, strict=False):
+        assert a.goal_xy == b.goal_xy
+    claimed = np.zeros(view.frame.shape, dtype=bool)
+    for robot, p in zip(sorted(robots, key=lambda r: r.spec.rank), bigger.plans, strict=True):
+        assert p.robot == robot.spec.name
+        h = int(np.floor(robot.spec.fov_half_width_m / view.frame.resolution_m + 1e-9))
+        c = p.chosen_candidate
+        if c is None:
+            assert p.status == "no-plan" and p.reason
+            continue
+        assert c.utility == max(x.utility for x in p.candidates)
+        cells = view.frame.world_to_cell(c.samples_xy)
+        # the follower's IG counts no cell claimed by the robots above it
+        assert p.information_gain_bits == pytest.approx(
+            information_gain(cells, h, view.entropy_bits, claimed), abs=1e-9)
+        assert p.information_gain_bits >= 0.0
+        assert _collision_free(view, p.waypoints_xy)
+        claimed |= fov_mask(cells, h, view.frame.shape)
+
+
+def test_deterministic_and_inputs_untouched() -> None:
+    view = _random_view(3)
+    robots = _team(3, 3)
+    before = view.entropy_bits.copy()
+    a: TeamPlan = HierarchicalPlanner().plan(view, robots, np.random.default_rng(1))
+    b: TeamPlan = HierarchicalPlanner().plan(view, robots, np.random.default_rng(2))
+    assert [p.waypoints_xy.tolist() for p in a.plans] == [p.waypoints_xy.tolist() for p in b.plans]
+    assert np.array_equal(view.entropy_bits, before)
+    with pytest.raises(ValueError):
+        a.plans[0].waypoints_xy[0, 0] = 1.0
