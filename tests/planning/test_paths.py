@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import heapq
+import itertools
 import math
 
 import numpy as np
@@ -81,7 +82,7 @@ def assert_valid_path(
     c = np.ones(passable.shape) if cost is None else cost
     length = 0.0
     total = 0.0
-    for (r0, c0), (r1, c1) in zip(cells[:-1], cells[1:]):
+    for (r0, c0), (r1, c1) in itertools.pairwise(cells):
         dr, dc = r1 - r0, c1 - c0
         assert max(abs(dr), abs(dc)) == 1, "not a king move"
         assert passable[r1, c1] and c[r1, c1] < math.inf
@@ -152,10 +153,10 @@ def test_cost_aware_astar_equals_reference(problem) -> None:
     path = shortest_path(passable, start, goal, cost=cost, start_escape=False)
     np.testing.assert_array_equal(cost, cost_before)
     ref = reference_distances(passable, start, cost)[goal]
-    if not _enterable(passable, cost, start) or not _enterable(passable, cost, goal):
-        if start != goal or not _enterable(passable, cost, start):
-            assert path is None
-            return
+    blocked_goal = start != goal and not _enterable(passable, cost, goal)
+    if not _enterable(passable, cost, start) or blocked_goal:
+        assert path is None
+        return
     if not math.isfinite(ref):
         assert path is None
         return
