@@ -1,0 +1,145 @@
+"""Runs a set of processes inside the private network namespace the ROS tests create.
+
+Usage (from a test): ``unshare -n -- python tests/ros/ros_harness.py SPEC.json``. The harness
+brings the loopback interface up, pins ROS discovery to localhost and a given domain id, starts
+each process of the spec, applies the spec's kills, waits for the processes marked ``wait`` to
+exit (or the timeout), stops the rest (SIGINT, then SIGKILL) and prints ONE JSON document on
+stdout::
+
+    {"ok": true, "wall_s": 31.2, "procs": {"sim": {"rc": 0, "stdout": [...], "stderr": "...",
+     "killed_at_wall_s": null}, ...}}
+
+Spec: ``{"domain_id": 17, "timeout_s": 90, "procs": [{"name": "sim", "argv": [...],
+"wait": true, "kill": {"signal": 9, "when": {"proc": "sim", "regex": "..."}}}]}``; a kill
+fires once, when a stdout line of ``when.proc`` matches ``when.regex`` (a ``when`` with
+``after_s`` fires that many wall seconds after start).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+LOCALHOST_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+@dataclass
+class _Proc:
+    name: str
+    popen: subprocess.Popen[str]
+    wait: bool
+    kill: dict[str, Any] | None
+    stdout: list[str] = field(default_factory=list)
+    stderr: list[str] = field(default_factory=list)
+    killed_at_wall_s: float | None = None
+
+
+def _pump(stream: Any, sink: list[str]) -> None:
+    for line in iter(stream.readline, ""):
+        sink.append(line.rstrip("\n"))
+    stream.close()
+
+
+def ros_env(domain_id: int, base: dict[str, str] | None = None) -> dict[str, str]:
+    """The environment for a ROS process confined to localhost on ``domain_id``."""
+    env = dict(os.environ if base is None else base)
+    env.update(LOCALHOST_ENV)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    if env.get("ROS_DISTRO", "") == "humble":  # Humble predates ROS_AUTOMATIC_DISCOVERY_RANGE
+        env["ROS_LOCALHOST_ONLY"] = "1"
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    return env
+
+
+def _loopback_up() -> None:
+    subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
+
+
+def run(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run the spec (see the module docstring) and return the result document."""
+    _loopback_up()
+    env = ros_env(int(spec["domain_id"]))
+    t0 = time.monotonic()
+    procs: list[_Proc] = []
+    for p in spec["procs"]:
+        popen = subprocess.Popen(
+            p["argv"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**env, **p.get("env", {})},
+            start_new_session=True,
+        )
+        proc = _Proc(p["name"], popen, bool(p.get("wait", False)), p.get("kill"))
+        for stream, sink in ((popen.stdout, proc.stdout), (popen.stderr, proc.stderr)):
+            threading.Thread(target=_pump, args=(stream, sink), daemon=True).start()
+        procs.append(proc)
+    by_name = {p.name: p for p in procs}
+    timeout_s = float(spec.get("timeout_s", 120.0))
+    timed_out = False
+    while True:
+        now = time.monotonic() - t0
+        for p in procs:
+            if p.kill is None or p.killed_at_wall_s is not None or p.popen.poll() is not None:
+                continue
+            when = p.kill.get("when", {})
+            fire = False
+            if "after_s" in when:
+                fire = now >= float(when["after_s"])
+            elif "regex" in when:
+                lines = by_name[when["proc"]].stdout
+                fire = any(re.search(when["regex"], line) for line in list(lines))
+            if fire:
+                p.popen.send_signal(int(p.kill.get("signal", signal.SIGKILL)))
+                p.killed_at_wall_s = now
+        if all(p.popen.poll() is not None for p in procs if p.wait):
+            break
+        if now > timeout_s:
+            timed_out = True
+            break
+        time.sleep(0.05)
+    for p in procs:
+        if p.popen.poll() is None:
+            p.popen.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + 5.0
+    for p in procs:
+        try:
+            p.popen.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.popen.kill()
+            p.popen.wait()
+    time.sleep(0.1)  # let the pump threads drain
+    return {
+        "ok": not timed_out,
+        "wall_s": time.monotonic() - t0,
+        "procs": {
+            p.name: {
+                "rc": p.popen.returncode,
+                "stdout": p.stdout,
+                "stderr": "\n".join(p.stderr[-400:]),
+                "killed_at_wall_s": p.killed_at_wall_s,
+            }
+            for p in procs
+        },
+    }
+
+
+def main(argv: list[str]) -> int:
+    """Entry point: ``ros_harness.py SPEC.json``; prints the result JSON."""
+    with open(argv[1], encoding="utf-8") as fh:
+        spec = json.load(fh)
+    print(json.dumps(run(spec)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
