@@ -113,6 +113,18 @@ def test_inflate_by_hand_and_with_border() -> None:
         inflate(m, -0.1)
 
 
+@pytest.mark.parametrize(("res", "radius_m"), [(1.0, 2.0), (0.1, 0.5), (0.1, 0.05)])
+def test_border_inflation_both_methods(res: float, radius_m: float) -> None:
+    # radius 2 cells (dilation path), 5 cells (distance transform path), half a cell (none).
+    m = OccupancyMap(Frame(0, 0, res, 12, 12), np.zeros((12, 12), np.int8))
+    got = inflate(m, radius_m, border_is_obstacle=True).occupied_mask
+    k = round(radius_m / res)  # rows 0..k-1 lie within the radius of the outside ring
+    expected = np.ones((12, 12), bool)
+    expected[k : 12 - k, k : 12 - k] = False
+    np.testing.assert_array_equal(got, expected)
+    assert not inflate(m, radius_m).occupied_mask.any()
+
+
 @settings(max_examples=100, deadline=None)
 @given(maps(), st.integers(0, 4))
 def test_crop_to_known_keeps_every_known_cell_in_place(m: OccupancyMap, margin: int) -> None:

@@ -92,3 +92,12 @@ def test_failed_save_keeps_the_old_files(tmp_path: Path, monkeypatch: pytest.Mon
         save_map(second, tmp_path / "m.yaml")
     after = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     assert after == before  # old files intact, no temporary files left behind
+
+
+def test_forced_trinary_thresholds_scale_values_at_50(tmp_path: Path) -> None:
+    m = OccupancyMap(Frame(0, 0, 1.0, 1, 5), np.array([[-1, 0, 49, 50, 100]], np.int8))
+    save_map(m, tmp_path / "t.yaml", mode="trinary")
+    assert load_map(tmp_path / "t.yaml").occupancy.tolist() == [[-1, 0, 0, 100, 100]]
+    with pytest.raises(ValueError, match=r"\.yaml or \.yml"):
+        save_map(m, tmp_path / "t.pgm")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.pgm", "t.yaml"]

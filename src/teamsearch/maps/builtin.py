@@ -15,6 +15,7 @@ Every free region of every world is one connected component after inflating obst
 
 from __future__ import annotations
 
+import functools
 from importlib import resources
 from importlib.resources.abc import Traversable
 
@@ -32,6 +33,7 @@ def _worlds_dir() -> Traversable:
     return resources.files("teamsearch") / "data" / "worlds"
 
 
+@functools.cache
 def builtin_world_names() -> tuple[str, ...]:
     """Names of the embedded worlds, sorted."""
     names = (
@@ -43,17 +45,22 @@ def builtin_world_names() -> tuple[str, ...]:
 
 
 def builtin_world_spec(name: str) -> WorldSpec:
-    """The :class:`WorldSpec` of an embedded world.
+    """The :class:`WorldSpec` of an embedded world (parsed once; specs are immutable).
 
     Raises:
         InputError: for an unknown name (the message lists the known ones).
     """
-    source = f"{BUILTIN_PREFIX}{name}"
     names = builtin_world_names()
     if name not in names:
-        raise InputError(source, f"unknown built-in world; known: {', '.join(names)}")
+        reason = f"unknown built-in world; known: {', '.join(names)}"
+        raise InputError(f"{BUILTIN_PREFIX}{name}", reason)
+    return _parse_builtin(name)
+
+
+@functools.cache
+def _parse_builtin(name: str) -> WorldSpec:
     text = (_worlds_dir() / f"{name}.yaml").read_text(encoding="utf-8")
-    return parse_world_spec(yaml.safe_load(text), source)
+    return parse_world_spec(yaml.safe_load(text), f"{BUILTIN_PREFIX}{name}")
 
 
 def builtin_map(name: str, resolution_m: float | None = None) -> OccupancyMap:

@@ -76,15 +76,35 @@ def obstacle_distance_m(
     return dist
 
 
+_DILATION_MAX_CELLS = 3
+"""Radii up to this many cells inflate by binary dilation with the disk footprint, which
+``benchmarks/bench_maps.py`` measures faster than the EDT there; larger radii use the EDT.
+Both give the same cells (``d ≤ r`` between cell centres)."""
+
+
+def disk_footprint(radius_cells: float) -> NDArray[np.bool_]:
+    """Offsets ``(i, j)`` with ``√(i² + j²) ≤ radius_cells`` as a centred boolean square.
+
+    >>> disk_footprint(1.0).astype(int).tolist()
+    [[0, 1, 0], [1, 1, 1], [0, 1, 0]]
+    """
+    k = int(np.floor(radius_cells + 1e-9))
+    i, j = np.mgrid[-k : k + 1, -k : k + 1]
+    disk: NDArray[np.bool_] = np.hypot(i, j) <= radius_cells + 1e-9
+    return disk
+
+
 def inflate(
     grid: OccupancyMap, radius_m: float, *, border_is_obstacle: bool = False
 ) -> OccupancyMap:
     """Grow obstacles by a robot radius: every cell whose centre lies within ``radius_m`` of
     an occupied cell's centre becomes occupied (100).
 
-    ``d(c) = min_{o occupied} ‖centre(c) − centre(o)‖₂`` from an exact Euclidean distance
-    transform; cells with ``d ≤ radius_m`` (1e-9 m tolerance) are set to 100. Other cells
-    keep their value, so an unknown cell stays unknown unless it is within the radius.
+    ``d(c) = min_{o occupied} ‖centre(c) − centre(o)‖₂``; cells with ``d ≤ radius_m``
+    (1e-9 m tolerance) are set to 100. ``d`` comes from an exact Euclidean distance
+    transform (:func:`obstacle_distance_m`); for radii of at most three cells the same set is
+    found faster by binary dilation with the disk :func:`disk_footprint`. Other cells keep
+    their value, so an unknown cell stays unknown unless it is within the radius.
 
     Args:
         grid: the map.
@@ -98,9 +118,20 @@ def inflate(
     """
     if not math.isfinite(radius_m) or radius_m < 0:
         raise ValueError(f"radius_m must be finite and >= 0, got {radius_m}")
-    dist = obstacle_distance_m(grid, border_is_obstacle=border_is_obstacle)
+    radius_cells = radius_m / grid.frame.resolution_m
+    if radius_cells <= _DILATION_MAX_CELLS:
+        occupied = grid.occupied_mask
+        pad = int(np.floor(radius_cells + 1e-9)) if border_is_obstacle else 0
+        if pad:
+            occupied = np.pad(occupied, pad, constant_values=True)
+        near = ndimage.binary_dilation(occupied, structure=disk_footprint(radius_cells))
+        if pad:
+            near = near[pad:-pad, pad:-pad]
+    else:
+        dist = obstacle_distance_m(grid, border_is_obstacle=border_is_obstacle)
+        near = dist <= radius_m + 1e-9
     out = np.array(grid.occupancy, copy=True)
-    out[dist <= radius_m + 1e-9] = OCCUPIED
+    out[near] = OCCUPIED
     return grid.with_occupancy(out)
 
 

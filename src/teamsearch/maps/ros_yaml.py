@@ -357,6 +357,8 @@ def save_map(grid: OccupancyMap, yaml_path: str | Path, *, mode: MapMode | None 
         The path of the image written.
     """
     path = Path(yaml_path)
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        raise ValueError(f"yaml_path must end in .yaml or .yml, got {path}")
     occ = np.flipud(np.asarray(grid.occupancy)).astype(np.int16)  # image row 0 = top
     if mode is None:
         mode = "trinary" if np.isin(occ, (UNKNOWN, FREE, OCCUPIED)).all() else "scale"
@@ -380,8 +382,6 @@ def save_map(grid: OccupancyMap, yaml_path: str | Path, *, mode: MapMode | None 
     else:
         raise ValueError(f"mode must be 'trinary', 'scale' or 'raw', got {mode!r}")
     image_path = path.with_suffix(suffix)
-    if image_path == path:
-        raise ValueError(f"yaml_path {path} must not end in {suffix}")
     buf = io.BytesIO()
     image.save(buf, format=fmt)
     frame = grid.frame
