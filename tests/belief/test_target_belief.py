@@ -187,3 +187,38 @@ def test_views_copy_and_mass() -> None:
         TargetBelief(LINE, [[0.0, 0.0, 0.0, 0.0]])
     with pytest.raises(ValueError):
         TargetBelief(LINE, [[1.0, -1.0, 0.0, 0.0]])
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.lists(st.floats(0.01, 1.0), min_size=6, max_size=6),
+    st.integers(1, 5),
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 1.0),
+)
+def test_expected_information_gain_equals_expected_entropy_drop(
+    weights: list[float], n_view: int, pd: float, pfa: float
+) -> None:
+    frame = Frame(0.0, 0.0, 1.0, 1, 6)
+    spec = SensorSpec(1.0, 5.0, pd, pfa)
+    prior = TargetBelief(frame, [weights])
+    view = [[0, c] for c in range(n_view)]
+    gain = prior.expected_information_gain_bits(view, spec)
+    # I(x; z) = H(x) − Σ_z P(z) H(x | z), with both posteriors computed by the filter itself.
+    p_detect = prior.detection_probability(np.array(view), spec)
+    expected_h = 0.0
+    for detected, p_z in ((True, p_detect), (False, 1.0 - p_detect)):
+        if p_z > 1e-12:
+            post = prior.copy()
+            post.update([_obs(view, detected, spec)])
+            expected_h += p_z * post.entropy_bits()
+    assert gain == pytest.approx(prior.entropy_bits() - expected_h, abs=1e-9)
+    assert 0.0 <= gain <= 1.0
+
+
+def test_expected_information_gain_hand_value() -> None:
+    b = TargetBelief.uniform(LINE)
+    # m = 0.5: H_b(0.45) − 0.5 H_b(0.8) − 0.5 H_b(0.1) = 0.99277 − 0.36096 − 0.23450
+    assert b.expected_information_gain_bits([[0, 0], [0, 1]], NOISY) == pytest.approx(
+        0.3973123, abs=1e-6
+    )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,10 +12,14 @@ from hypothesis import strategies as st
 
 from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
+from teamsearch.maps import load_map
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import InverseSensorModel, OccupancyGridMap, binary_entropy_bits
+from teamsearch.sensing import RaySensor, SensorSpec
 
 FRAME = Frame(0.0, 0.0, 0.5, 4, 5)
+REPO = Path(__file__).resolve().parents[2]
+DATA = REPO.parent / "shared" / "data"
 
 cells_st = st.lists(
     st.tuples(st.integers(0, 3), st.integers(0, 4), st.booleans()), min_size=0, max_size=12
@@ -148,3 +153,33 @@ def test_binary_entropy_symmetric() -> None:
     p = np.linspace(0.0, 1.0, 11)
     np.testing.assert_allclose(binary_entropy_bits(p), binary_entropy_bits(1.0 - p), atol=1e-12)
     assert binary_entropy_bits([0.25])[0] == pytest.approx(0.8112781244591328)
+
+
+def test_seeding_from_a_real_ros_map_round_trips_its_counts() -> None:
+    ros = load_map(DATA / "rosmaps" / "turtlebot3_world" / "map.yaml")
+    g = OccupancyGridMap.from_occupancy_map(ros)
+    # The README's counts for this map: 7939 free, 795 occupied, 138722 unknown.
+    assert int(g.free_mask().sum()) == 7939
+    assert int(g.occupied_mask().sum()) == 795
+    assert int(g.unknown_mask().sum()) == 138722
+    np.testing.assert_array_equal(g.to_occupancy_map().occupancy, ros.occupancy)
+    # Unknown cells carry 1 bit each; known ones sit at the clamp.
+    h_clamp = float(binary_entropy_bits([1.0 / (1.0 + math.exp(4.6))])[0])
+    assert g.total_entropy_bits() == pytest.approx(138722 + (7939 + 795) * h_clamp)
+    assert g.total_entropy_bits(known_as_zero=True) == pytest.approx(138722.0)
+
+
+def test_integrate_equals_one_update_of_all_scans() -> None:
+    frame = Frame(0.0, 0.0, 0.5, 10, 10)
+    occ = np.zeros(frame.shape, dtype=bool)
+    occ[5, 2:8] = True
+    sensor = RaySensor(SensorSpec(1.5, 2.0))
+    rng = np.random.default_rng(0)
+    scans = [sensor.sense(occ, frame, x, y, [], rng) for x, y in ((1.2, 1.1), (2.3, 1.6))]
+    a, b = OccupancyGridMap(frame), OccupancyGridMap(frame)
+    a.integrate(scans)
+    b.update(np.concatenate([s.cells for s in scans]), np.concatenate([s.occupied for s in scans]))
+    np.testing.assert_array_equal(a.log_odds, b.log_odds)
+    assert a.occupied_mask()[5, 2:8].any() and not a.occupied_mask()[:5].any()
+    a.integrate([])
+    np.testing.assert_array_equal(a.log_odds, b.log_odds)

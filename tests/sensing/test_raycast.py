@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -9,7 +11,11 @@ from hypothesis import strategies as st
 
 from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
+from teamsearch.maps import load_map
 from teamsearch.sensing import visible_cells
+
+REPO = Path(__file__).resolve().parents[2]
+DATA = REPO.parent / "shared" / "data"
 
 RES = 0.5
 N = 12
@@ -77,19 +83,12 @@ def test_every_observed_cell_has_a_clear_line_of_sight(
     assert len(listed) == len(cells)  # no duplicates
     assert (r0, c0) in listed  # the agent's own cell, always
     np.testing.assert_array_equal(occupied, occ[cells[:, 0], cells[:, 1]])
-    for (r, c), is_occ in zip(cells.tolist(), occupied.tolist()):
-        if (r, c) == (r0, c0):
-            continue
-        centre = np.array([c + 0.5, r + 0.5])
-        # Inside the square field of view and the range (cell centre, up to rounding).
-        assert np.all(np.abs(centre - agent) <= half_w_m / RES + 1e-6)
-        assert np.hypot(*(centre - agent)) <= range_m / RES + 1e-6
-        clear = not _segment_blocked(occ, agent, centre, (r, c))
-        if not clear and is_occ:
-            clear = any(
-                not _segment_blocked(occ, agent, p, (r, c)) for p in _face_points(u, v, r, c)
-            )
-        assert clear, f"cell {(r, c)} observed without a line of sight from {(u, v)}"
+    centres = cells[:, ::-1] + 0.5
+    # Inside the square field of view and the range (cell centre, up to rounding).
+    own = (cells[:, 0] == r0) & (cells[:, 1] == c0)
+    assert np.all(np.abs(centres - agent)[~own] <= half_w_m / RES + 1e-6)
+    assert np.all(np.hypot(*(centres - agent).T)[~own] <= range_m / RES + 1e-6)
+    _assert_line_of_sight(occ, u, v, cells, occupied)
 
 
 @settings(max_examples=60, deadline=None)
@@ -112,6 +111,39 @@ def test_nothing_behind_a_full_wall_is_observed(
     cells, _ = visible_cells(grid, FRAME, x_m, y_m, 10.0, 20.0)
     beyond = cells[:, 1] > wall if as_column else cells[:, 0] > wall
     assert not beyond.any()
+
+
+def _assert_line_of_sight(
+    occ: np.ndarray, u: float, v: float, cells: np.ndarray, occupied: np.ndarray
+) -> None:
+    agent = np.array([u, v])
+    for (r, c), is_occ in zip(cells.tolist(), occupied.tolist()):
+        if (r, c) == (int(v), int(u)):
+            continue
+        clear = not _segment_blocked(occ, agent, np.array([c + 0.5, r + 0.5]), (r, c))
+        if not clear and is_occ:
+            clear = any(
+                not _segment_blocked(occ, agent, p, (r, c)) for p in _face_points(u, v, r, c)
+            )
+        assert clear, f"cell {(r, c)} observed without a line of sight from {(u, v)}"
+
+
+def test_line_of_sight_on_a_real_ros_map() -> None:
+    true_map = load_map(DATA / "rosmaps" / "lse_arena" / "lse_arena.yaml")
+    frame = true_map.frame
+    occ = ~true_map.passable()
+    assert int(occ.sum()) == 345  # the README's count: this map has no unknown cells
+    rng = np.random.default_rng(5)
+    free = np.argwhere(~occ)
+    total_seen = 0
+    for r, c in free[rng.choice(len(free), size=12, replace=False)]:
+        u, v = c + rng.uniform(0.05, 0.95), r + rng.uniform(0.05, 0.95)
+        x_m = frame.origin_x_m + u * frame.resolution_m
+        y_m = frame.origin_y_m + v * frame.resolution_m
+        cells, occupied = visible_cells(occ, frame, x_m, y_m, 0.75, 1.0)
+        _assert_line_of_sight(occ, u, v, cells, occupied)
+        total_seen += len(cells)
+    assert total_seen > 12  # the sensor saw more than its own cells
 
 
 def test_open_field_matches_square_and_disc_exactly() -> None:

@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from teamsearch.belief.motion import MotionModel
 from teamsearch.errors import InputError, OutOfBoundsError
 from teamsearch.geometry.frame import Frame
+from teamsearch.maps.logodds import binary_entropy_bits
 from teamsearch.sensing.sensor import Observation, SensorSpec
 
 __all__ = ["CorrectionResult", "TargetBelief"]
@@ -199,6 +200,23 @@ class TargetBelief:
         """``P(detect) = Pd · m + Pfa · (1 − m)`` for a view of the cells, ``m`` their mass."""
         m = self.mass(cells)
         return spec.detection_probability * m + spec.false_alarm_probability * (1.0 - m)
+
+    def expected_information_gain_bits(self, cells: ArrayLike, spec: SensorSpec) -> float:
+        """Mutual information ``I(x; z)`` between the target cell and one detection outcome.
+
+        For a view of mass ``m``: ``I = H_b(Pd·m + Pfa·(1 − m)) − m·H_b(Pd) − (1 − m)·H_b(Pfa)``
+        bits, with ``H_b`` the binary entropy: the expected drop of the belief entropy if the
+        agent looked at ``cells`` now. 0 when ``Pd = Pfa`` (an uninformative detector) or
+        ``m ∈ {0, 1}``; at most 1 bit.
+
+        >>> b = TargetBelief.uniform(Frame(0, 0, 1.0, 1, 2))
+        >>> b.expected_information_gain_bits([[0, 0]], SensorSpec(1.0, 1.0))
+        1.0
+        """
+        m = min(max(self.mass(cells), 0.0), 1.0)
+        pd, pfa = spec.detection_probability, spec.false_alarm_probability
+        h = binary_entropy_bits([pd * m + pfa * (1.0 - m), pd, pfa])
+        return float(max(0.0, h[0] - m * h[1] - (1.0 - m) * h[2]))
 
     # ------------------------------------------------------------------ filter
     def predict(

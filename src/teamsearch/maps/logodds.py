@@ -12,7 +12,9 @@ information gain sums (Kim, Gupta and Sentis, eq. 7).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numba import njit
@@ -22,7 +24,31 @@ from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyMap
 
-__all__ = ["InverseSensorModel", "OccupancyGridMap", "binary_entropy_bits", "log_odds"]
+__all__ = [
+    "InverseSensorModel",
+    "OccupancyGridMap",
+    "ScanLike",
+    "binary_entropy_bits",
+    "log_odds",
+]
+
+
+class ScanLike(Protocol):
+    """What :meth:`OccupancyGridMap.integrate` reads: observed cells and their states.
+
+    (:class:`teamsearch.sensing.Observation` is one; ``maps`` sits below ``sensing`` so it
+    does not import it.)
+    """
+
+    @property
+    def cells(self) -> NDArray[np.int64]:
+        """``(K, 2)`` ``[row, col]``."""
+        ...
+
+    @property
+    def occupied(self) -> NDArray[np.bool_]:
+        """``(K,)`` observed states."""
+        ...
 
 
 def log_odds(p: float) -> float:
@@ -258,6 +284,19 @@ class OccupancyGridMap:
             m.l_miss,
             m.l_min,
             m.l_max,
+        )
+
+    def integrate(self, observations: Iterable[ScanLike]) -> None:
+        """:meth:`update` with every observation's ``cells`` and ``occupied`` (any order).
+
+        Accepts :class:`teamsearch.sensing.Observation` or anything with those two arrays.
+        """
+        scans = list(observations)
+        if not scans:
+            return
+        self.update(
+            np.concatenate([np.asarray(o.cells, dtype=np.int64).reshape(-1, 2) for o in scans]),
+            np.concatenate([np.asarray(o.occupied, dtype=np.bool_).reshape(-1) for o in scans]),
         )
 
     def decay(self, dt_s: float, half_life_s: float) -> None:

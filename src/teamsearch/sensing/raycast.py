@@ -112,6 +112,16 @@ def _visible_kernel(
     n = 1
     range2 = range_c * range_c + _EPS
     inset = 1e-6
+    # Summed-area table of the window: a ray whose bounding box of cells holds no obstacle
+    # (other than its target) is clear without tracing it, the common case in open space.
+    wr = rmax - rmin + 1
+    wc = cmax - cmin + 1
+    sat = np.zeros((wr + 1, wc + 1), dtype=np.int32)
+    for i in range(wr):
+        acc = 0
+        for j in range(wc):
+            acc += 1 if occ[rmin + i, cmin + j] else 0
+            sat[i + 1, j + 1] = sat[i, j + 1] + acc
     for r in range(rmin, rmax + 1):
         dy = r + 0.5 - v
         if abs(dy) > half_w + _EPS:
@@ -122,7 +132,19 @@ def _visible_kernel(
             dx = c + 0.5 - u
             if abs(dx) > half_w + _EPS or dx * dx + dy * dy > range2:
                 continue
-            seen = _ray_clear(occ, u, v, r0, c0, r, c, c + 0.5, r + 0.5)
+            ra, rb = (r0, r) if r0 <= r else (r, r0)
+            ca, cb = (c0, c) if c0 <= c else (c, c0)
+            ra -= rmin
+            rb -= rmin - 1
+            ca -= cmin
+            cb -= cmin - 1
+            in_box = sat[rb, cb] - sat[ra, cb] - sat[rb, ca] + sat[ra, ca]
+            if occ[r, c]:
+                in_box -= 1
+            if in_box == 0:
+                seen = True
+            else:
+                seen = _ray_clear(occ, u, v, r0, c0, r, c, c + 0.5, r + 0.5)
             if not seen and occ[r, c]:
                 # An obstacle is also seen through a face turned to the agent (a wall at a
                 # grazing angle): aim at the face point nearest the agent, kept a quarter
@@ -186,13 +208,14 @@ def visible_cells(
         raise ValueError(f"fov_half_width_m must be finite and >= 0, got {fov_half_width_m}")
     if not (range_m >= 0.0):
         raise ValueError(f"range_m must be >= 0, got {range_m}")
-    if not frame.contains_world([[x_m, y_m]])[0]:
+    res = frame.resolution_m
+    # Cell units, the frame's half-open convention (scalar arithmetic: this is the hot path).
+    u = (x_m - frame.origin_x_m) / res
+    v = (y_m - frame.origin_y_m) / res
+    if not (0.0 <= u < frame.cols and 0.0 <= v < frame.rows):
         raise OutOfBoundsError(
             f"agent at ({x_m:.3f}, {y_m:.3f}) m is outside the map {frame.extent}"
         )
-    res = frame.resolution_m
-    u = (x_m - frame.origin_x_m) / res
-    v = (y_m - frame.origin_y_m) / res
     # Guard the floor against rounding at the upper edge of the map.
     u = min(u, frame.cols - 1e-9)
     v = min(v, frame.rows - 1e-9)

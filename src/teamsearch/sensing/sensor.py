@@ -193,16 +193,13 @@ class RaySensor:
             if hits.size:
                 x, y = targets[hits[0]]
                 detection_xy = (float(x), float(y))
-        free_cells = cells[~occupied]
-        if (
-            detection_xy is None
-            and len(free_cells)
-            and u_false < self.spec.false_alarm_probability
-        ):
-            pick = min(int(u_pick * len(free_cells)), len(free_cells) - 1)
-            x, y = frame.cell_to_world(free_cells[pick : pick + 1])[0]
-            detection_xy = (float(x), float(y))
-            false_alarm = True
+        if detection_xy is None and u_false < self.spec.false_alarm_probability:
+            free_cells = cells[~occupied]
+            if len(free_cells):
+                pick = min(int(u_pick * len(free_cells)), len(free_cells) - 1)
+                x, y = frame.cell_to_world(free_cells[pick : pick + 1])[0]
+                detection_xy = (float(x), float(y))
+                false_alarm = True
         return Observation(
             agent=agent,
             x_m=float(x_m),
