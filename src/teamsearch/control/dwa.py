@@ -10,10 +10,13 @@ sample is rolled out on its circular arc over ``predict_time_s`` and scored
 
     G(v, ω) = α·heading(v, ω) + β·dist(v, ω) + γ·velocity(v, ω) + δ·progress(v, ω),
 
-each term scaled to ``[0, 1]``: ``heading = 1 − |Δθ|/π`` (angle between the final heading and
-the bearing to the target point), ``dist = min(clearance, cap)/cap`` (clearance from the known
-inflated map and the other robots as discs), ``velocity = v / v_max`` and
-``progress = (d_0 − d_T) / (v_max·T)``, the distance gained on the target point.
+each term scaled to ``[0, 1]``: ``heading = 1 − |Δθ|/π`` (angle between the bearing to the
+target point and the heading once the robot has covered that distance, ``t = min(T, d_0/|v|)``),
+``dist = min(clearance − r, cap)/cap`` (clearance from the known obstacles and the other robots
+as discs, ``r`` the robot radius plus margin), ``velocity = v / v_max`` and
+``progress = min(Δp·u, d_0) / (v_max·T)``, the displacement along the unit bearing ``u`` to the
+target point (capped at its distance ``d_0``, so overshooting it is neither rewarded nor
+punished).
 
 Reference: D. Fox, W. Burgard, S. Thrun, "The Dynamic Window Approach to Collision Avoidance",
 IEEE Robotics & Automation Magazine 4(1), 1997.
@@ -217,25 +220,78 @@ def dynamic_window(state: UnicycleState, config: DWAConfig) -> tuple[float, floa
     )
 
 
+@njit(cache=True)  # type: ignore[misc]
+def _clear_at(
+    px: float, py: float, lb: NDArray[np.float64], occ: NDArray[np.bool_],
+    ox: float, oy: float, res: float, need: float,
+) -> float:
+    """Clearance of a point: exact near obstacles, the cheap lower bound far from them."""
+    rows = int(lb.shape[0])
+    cols = int(lb.shape[1])
+    border: float = min(px - ox, ox + cols * res - px, py - oy, oy + rows * res - py)
+    if border <= 0.0:
+        return border
+    c = math.floor((px - ox) / res)
+    r = math.floor((py - oy) / res)
+    c = min(max(c, 0), cols - 1)
+    r = min(max(r, 0), rows - 1)
+    here = float(lb[r, c])
+    if here >= need:
+        return here
+    if occ[r, c]:
+        return -min(px - (ox + c * res), ox + (c + 1) * res - px,
+                    py - (oy + r * res), oy + (r + 1) * res - py)
+    reach = need + 2.0 * res
+    k = math.ceil(reach / res) + 1
+    best = min(border, reach)
+    for rr in range(max(0, r - k), min(rows, r + k + 1)):
+        y_lo = oy + rr * res
+        dy = max(y_lo - py, py - (y_lo + res), 0.0)
+        if dy >= best:
+            continue
+        for cc in range(max(0, c - k), min(cols, c + k + 1)):
+            if occ[rr, cc]:
+                x_lo = ox + cc * res
+                dx = max(x_lo - px, px - (x_lo + res), 0.0)
+                d = math.hypot(dx, dy)
+                if d < best:
+                    best = d
+    return max(best, here)
+
+
+@njit(cache=True)  # type: ignore[misc]
+def _clear_many(
+    pts: NDArray[np.float64], lb: NDArray[np.float64], occ: NDArray[np.bool_],
+    ox: float, oy: float, res: float, need: float,
+) -> NDArray[np.float64]:
+    out = np.empty(pts.shape[0])
+    for i in range(pts.shape[0]):
+        out[i] = _clear_at(pts[i, 0], pts[i, 1], lb, occ, ox, oy, res, need)
+    return out
+
+
 @dataclass(frozen=True)
 class ClearanceField:
-    """Distance from each cell to the nearest obstacle, for fast clearance look-ups.
+    """Distance from a point to the nearest obstacle, for fast clearance look-ups.
 
-    ``distance_m[r, c] = (EDT(r, c) − √2)·res`` is a lower bound on the distance from ANY point
-    of cell ``(r, c)`` to the nearest occupied cell or to the outside of the frame (the frame is
-    the world's boundary), ``EDT`` being the Euclidean distance transform between cell centres,
-    in cells: a point lies within half a diagonal of its centre, and so does the obstacle's
-    nearest point of its own centre. Values are negative on and next to obstacles (occupied
-    cells ``−√2·res``, their side neighbours ``(1 − √2)·res``), which lets the controller tell
-    "moving away" from "moving in" when it starts too close. Points outside the frame: −inf.
+    Obstacles are the occupied cells (squares) and the outside of the frame (the frame is the
+    world's boundary). ``lower_bound_m[r, c] = (EDT(r, c) − √2)·res`` bounds from below the
+    distance from ANY point of cell ``(r, c)`` (``EDT``: the Euclidean distance transform
+    between cell centres, in cells: a point lies within half a diagonal of its cell's centre,
+    and so does an obstacle's nearest point of the obstacle's centre). :meth:`at` returns the
+    bound where it already exceeds ``exact_within_m`` and the exact point-to-square distance
+    elsewhere, so tight passages are judged exactly; it is negative inside an obstacle or
+    outside the frame (minus the depth).
 
     Attributes:
         frame: the grid.
-        distance_m: float64 ``[row, col]`` clearance lower bound, metres.
+        occupied: bool ``[row, col]`` obstacles (read-only).
+        lower_bound_m: float64 ``[row, col]`` clearance lower bound, metres.
     """
 
     frame: Frame
-    distance_m: NDArray[np.float64]
+    occupied: NDArray[np.bool_]
+    lower_bound_m: NDArray[np.float64]
 
     @classmethod
     def from_occupied(cls, frame: Frame, occupied: ArrayLike) -> ClearanceField:
@@ -243,10 +299,12 @@ class ClearanceField:
 
         >>> f = Frame(0.0, 0.0, 1.0, 5, 5)
         >>> occ = np.zeros((5, 5), bool); occ[2, 0] = True
-        >>> ClearanceField.from_occupied(f, occ).distance_m[2].round(2).tolist()
+        >>> ClearanceField.from_occupied(f, occ).lower_bound_m[2].round(2).tolist()
         [-1.41, -0.41, 0.59, 0.59, -0.41]
+        >>> ClearanceField.from_occupied(f, occ).at([[1.2, 2.5], [4.5, 2.5]]).tolist()
+        [0.19999999999999996, 0.5]
         """
-        occ = np.asarray(occupied, dtype=bool)
+        occ = np.array(occupied, dtype=bool)
         if occ.shape != frame.shape:
             raise ValueError(f"occupied shape {occ.shape} != frame shape {frame.shape}")
         padded = np.zeros((frame.rows + 2, frame.cols + 2), dtype=bool)
@@ -254,13 +312,16 @@ class ClearanceField:
         edt = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
         dist = (np.asarray(edt, dtype=np.float64) - math.sqrt(2.0)) * frame.resolution_m
         dist.setflags(write=False)
-        return cls(frame, dist)
+        occ.setflags(write=False)
+        return cls(frame, occ, dist)
 
-    def at(self, xy: ArrayLike) -> NDArray[np.float64]:
-        """Clearance lower bound (m) at world points ``(N, 2)``; −inf outside the frame."""
-        cells, inside = self.frame.world_to_cell_masked(xy)
-        out = np.full(len(cells), -np.inf)
-        out[inside] = self.distance_m[cells[inside, 0], cells[inside, 1]]
+    def at(self, xy: ArrayLike, *, exact_within_m: float = 1.0) -> NDArray[np.float64]:
+        """Clearance (m) at world points ``(N, 2)``: exact below ``exact_within_m``."""
+        pts = np.ascontiguousarray(np.asarray(xy, dtype=np.float64).reshape(-1, 2))
+        f = self.frame
+        out: NDArray[np.float64] = _clear_many(pts, self.lower_bound_m, self.occupied,
+                                               f.origin_x_m, f.origin_y_m, f.resolution_m,
+                                               float(exact_within_m))
         return out
 
 
@@ -273,7 +334,9 @@ class DWACommand:
         omega_rps: chosen yaw rate, rad/s.
         score: objective ``G`` of the chosen sample (``-inf`` if no sample was admissible).
         stuck: True when no admissible sample moves the robot (``|v|`` below 5 % of
-            ``max_speed_mps``) or none is admissible at all; the controller then recovers.
+            ``max_speed_mps``), when none is admissible at all, or when the best one is about
+            zero (``|v|`` and ``|ω|`` below 5 % of their limits: a local minimum of ``G``);
+            the controller then recovers.
         admissible: number of admissible samples out of ``samples``.
         samples: number of ``(v, ω)`` samples tried.
     """
@@ -291,7 +354,7 @@ def _rollout_scores(
     x0: float, y0: float, th0: float,
     vs: NDArray[np.float64], ws: NDArray[np.float64],
     gx: float, gy: float,
-    dist: NDArray[np.float64], ox: float, oy: float, res: float,
+    lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
     others: NDArray[np.float64], other_r: float,
     radius: float, margin: float, cap: float, t_roll: float, step: float,
     v_max: float, wh: float, wc: float, wv: float, wp: float,
@@ -299,19 +362,17 @@ def _rollout_scores(
     """Score every ``(v, ω)`` pair; ``-inf`` marks an inadmissible one."""
     nv = vs.shape[0]
     nw = ws.shape[0]
-    rows, cols = dist.shape
     n_t = max(1, math.ceil(t_roll / step - 1e-9))
     scores = np.empty((nv, nw))
     clear_out = np.empty((nv, nw))
     d0 = math.hypot(gx - x0, gy - y0)
+    ux = (gx - x0) / d0 if d0 > 1e-12 else math.cos(th0)
+    uy = (gy - y0) / d0 if d0 > 1e-12 else math.sin(th0)
+    bearing0 = math.atan2(uy, ux)
     need_free = radius + margin
     # Clearance at the start: a robot already closer than it should be may still move as long
     # as it does not get any closer.
-    c0 = -1e18
-    r0 = math.floor((y0 - oy) / res)
-    q0 = math.floor((x0 - ox) / res)
-    if 0 <= r0 < rows and 0 <= q0 < cols:
-        c0 = dist[r0, q0]
+    c0 = _clear_at(x0, y0, lb, occ, ox, oy, res, need_free)
     for m in range(others.shape[0]):
         d = math.hypot(x0 - others[m, 0], y0 - others[m, 1]) - other_r
         if d < c0:
@@ -319,12 +380,13 @@ def _rollout_scores(
     need = min(need_free, c0)
     for i in range(nv):
         v = vs[i]
+        # heading is judged when the robot would have covered the distance to the target
+        t_h = t_roll if v == 0.0 else min(t_roll, d0 / abs(v))
         for j in range(nw):
             w = ws[j]
             min_clear = 1e18
             x = x0
             y = y0
-            th = th0
             for k in range(n_t + 1):
                 t = k * t_roll / n_t
                 if k > 0:
@@ -335,10 +397,9 @@ def _rollout_scores(
                         rr = v / w
                         x = x0 + rr * (math.sin(th0 + w * t) - math.sin(th0))
                         y = y0 - rr * (math.cos(th0 + w * t) - math.cos(th0))
-                    th = th0 + w * t
-                c = math.floor((x - ox) / res)
-                r = math.floor((y - oy) / res)
-                cl = -1e+18 if r < 0 or r >= rows or c < 0 or c >= cols else dist[r, c]
+                elif v != 0.0:
+                    continue
+                cl = _clear_at(x, y, lb, occ, ox, oy, res, need_free + cap)
                 for m in range(others.shape[0]):
                     d = math.hypot(x - others[m, 0], y - others[m, 1]) - other_r
                     if d < cl:
@@ -352,13 +413,12 @@ def _rollout_scores(
             if min_clear < need - 1e-12 and v != 0.0:
                 scores[i, j] = -np.inf
                 continue
-            bearing = math.atan2(gy - y, gx - x)
-            dth = (bearing - th + math.pi) % (2.0 * math.pi) - math.pi
+            dth = (bearing0 - (th0 + w * t_h) + math.pi) % (2.0 * math.pi) - math.pi
             heading = 1.0 - abs(dth) / math.pi
             clearance = min(max(min_clear - need_free, 0.0), cap) / cap
             speed = v / v_max
-            d_t = math.hypot(gx - x, gy - y)
-            progress = (d0 - d_t) / (v_max * t_roll)
+            # progress along the bearing to the target, overshoot neither rewarded nor punished
+            progress = min((x - x0) * ux + (y - y0) * uy, d0) / (v_max * t_roll)
             scores[i, j] = wh * heading + wc * clearance + wv * speed + wp * progress
     return scores, clear_out
 
@@ -413,7 +473,8 @@ def dwa_step(
     g = np.asarray(goal_xy, dtype=np.float64).reshape(2)
     scores, clear = _rollout_scores(
         float(state.x_m), float(state.y_m), float(state.theta_rad), vs, ws,
-        float(g[0]), float(g[1]), clearance.distance_m, f.origin_x_m, f.origin_y_m,
+        float(g[0]), float(g[1]), clearance.lower_bound_m, clearance.occupied,
+        f.origin_x_m, f.origin_y_m,
         f.resolution_m, others, other_r, c.robot_radius_m, c.safety_margin_m,
         c.clearance_cap_m, c.rollout_time_s, c.rollout_step_s, c.max_speed_mps,
         c.heading_weight, c.clearance_weight, c.speed_weight, c.progress_weight,
@@ -428,12 +489,33 @@ def dwa_step(
         return DWACommand(float(v), float(ws[j]), float("-inf"), True, 0, n)
     i, j = np.unravel_index(int(np.argmax(scores)), scores.shape)
     v = float(vs[i])
+    w = float(ws[j])
     moving = bool(np.any(ok & (np.abs(vs)[:, None] > 0.05 * c.max_speed_mps)))
-    return DWACommand(v, float(ws[j]), float(scores[i, j]), not moving, n_ok, n)
+    # A best command of (about) zero is a local minimum of G: stuck as well.
+    idle = abs(v) < 0.05 * c.max_speed_mps and abs(w) < 0.05 * c.max_yaw_rate_rps
+    return DWACommand(v, w, float(scores[i, j]), (not moving) or idle, n_ok, n)
 
 
 # ---------------------------------------------------------------------------------- controller
-Mode = Literal["track", "rotate", "backup", "arrived", "idle"]
+def _densify(path_xy: NDArray[np.float64], spacing_m: float) -> NDArray[np.float64]:
+    """The polyline resampled so consecutive points are at most ``spacing_m`` apart.
+
+    The tracked point then slides along the path instead of jumping to a far corner (a
+    straight line to a far corner may cut through the obstacle the path goes around).
+
+    >>> _densify(np.array([[0.0, 0.0], [1.0, 0.0]]), 0.3).round(2)[:, 0].tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    """
+    if len(path_xy) < 2:
+        return path_xy.copy()
+    seg = np.diff(path_xy, axis=0)
+    n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / spacing_m)).astype(np.int64)
+    parts = [path_xy[i] + seg[i] * (np.arange(n[i])[:, None] / n[i]) for i in range(len(seg))]
+    return np.concatenate([*parts, path_xy[-1:]])
+
+
+Mode = Literal["track", "rotate", "escape", "backup", "arrived", "idle"]
+RECOVERY_MODES: tuple[Mode, ...] = ("rotate", "escape", "backup")
 
 
 @dataclass(frozen=True)
@@ -443,7 +525,8 @@ class ControlCommand:
     Attributes:
         v_mps: forward speed, m/s.
         omega_rps: yaw rate, rad/s.
-        mode: the controller's mode (``track``, ``rotate``, ``backup``, ``arrived``, ``idle``).
+        mode: the controller's mode (``track``, ``rotate``, ``escape``, ``backup``,
+            ``arrived``, ``idle``).
         replan: True when the controller asks the planner for a new path (stuck, or arrived).
         arrived: True once the last waypoint is within the goal tolerance.
         waypoint_index: index of the waypoint being tracked.
@@ -477,14 +560,22 @@ class Controller(Protocol):
 class DWAController:
     """Waypoint follower over :func:`dwa_step`, with stuck detection and recovery.
 
-    Tracking: the target point is the first waypoint farther than ``lookahead_m`` (waypoints
-    passed within it are consumed); the last one is the goal, reached within ``goal_tolerance_m``.
-    Recovery state machine, so the robot never freezes:
+    Tracking: the path is resampled every ``lookahead_m / 4``; the tracked point is the first
+    path point farther than ``lookahead_m`` (points passed are consumed); the last one is the
+    goal, reached within ``goal_tolerance_m``. Recovery, so that the robot never freezes:
 
-    ``track`` —(``stuck`` for ``stuck_steps`` steps, or no progress of ``min_progress_m`` in
-    ``progress_window_steps``)→ ``rotate`` in place toward the bearing of the target point for at
-    most ``rotate_steps`` —(still stuck)→ ``backup`` at ``backup_speed_mps`` for ``backup_steps``
-    (if the space behind is clear) → ``track``, with ``replan=True`` raised on entering recovery.
+    * ``track`` → recovery when :func:`dwa_step` reports ``stuck`` for ``stuck_steps``
+      consecutive steps, or when the robot has not moved ``min_progress_m`` within
+      ``progress_window_steps`` (a watchdog that survives new paths). ``replan=True`` is raised.
+    * ``rotate`` in place toward the *escape heading*: of the headings ``bearing + k·π/8``
+      (k = 0, ±1, …, ±8, nearest the path's bearing first), the first whose straight 0.5 m is
+      clear by the robot radius plus margin; at most ``rotate_steps``.
+    * ``escape``: DWA toward a point 1 m along that heading for ``escape_steps``, then
+      ``track``.
+    * ``backup`` (no heading is clear, or the escape is stuck too): reverse at
+      ``backup_speed_mps`` for ``backup_steps`` while the space behind is clear, then ``track``.
+
+    A new path (:meth:`set_path`) during a recovery lets it finish first.
 
     Args:
         config: DWA limits and weights of this robot.
@@ -492,20 +583,22 @@ class DWAController:
         goal_tolerance_m: distance at which the goal counts as reached, m.
         stuck_steps: consecutive stuck DWA steps that trigger recovery.
         rotate_steps: longest rotation in place, steps.
+        escape_steps: length of the escape drive, steps.
         backup_steps: length of a back-up manoeuvre, steps.
         backup_speed_mps: back-up speed (> 0; driven backwards), m/s.
-        progress_window_steps: window over which progress toward the goal is checked.
-        min_progress_m: progress below which the robot counts as stuck over the window.
+        progress_window_steps: window of the no-progress watchdog, steps.
+        min_progress_m: displacement that counts as progress within the window, m.
     """
 
     def __init__(
         self,
         config: DWAConfig,
         *,
-        lookahead_m: float = 0.6,
+        lookahead_m: float = 1.0,
         goal_tolerance_m: float = 0.3,
         stuck_steps: int = 10,
         rotate_steps: int = 30,
+        escape_steps: int = 10,
         backup_steps: int = 10,
         backup_speed_mps: float = 0.15,
         progress_window_steps: int = 60,
@@ -513,13 +606,15 @@ class DWAController:
     ) -> None:
         if lookahead_m <= 0 or goal_tolerance_m <= 0 or backup_speed_mps <= 0:
             raise ValueError("lookahead_m, goal_tolerance_m and backup_speed_mps must be > 0")
-        if min(stuck_steps, rotate_steps, backup_steps, progress_window_steps) < 1:
+        counts = (stuck_steps, rotate_steps, escape_steps, backup_steps, progress_window_steps)
+        if min(counts) < 1:
             raise ValueError("step counts must be >= 1")
         self.config = config
         self.lookahead_m = float(lookahead_m)
         self.goal_tolerance_m = float(goal_tolerance_m)
         self.stuck_steps = int(stuck_steps)
         self.rotate_steps = int(rotate_steps)
+        self.escape_steps = int(escape_steps)
         self.backup_steps = int(backup_steps)
         self.backup_speed_mps = float(backup_speed_mps)
         self.progress_window_steps = int(progress_window_steps)
@@ -529,8 +624,9 @@ class DWAController:
         self._mode: Mode = "idle"
         self._stuck_count = 0
         self._mode_steps = 0
-        self._best_dist = math.inf
-        self._since_progress = 0
+        self._escape_heading = 0.0
+        self._anchor: tuple[float, float] | None = None
+        self._since_anchor = 0
         self.recoveries = 0
         """Number of recovery manoeuvres started since construction."""
 
@@ -541,33 +637,36 @@ class DWAController:
 
     @property
     def waypoints_xy(self) -> NDArray[np.float64]:
-        """The path being followed, ``(N, 2)``."""
+        """The (resampled) path being followed, ``(N, 2)``."""
         return self._waypoints
 
     @property
     def remaining_waypoints_xy(self) -> NDArray[np.float64]:
-        """The waypoints not yet consumed, ``(M, 2)`` (empty when idle or arrived)."""
+        """The path points not yet consumed, ``(M, 2)`` (empty when idle or arrived)."""
         if self._mode in ("idle", "arrived"):
             return self._waypoints[:0]
         return self._waypoints[self._index :]
 
     def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:
-        """Follow a new path; resets tracking and the recovery state."""
-        wp = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2).copy()
+        """Follow a new path (resampled); a recovery under way finishes first."""
+        wp = _densify(np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2),
+                      0.25 * self.lookahead_m)
         wp.setflags(write=False)
         self._waypoints = wp
         self._index = 0
-        self._mode = "track" if len(wp) else "idle"
-        self._stuck_count = 0
-        self._mode_steps = 0
-        self._best_dist = math.inf
-        self._since_progress = 0
+        if not len(wp):
+            self._mode = "idle"
+            self._anchor = None
+        elif self._mode not in RECOVERY_MODES:
+            self._mode = "track"
+            self._stuck_count = 0
+            self._mode_steps = 0
 
     def _target(self, x: float, y: float) -> tuple[NDArray[np.float64], float]:
         wp = self._waypoints
         d = np.hypot(wp[self._index :, 0] - x, wp[self._index :, 1] - y)
         far = np.nonzero(d > self.lookahead_m)[0]
-        # Consume waypoints inside the lookahead circle, never go back along the path.
+        # Consume the points inside the lookahead circle, never go back along the path.
         self._index = min(self._index + (int(far[0]) if len(far) else len(d) - 1), len(wp) - 1)
         goal = wp[-1]
         return wp[self._index], float(math.hypot(goal[0] - x, goal[1] - y))
@@ -576,71 +675,105 @@ class DWAController:
         v_lo, v_hi, w_lo, w_hi = dynamic_window(state, self.config)
         v = min(max(0.0, v_lo), v_hi)
         w = min(max(0.0, w_lo), w_hi)
-        arrived = mode == "arrived"
-        return ControlCommand(v, w, mode, replan, arrived, self._index)
+        return ControlCommand(v, w, mode, replan, mode == "arrived", self._index)
+
+    def _watchdog(self, state: UnicycleState) -> bool:
+        """True when the robot has not moved ``min_progress_m`` in the window."""
+        if self._anchor is None or math.hypot(state.x_m - self._anchor[0],
+                                              state.y_m - self._anchor[1]) > self.min_progress_m:
+            self._anchor = (state.x_m, state.y_m)
+            self._since_anchor = 0
+            return False
+        self._since_anchor += 1
+        if self._since_anchor >= self.progress_window_steps:
+            self._since_anchor = 0
+            return True
+        return False
+
+    def _clear_heading(
+        self, state: UnicycleState, heading: float, clearance: ClearanceField,
+        others: NDArray[np.float64],
+    ) -> bool:
+        c = self.config
+        s = np.linspace(0.05, 0.5, 10)
+        pts = np.c_[state.x_m + s * math.cos(heading), state.y_m + s * math.sin(heading)]
+        clear = clearance.at(pts)
+        if len(others):
+            d = np.hypot(pts[:, None, 0] - others[None, :, 0], pts[:, None, 1] - others[None, :, 1])
+            clear = np.minimum(clear, d.min(axis=1) - c.robot_radius_m)
+        return bool(np.all(clear >= c.robot_radius_m + c.safety_margin_m))
+
+    def _start_recovery(
+        self, state: UnicycleState, target: NDArray[np.float64], clearance: ClearanceField,
+        others: NDArray[np.float64],
+    ) -> None:
+        self.recoveries += 1
+        bearing = math.atan2(target[1] - state.y_m, target[0] - state.x_m)
+        for k in (0, 1, -1, 2, -2, 3, -3, 4, -4, 5, -5, 6, -6, 7, -7, 8):
+            h = _wrap(bearing + k * math.pi / 8)
+            if self._clear_heading(state, h, clearance, others):
+                self._escape_heading = h
+                self._enter("rotate")
+                return
+        self._enter("backup")
 
     def command(
         self, state: UnicycleState, clearance: ClearanceField, others_xy: NDArray[np.float64]
     ) -> ControlCommand:
         """The next command (see the class docstring for the state machine)."""
         c = self.config
+        others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
         if self._mode in ("idle", "arrived") or len(self._waypoints) == 0:
+            self._anchor = None
             return self._brake(state, self._mode if len(self._waypoints) else "idle", False)
         target, goal_dist = self._target(state.x_m, state.y_m)
         if goal_dist <= self.goal_tolerance_m:
             self._mode = "arrived"
             return self._brake(state, "arrived", True)
-        # Progress watchdog: a robot circling without getting closer also counts as stuck.
-        if goal_dist < self._best_dist - self.min_progress_m:
-            self._best_dist = goal_dist
-            self._since_progress = 0
-        else:
-            self._since_progress += 1
+        no_progress = self._watchdog(state)
         v_lo, v_hi, w_lo, w_hi = dynamic_window(state, c)
         if self._mode == "rotate":
             self._mode_steps += 1
-            bearing = math.atan2(target[1] - state.y_m, target[0] - state.x_m)
-            err = _wrap(bearing - state.theta_rad)
-            probe = dwa_step(state, target, clearance, c, others_xy)
-            if (abs(err) < 0.2 and not probe.stuck) or self._mode_steps > self.rotate_steps:
-                if probe.stuck:
-                    self._enter("backup")
-                    return self.command(state, clearance, others_xy)
-                self._enter("track")
-                return ControlCommand(probe.v_mps, probe.omega_rps, "track", False, False,
+            err = _wrap(self._escape_heading - state.theta_rad)
+            if abs(err) > 0.15 and self._mode_steps <= self.rotate_steps:
+                # Turn as fast as the window allows, slowing so as not to overshoot.
+                w_des = math.copysign(min(c.max_yaw_rate_rps, abs(err) / c.dt_s), err)
+                v = min(max(0.0, v_lo), v_hi)
+                return ControlCommand(v, min(max(w_des, w_lo), w_hi), "rotate", False, False,
                                       self._index)
-            w_des = math.copysign(c.max_yaw_rate_rps, err) if abs(err) > 1e-3 else 0.0
-            v = min(max(0.0, v_lo), v_hi)
-            return ControlCommand(v, min(max(w_des, w_lo), w_hi), "rotate", False, False,
-                                  self._index)
+            self._enter("escape")
+        if self._mode == "escape":
+            self._mode_steps += 1
+            h = self._escape_heading
+            goal = (state.x_m + math.cos(h), state.y_m + math.sin(h))
+            cmd = dwa_step(state, goal, clearance, c, others)
+            if cmd.stuck:
+                self._enter("backup")
+            elif self._mode_steps > self.escape_steps:
+                self._enter("track")
+            else:
+                return ControlCommand(cmd.v_mps, cmd.omega_rps, "escape", False, False,
+                                      self._index)
         if self._mode == "backup":
             self._mode_steps += 1
             behind = unicycle_step(state, -self.backup_speed_mps, 0.0, 0.5)
             clear_behind = float(clearance.at([[behind.x_m, behind.y_m]])[0])
-            others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
             if len(others):
                 d = np.hypot(others[:, 0] - behind.x_m, others[:, 1] - behind.y_m)
                 clear_behind = min(clear_behind, float(d.min()) - c.robot_radius_m)
             if self._mode_steps > self.backup_steps or clear_behind < c.robot_radius_m:
                 self._enter("track")
-                self._stuck_count = 0
             else:
-                v = min(max(-self.backup_speed_mps, v_lo - c.max_accel_mps2 * c.dt_s), v_hi)
-                # Backing up is outside the forward window when min_speed_mps = 0; the
-                # accelerations still bound the change per step.
-                v = max(v, state.v_mps - c.max_accel_mps2 * c.dt_s)
-                return ControlCommand(v, min(max(0.0, w_lo), w_hi), "backup", False, False,
-                                      self._index)
-        cmd = dwa_step(state, target, clearance, c, others_xy)
+                # Backing up lies outside the forward window when min_speed_mps = 0; the
+                # acceleration limit still bounds the change per step.
+                v = max(-self.backup_speed_mps, min(state.v_mps, 0.0) - c.max_accel_mps2 * c.dt_s)
+                return ControlCommand(min(v, v_hi), min(max(0.0, w_lo), w_hi), "backup", False,
+                                      False, self._index)
+        cmd = dwa_step(state, target, clearance, c, others)
         self._stuck_count = self._stuck_count + 1 if cmd.stuck else 0
-        if self._stuck_count >= self.stuck_steps or (
-            self._since_progress >= self.progress_window_steps
-        ):
-            self.recoveries += 1
-            self._since_progress = 0
-            self._best_dist = goal_dist
-            self._enter("rotate")
-            return ControlCommand(cmd.v_mps, cmd.omega_rps, "rotate", True, False, self._index)
+        if self._stuck_count >= self.stuck_steps or no_progress:
+            self._start_recovery(state, target, clearance, others)
+            return ControlCommand(cmd.v_mps, cmd.omega_rps, self._mode, True, False, self._index)
         return ControlCommand(cmd.v_mps, cmd.omega_rps, "track", False, False, self._index)
 
     def _enter(self, mode: Mode) -> None:

@@ -151,7 +151,7 @@ class ControlModel(_Strict):
     speed_weight: float = Field(default=0.2, ge=0)
     progress_weight: float = Field(default=0.6, ge=0)
     safety_margin_m: float = Field(default=0.05, ge=0)
-    lookahead_m: float = Field(default=0.6, gt=0)
+    lookahead_m: float = Field(default=1.0, gt=0)
     goal_tolerance_m: float = Field(default=0.3, gt=0)
 
 
@@ -267,7 +267,7 @@ class ControlSpec:
     speed_weight: float = DWAConfig.speed_weight
     progress_weight: float = DWAConfig.progress_weight
     safety_margin_m: float = DWAConfig.safety_margin_m
-    lookahead_m: float = 0.6
+    lookahead_m: float = 1.0
     goal_tolerance_m: float = 0.3
 
 

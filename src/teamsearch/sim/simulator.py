@@ -251,6 +251,7 @@ def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
                          goal_tolerance_m=max(c.goal_tolerance_m, res),
                          stuck_steps=max(3, round(1.0 / spec.dt_s)),
                          rotate_steps=max(5, round(3.0 / spec.dt_s)),
+                         escape_steps=max(3, round(1.5 / spec.dt_s)),
                          backup_steps=max(3, round(1.0 / spec.dt_s)),
                          progress_window_steps=max(10, round(8.0 / spec.dt_s)))
 
@@ -337,9 +338,9 @@ class Simulator:
                                           agent.detection_probability,
                                           agent.false_alarm_probability))
             pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
-                              agent.range_m, agent.radius_m, agent.rank,
+                              agent.range_m, self._planning_radius_m(agent), agent.rank,
                               agent.detection_probability)
-            self.robots.append(Robot(agent, UnicycleState(*pose), sensor,
+            self.robots.append(Robot(agent, UnicycleState(*(float(p) for p in pose)), sensor,
                                      self._controller_factory(agent, spec),
                                      np.random.default_rng(s), pspec))
         self._target = _TrueTarget(spec, placement.target_xy, np.random.default_rng(s_target))
@@ -384,6 +385,17 @@ class Simulator:
         self._record_step()
         self._replan(("start",))
         return StepInfo(0.0, self.found, 0, 0, True, self.done)
+
+    def _planning_radius_m(self, agent: AgentSpec) -> float:
+        """The footprint the planner inflates obstacles by: ``r + margin + (√2 − 1)·res/2``.
+
+        The planner blocks cells whose centre is within ``R + res/2`` of an obstacle cell's
+        centre; a square obstacle's nearest point may be ``res/√2`` nearer than its centre,
+        so this ``R`` keeps every path cell centre ``r + margin`` from obstacles, the
+        clearance the DWA controller itself insists on.
+        """
+        res = self.spec.true_map.frame.resolution_m
+        return agent.radius_m + self.spec.control.safety_margin_m + (math.sqrt(2) - 1) * res / 2
 
     # ------------------------------------------------------------------ properties
     @property
@@ -540,9 +552,9 @@ class Simulator:
         samples = np.concatenate([pts[i] + seg[i] * (np.arange(n[i])[:, None] / n[i])
                                   for i in range(len(seg))] + [pts[-1:]])
         clear = self._clearance.at(samples[1:])
-        # Only obstacles that cut the path count; tight spots the controller can squeeze by
-        # are left to it (the clearance field is a lower bound).
-        return bool(np.any(clear < -0.5 * self.spec.true_map.frame.resolution_m))
+        # The planner kept the path a robot radius from the obstacles it knew; a newly seen
+        # one that comes much closer cuts the path.
+        return bool(np.any(clear < 0.5 * robot.spec.radius_m))
 
     def _replan(self, reasons: tuple[str, ...]) -> None:
         view = PlanningView.from_maps(self.grid_map, self.belief)

@@ -1,0 +1,242 @@
+"""Dynamic Window Approach: kinematics, window, admissibility, recovery."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from teamsearch.control import (
+    ClearanceField,
+    Controller,
+    DWAConfig,
+    DWAController,
+    UnicycleState,
+    dwa_step,
+    dynamic_window,
+    unicycle_step,
+)
+from teamsearch.geometry import Frame
+
+FRAME = Frame(0.0, 0.0, 0.1, 40, 60)  # 6 m x 4 m
+
+
+def _field(occ: np.ndarray, frame: Frame = FRAME) -> ClearanceField:
+    return ClearanceField.from_occupied(frame, occ)
+
+
+def _wall_at_x(x_m: float, frame: Frame = FRAME) -> np.ndarray:
+    occ = np.zeros(frame.shape, bool)
+    occ[:, int(x_m / frame.resolution_m)] = True
+    return occ
+
+
+# ------------------------------------------------------------------------------ kinematics
+def test_unicycle_quarter_circle_matches_hand_computation() -> None:
+    # v = 1 m/s, ω = π/2 rad/s for 1 s: a quarter of a circle of radius 2/π.
+    s = unicycle_step(UnicycleState(1.0, 2.0, 0.0), 1.0, math.pi / 2, 1.0)
+    r = 2 / math.pi
+    assert s.x_m == pytest.approx(1.0 + r)
+    assert s.y_m == pytest.approx(2.0 + r)
+    assert s.theta_rad == pytest.approx(math.pi / 2)
+    assert (s.v_mps, s.omega_rps) == (1.0, math.pi / 2)
+
+
+@given(
+    v=st.floats(-2, 2), w=st.floats(-3, 3), th=st.floats(-math.pi, math.pi),
+    dt=st.floats(0.01, 1.0),
+)
+def test_unicycle_chord_never_exceeds_arc(v: float, w: float, th: float, dt: float) -> None:
+    s = unicycle_step(UnicycleState(0.0, 0.0, th), v, w, dt)
+    chord = math.hypot(s.x_m, s.y_m)
+    assert chord <= abs(v) * dt + 1e-9
+    if abs(w) < 1e-9:
+        assert chord == pytest.approx(abs(v) * dt, abs=1e-9)
+    # Two half steps land where one full step does (exact integration).
+    half = unicycle_step(unicycle_step(UnicycleState(0.0, 0.0, th), v, w, dt / 2), v, w, dt / 2)
+    assert (half.x_m, half.y_m) == pytest.approx((s.x_m, s.y_m), abs=1e-9)
+
+
+# ------------------------------------------------------------------------------ window
+def test_dynamic_window_is_limits_intersect_accelerations() -> None:
+    cfg = DWAConfig(max_speed_mps=1.0, max_accel_mps2=2.0, max_yaw_rate_rps=1.0,
+                    max_yaw_accel_rps2=5.0, dt_s=0.1)
+    assert dynamic_window(UnicycleState(0, 0, 0, 0.95, 0.8), cfg) == pytest.approx(
+        (0.75, 1.0, 0.3, 1.0))
+    assert dynamic_window(UnicycleState(0, 0, 0, 0.0, 0.0), cfg) == pytest.approx(
+        (0.0, 0.2, -0.5, 0.5))
+
+
+def test_config_rejects_bad_values() -> None:
+    with pytest.raises(ValueError, match="max_speed_mps"):
+        DWAConfig(max_speed_mps=0.0)
+    with pytest.raises(ValueError, match="min_speed_mps"):
+        DWAConfig(max_speed_mps=1.0, min_speed_mps=1.5)
+    with pytest.raises(ValueError, match="v_samples"):
+        DWAConfig(v_samples=1)
+
+
+obstacle_grids = st.lists(
+    st.tuples(st.integers(0, 39), st.integers(0, 59)), min_size=0, max_size=40
+)
+
+
+@given(
+    x=st.floats(0.5, 5.5), y=st.floats(0.5, 3.5), th=st.floats(-math.pi, math.pi),
+    v=st.floats(-0.5, 1.5), w=st.floats(-2.0, 2.0),
+    gx=st.floats(0.1, 5.9), gy=st.floats(0.1, 3.9),
+    vmax=st.floats(0.2, 1.5), acc=st.floats(0.2, 3.0), wmax=st.floats(0.3, 2.0),
+    cells=obstacle_grids,
+)
+def test_dwa_never_commands_outside_the_dynamic_window(
+    x: float, y: float, th: float, v: float, w: float, gx: float, gy: float,
+    vmax: float, acc: float, wmax: float, cells: list[tuple[int, int]],
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in cells:
+        occ[r, c] = True
+    cfg = DWAConfig(max_speed_mps=vmax, max_accel_mps2=acc, max_yaw_rate_rps=wmax,
+                    min_speed_mps=-0.2)
+    state = UnicycleState(x, y, th, v, w)
+    cmd = dwa_step(state, (gx, gy), _field(occ), cfg, [[x + 1.0, y]])
+    v_lo, v_hi, w_lo, w_hi = dynamic_window(state, cfg)
+    assert v_lo - 1e-12 <= cmd.v_mps <= v_hi + 1e-12
+    assert w_lo - 1e-12 <= cmd.omega_rps <= w_hi + 1e-12
+    assert 0 <= cmd.admissible <= cmd.samples == cfg.v_samples * cfg.omega_samples
+
+
+@given(px=st.floats(0.0, 5.999), py=st.floats(0.0, 3.999), cells=obstacle_grids)
+def test_clearance_field_is_a_lower_bound_on_obstacle_distance(
+    px: float, py: float, cells: list[tuple[int, int]]
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in cells:
+        occ[r, c] = True
+    got = float(_field(occ).at([[px, py]])[0])
+    res = FRAME.resolution_m
+    # Exact distance from the point to each occupied square and to the frame's outside.
+    rr, cc = np.nonzero(occ)
+    dx = np.maximum(np.maximum(cc * res - px, px - (cc + 1) * res), 0.0)
+    dy = np.maximum(np.maximum(rr * res - py, py - (rr + 1) * res), 0.0)
+    border = min(px, py, FRAME.width_m - px, FRAME.height_m - py)
+    exact = min([border, *np.hypot(dx, dy).tolist()])
+    assert got <= exact + 1e-9
+    assert got >= exact - 2 * math.sqrt(2) * res - 1e-9  # and not uselessly loose
+
+
+def test_free_space_drives_straight_at_the_goal() -> None:
+    cmd = dwa_step(UnicycleState(1.0, 2.0, 0.0, 0.5, 0.0), (5.0, 2.0),
+                   _field(np.zeros(FRAME.shape, bool)), DWAConfig())
+    assert cmd.v_mps == pytest.approx(0.6)
+    assert cmd.omega_rps == 0.0
+    assert not cmd.stuck
+
+
+def test_closed_loop_never_touches_a_known_wall() -> None:
+    """Driving at a goal behind a wall: the disc never meets the wall, the robot stops."""
+    occ = _wall_at_x(3.0)
+    field = _field(occ)
+    cfg = DWAConfig(max_speed_mps=1.0, robot_radius_m=0.2)
+    s = UnicycleState(1.0, 2.0, 0.0)
+    for _ in range(150):
+        cmd = dwa_step(s, (5.0, 2.0), field, cfg)
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+        # wall cells span x in [3.0, 3.1): the disc must stay left of it
+        assert s.x_m + cfg.robot_radius_m < 3.0
+    assert abs(s.v_mps) < 0.2  # it ends up (nearly) stopped in front of the wall
+
+
+def test_other_robots_are_avoided_as_discs() -> None:
+    field = _field(np.zeros(FRAME.shape, bool))
+    cfg = DWAConfig(robot_radius_m=0.2)
+    s = UnicycleState(1.0, 2.0, 0.0, 0.0, 0.0)
+    other = np.array([[2.0, 2.0]])
+    for _ in range(100):
+        cmd = dwa_step(s, (4.0, 2.0), field, cfg, other)
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+        assert math.hypot(s.x_m - 2.0, s.y_m - 2.0) >= 0.4 - 1e-9
+
+
+def test_starting_too_close_may_only_move_away() -> None:
+    occ = _wall_at_x(3.0)
+    cfg = DWAConfig(robot_radius_m=0.2)
+    s = UnicycleState(2.9 - 0.12, 2.0, math.pi, 0.0, 0.0)  # 0.12 m from the wall, facing away
+    cmd = dwa_step(s, (0.5, 2.0), _field(occ), cfg)
+    assert cmd.v_mps > 0 and not cmd.stuck
+    s_in = UnicycleState(2.9 - 0.12, 2.0, 0.0, 0.0, 0.0)  # facing the wall, goal behind it
+    cmd_in = dwa_step(s_in, (5.0, 2.0), _field(occ), cfg)
+    assert cmd_in.v_mps == 0.0 and cmd_in.stuck
+
+
+# ------------------------------------------------------------------------------ controller
+def test_controller_follows_waypoints_and_arrives() -> None:
+    ctrl = DWAController(DWAConfig())
+    assert isinstance(ctrl, Controller)
+    field = _field(np.zeros(FRAME.shape, bool))
+    ctrl.set_path(np.array([[1.0, 1.0], [3.0, 1.0], [3.0, 3.0]]))
+    s = UnicycleState(1.0, 1.0, 0.0)
+    for step in range(300):
+        cmd = ctrl.command(s, field, np.zeros((0, 2)))
+        if cmd.arrived:
+            break
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)
+    assert cmd.arrived and cmd.replan, f"not arrived after {step} steps at {s}"
+    assert math.hypot(s.x_m - 3.0, s.y_m - 3.0) <= ctrl.goal_tolerance_m
+    # once arrived it brakes and stays put
+    assert ctrl.command(s, field, np.zeros((0, 2))).mode == "arrived"
+
+
+def test_robot_facing_a_wall_recovers_and_asks_for_a_new_plan() -> None:
+    """A robot in front of a wall with its goal behind it must not freeze: it signals
+    ``replan`` within a couple of seconds, rotates toward its path and leaves the wall."""
+    occ = _wall_at_x(3.0)
+    field = _field(occ)
+    cfg = DWAConfig(robot_radius_m=0.2)
+    ctrl = DWAController(cfg, stuck_steps=10, rotate_steps=30, backup_steps=10)
+    # path goes through the wall (planned on an older map)
+    ctrl.set_path(np.array([[2.5, 2.0], [4.0, 2.0], [5.0, 2.0]]))
+    s = UnicycleState(2.72, 2.0, 0.0)
+    modes, replans, positions = [], 0, []
+    for _ in range(60):
+        cmd = ctrl.command(s, field, np.zeros((0, 2)))
+        modes.append(cmd.mode)
+        replans += cmd.replan
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+        positions.append((s.x_m, s.y_m, s.theta_rad))
+        assert s.x_m + cfg.robot_radius_m < 3.0
+    assert replans >= 1
+    assert "rotate" in modes or "backup" in modes
+    assert ctrl.recoveries >= 1
+    # the robot moved: it turned and/or backed away from the wall
+    xs = [p[0] for p in positions]
+    ths = [p[2] for p in positions]
+    assert min(xs) < 2.72 - 0.05 or max(abs(t) for t in ths) > 0.5
+    # a new path around the wall: it drives off
+    ctrl.set_path(np.array([[s.x_m, s.y_m], [2.0, 3.5]]))
+    start = (s.x_m, s.y_m)
+    for _ in range(60):
+        cmd = ctrl.command(s, field, np.zeros((0, 2)))
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+    assert math.hypot(s.x_m - start[0], s.y_m - start[1]) > 0.8
+
+
+def test_no_progress_watchdog_triggers_recovery() -> None:
+    """A goal the DWA can only orbit (inside a U-shaped pocket) trips the watchdog."""
+    occ = np.zeros(FRAME.shape, bool)
+    occ[15:25, 30] = True  # a wall segment between robot and goal
+    field = _field(occ)
+    ctrl = DWAController(DWAConfig(), progress_window_steps=40, stuck_steps=5)
+    ctrl.set_path(np.array([[1.5, 2.0], [4.0, 2.0]]))
+    s = UnicycleState(1.5, 2.0, 0.0)
+    replans = 0
+    for _ in range(400):
+        cmd = ctrl.command(s, field, np.zeros((0, 2)))
+        replans += cmd.replan
+        if cmd.arrived:
+            break
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)
+    # Either the DWA found its way around the short wall, or it asked for help.
+    assert cmd.arrived or replans >= 1
