@@ -141,10 +141,7 @@ def _visible_kernel(
             in_box = sat[rb, cb] - sat[ra, cb] - sat[rb, ca] + sat[ra, ca]
             if occ[r, c]:
                 in_box -= 1
-            if in_box == 0:
-                seen = True
-            else:
-                seen = _ray_clear(occ, u, v, r0, c0, r, c, c + 0.5, r + 0.5)
+            seen = in_box == 0 or _ray_clear(occ, u, v, r0, c0, r, c, c + 0.5, r + 0.5)
             if not seen and occ[r, c]:
                 # An obstacle is also seen through a face turned to the agent (a wall at a
                 # grazing angle): aim at the face point nearest the agent, kept a quarter
