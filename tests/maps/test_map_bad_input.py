@@ -184,3 +184,11 @@ def test_plain_image_without_resolution(tmp_path: Path) -> None:
     with pytest.raises(InputError) as err:
         load_map(p)
     assert err.value.key == "resolution_m" and str(p) in str(err.value)
+
+
+def test_image_of_padding_only(tmp_path: Path) -> None:
+    p = tmp_path / "blank.png"
+    write_pgm(p, np.full((4, 4), 128))
+    with pytest.raises(InputError, match="padding") as err:
+        load_map(p, resolution_m=0.01)
+    assert str(p) in str(err.value)

@@ -130,3 +130,16 @@ def test_load_map_downsamples_a_ros_map_to_a_coarser_multiple() -> None:
     assert coarse.shape == (30, 40) and coarse.frame.resolution_m == 0.1
     blocks = fine.occupied_mask.reshape(30, 2, 40, 2).any(axis=(1, 3))
     np.testing.assert_array_equal(coarse.occupied_mask, blocks)
+
+
+def test_sixteen_bit_grey_and_integer_yaml_numbers(tmp_path: Path) -> None:
+    px = np.array([[65535, 0, 32768]], np.uint16)
+    Image.fromarray(px).save(tmp_path / "deep.png")
+    assert Image.open(tmp_path / "deep.png").mode.startswith("I")
+    (tmp_path / "deep.yaml").write_text(
+        "image: deep.png\nresolution: 1\norigin: [2, 3, 0]\nnegate: false\n"
+    )
+    m = load_map(tmp_path / "deep.yaml")
+    # shade = v / 65535: 1 → free, 0 → occupied, 0.5 → p 0.5 unknown
+    assert m.occupancy.tolist() == [[0, 100, -1]]
+    assert (m.frame.resolution_m, m.frame.origin_x_m, m.frame.origin_y_m) == (1.0, 2.0, 3.0)

@@ -106,14 +106,17 @@ def load_image_map(
     houseexpo = img.mode == "L" and is_houseexpo(np.asarray(img, dtype=np.uint8))
     if houseexpo:
         box = known_bounds(np.asarray(img, dtype=np.uint8) != HOUSEEXPO_PADDING)
-        assert box is not None  # every HouseExpo image here has a non-padding pixel
+        if box is None:
+            raise InputError(src, "image is all canvas padding (grey 128): no map in it")
         r0, c0, nr, nc = box
         occ = occ[r0 : r0 + nr, c0 : c0 + nc]
         if pixel_size_m is None:
             pixel_size_m = HOUSEEXPO_PIXEL_M
     if pixel_size_m is None:
         if resolution_m is None:
-            raise InputError(src, "a plain image needs its metres per pixel", key="resolution_m")
+            raise InputError(
+                src, "a plain image needs resolution_m, its metres per pixel", key="resolution_m"
+            )
         pixel_size_m = resolution_m
     rows, cols = occ.shape
     grid = OccupancyMap(Frame(0.0, 0.0, pixel_size_m, rows, cols), np.flipud(occ), source=src)
