@@ -15,6 +15,7 @@ from teamsearch.maps import (
     load_map,
     load_movingai_grid,
     load_movingai_map,
+    load_movingai_scenarios,
     movingai_to_cell,
 )
 
@@ -49,13 +50,16 @@ def test_benchmark_maps_dimensions_and_passable_counts(name: str) -> None:
     assert m.shape == (height, width) and m.frame.resolution_m == 1.0
     # The OccupancyMap is the file flipped: our row 0 is the file's last line.
     np.testing.assert_array_equal(m.passable(), grid[::-1])
-    # Every scenario start and goal is passable, in both orders.
-    scen = np.loadtxt(
-        path.with_suffix(".map.scen"), skiprows=1, usecols=(4, 5, 6, 7), dtype=np.int64, ndmin=2
-    )
-    for xs, ys in ((scen[:, 0], scen[:, 1]), (scen[:, 2], scen[:, 3])):
-        assert grid[ys, xs].all()
-        cells = movingai_to_cell(xs, ys, height)
+    # The .scen reader against numpy's own parse; every start and goal passable, both orders.
+    scen_path = path.with_suffix(".map.scen")
+    table = np.loadtxt(scen_path, skiprows=1, usecols=(4, 5, 6, 7, 8), delimiter="\t", ndmin=2)
+    scen = load_movingai_scenarios(scen_path)
+    assert len(scen) == len(table) and (scen.width, scen.height) == (width, height)
+    assert scen.map_name.endswith(path.name)
+    np.testing.assert_array_equal(np.hstack([scen.start_xy, scen.goal_xy]), table[:, :4])
+    np.testing.assert_array_equal(scen.optimal_length, table[:, 4])
+    for xy, cells in ((scen.start_xy, scen.start_cells()), (scen.goal_xy, scen.goal_cells())):
+        assert grid[xy[:, 1], xy[:, 0]].all()
         assert m.passable()[cells[:, 0], cells[:, 1]].all()
 
 
@@ -117,3 +121,26 @@ def test_malformed_maps_raise_input_error(tmp_path: Path, text: bytes, key_or_re
         load_map(p)
     assert str(p) in str(err.value) and key_or_reason in str(err.value)
     assert sorted(tmp_path.iterdir()) == [p]
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        ("", "version 1"),
+        ("version 2\n0\ta.map\t2\t2\t0\t0\t1\t1\t1.4\n", "version 1"),
+        ("version 1\n", "no problems"),
+        ("version 1\n0\ta.map\t2\t2\t0\t0\t1\n", "line 2 has 7 fields"),
+        ("version 1\n0\ta.map\t2\t2\t0\t0\t1\tone\t1.4\n", "not a number"),
+        (
+            "version 1\n0\ta.map\t2\t2\t0\t0\t1\t1\t1.4\n\n0\ta.map\t2\t2\t0\t2\t1\t1\t1\n",
+            "line 4: start or goal outside the 2x2 map",
+        ),
+        ("version 1\n0\ta.map\t2\t2\t0\t0\t1\t1\t1.4\n0\tb.map\t2\t2\t0\t0\t1\t1\t1.4\n", "2 maps"),
+    ],
+)
+def test_malformed_scenarios_raise_input_error(tmp_path: Path, text: str, reason: str) -> None:
+    p = tmp_path / "bad.map.scen"
+    p.write_text(text)
+    with pytest.raises(InputError) as err:
+        load_movingai_scenarios(p)
+    assert str(p) in str(err.value) and reason in str(err.value)

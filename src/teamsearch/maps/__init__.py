@@ -11,9 +11,11 @@ from teamsearch.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyMap
 from teamsearch.maps.image import load_image_map
 from teamsearch.maps.io import load_map
 from teamsearch.maps.movingai import (
+    MovingAIScenarios,
     cell_to_movingai,
     load_movingai_grid,
     load_movingai_map,
+    load_movingai_scenarios,
     movingai_to_cell,
 )
 from teamsearch.maps.ops import (
@@ -39,6 +41,7 @@ __all__ = [
     "FREE",
     "OCCUPIED",
     "UNKNOWN",
+    "MovingAIScenarios",
     "OccupancyMap",
     "Rect",
     "RosMapMetadata",
@@ -55,6 +58,7 @@ __all__ = [
     "load_map",
     "load_movingai_grid",
     "load_movingai_map",
+    "load_movingai_scenarios",
     "load_ros_map",
     "load_world_map",
     "load_world_spec",

@@ -15,11 +15,16 @@ which is what the ``.scen`` start/goal coordinates index directly; :func:`load_m
 returns an :class:`OccupancyMap` in teamsearch's order, with cells of ``resolution_m`` metres
 and the origin at the lower-left corner of the bottom text row.
 
+A ``.scen`` file (:func:`load_movingai_scenarios`) is ``version 1`` then one problem per
+line, tab-separated: ``bucket map width height start_x start_y goal_x goal_y optimal_length``,
+the length for 8-connected moves of cost 1 and √2 without corner cutting.
+
 Reference: N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from teamsearch.errors import InputError
 from teamsearch.geometry.frame import Frame
-from teamsearch.maps._files import read_bytes
+from teamsearch.maps._files import read_bytes, read_text
 from teamsearch.maps.grid import FREE, OCCUPIED, OccupancyMap
 
 PASSABLE_CHARS: bytes = b".GS"
@@ -163,3 +168,99 @@ def cell_to_movingai(cells: ArrayLike, height: int) -> NDArray[np.int64]:
     if np.any(c[:, 0] < 0) or np.any(c[:, 0] >= height) or np.any(c[:, 1] < 0):
         raise ValueError(f"cell outside a map of height {height}")
     return np.stack([c[:, 1], height - 1 - c[:, 0]], axis=1)
+
+
+@dataclass(frozen=True)
+class MovingAIScenarios:
+    """The problems of one ``.scen`` file, in file order.
+
+    Attributes:
+        source: the file.
+        bucket: ``(K,)`` int64 difficulty bucket.
+        map_name: the ``.map`` each problem names (one per file in the benchmark sets).
+        width: the map width every problem states.
+        height: the map height every problem states.
+        start_xy: ``(K, 2)`` int64 Moving AI ``(x, y)`` (y from the top).
+        goal_xy: ``(K, 2)`` int64 Moving AI ``(x, y)``.
+        optimal_length: ``(K,)`` float64 optimal path length, cells.
+    """
+
+    source: str
+    bucket: NDArray[np.int64]
+    map_name: str
+    width: int
+    height: int
+    start_xy: NDArray[np.int64]
+    goal_xy: NDArray[np.int64]
+    optimal_length: NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(self.bucket.shape[0])
+
+    def start_cells(self) -> NDArray[np.int64]:
+        """Starts as teamsearch ``[row, col]`` cells (:func:`movingai_to_cell`)."""
+        return movingai_to_cell(self.start_xy[:, 0], self.start_xy[:, 1], self.height)
+
+    def goal_cells(self) -> NDArray[np.int64]:
+        """Goals as teamsearch ``[row, col]`` cells."""
+        return movingai_to_cell(self.goal_xy[:, 0], self.goal_xy[:, 1], self.height)
+
+
+def load_movingai_scenarios(path: str | Path) -> MovingAIScenarios:
+    r"""Read a Moving AI ``.scen`` file (version 1).
+
+    Raises:
+        InputError: missing file, a version other than 1, a line without nine fields or
+            with a non-number, problems naming different maps or sizes, or a start or goal
+            outside the stated width × height.
+
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "t.map.scen")
+    >>> _ = open(p, "w").write("version 1\n0\tt.map\t4\t3\t0\t0\t3\t2\t3.82842712\n")
+    >>> s = load_movingai_scenarios(p)
+    >>> len(s), s.start_cells().tolist(), s.goal_cells().tolist()
+    (1, [[2, 0]], [[0, 3]])
+    """
+    src = str(path)
+    numbered = [
+        (i + 1, text) for i, text in enumerate(read_text(Path(path)).splitlines()) if text.strip()
+    ]
+    if not numbered or numbered[0][1].split() != ["version", "1"]:
+        first = numbered[0][1][:40] if numbered else "an empty file"
+        raise InputError(src, f"expected first line 'version 1', got {first!r}", key="version")
+    rows: list[list[str]] = []
+    line_numbers: list[int] = []
+    for number, text in numbered[1:]:
+        fields = text.split("\t") if "\t" in text else text.split()
+        if len(fields) != 9:
+            raise InputError(src, f"line {number} has {len(fields)} fields, expected 9")
+        rows.append(fields)
+        line_numbers.append(number)
+    if not rows:
+        raise InputError(src, "no problems after the version line")
+    names = {r[1] for r in rows}
+    sizes = {(r[2], r[3]) for r in rows}
+    if len(names) != 1 or len(sizes) != 1:
+        raise InputError(src, f"problems name {len(names)} maps and {len(sizes)} map sizes")
+    try:
+        ints = np.array([[int(v) for v in (r[0], *r[2:8])] for r in rows], dtype=np.int64)
+        lengths = np.array([float(r[8]) for r in rows], dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(src, f"a field is not a number: {exc}") from exc
+    width, height = int(ints[0, 1]), int(ints[0, 2])
+    xy = ints[:, 3:7]
+    bad = (xy[:, [0, 2]] < 0) | (xy[:, [0, 2]] >= width) | (xy[:, [1, 3]] < 0)
+    bad |= xy[:, [1, 3]] >= height
+    if bad.any():
+        number = line_numbers[int(np.flatnonzero(bad.any(axis=1))[0])]
+        raise InputError(src, f"line {number}: start or goal outside the {width}x{height} map")
+    return MovingAIScenarios(
+        source=src,
+        bucket=ints[:, 0],
+        map_name=rows[0][1],
+        width=width,
+        height=height,
+        start_xy=xy[:, 0:2].copy(),
+        goal_xy=xy[:, 2:4].copy(),
+        optimal_length=lengths,
+    )
