@@ -222,3 +222,12 @@ def test_expected_information_gain_hand_value() -> None:
     assert b.expected_information_gain_bits([[0, 0], [0, 1]], NOISY) == pytest.approx(
         0.3973123, abs=1e-6
     )
+
+
+def test_tiny_false_alarm_probability_neither_overflows_nor_resets() -> None:
+    spec = SensorSpec(1.0, 5.0, detection_probability=1.0, false_alarm_probability=5e-324)
+    belief = TargetBelief.uniform(LINE)
+    result = belief.update([_obs([[0, 0]], True, spec)] * 3)
+    assert not result.reset
+    np.testing.assert_allclose(belief.probabilities, [[1.0, 0.0, 0.0, 0.0]])
+    assert result.evidence == pytest.approx(0.25)

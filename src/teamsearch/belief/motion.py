@@ -114,15 +114,24 @@ def _blur3_axis(a: NDArray[np.float64], w: float, axis: int) -> NDArray[np.float
 Operator = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
 
-def _normalised_step(
-    p: NDArray[np.float64], allowed: NDArray[np.float64], forward: Operator, adjoint: Operator
-) -> NDArray[np.float64]:
-    """One transition ``K`` restricted to ``allowed`` and normalised per source cell."""
-    z = adjoint(allowed)  # Z(x') = Σ_x K(x | x') 1[x allowed]
-    movable = z > _Z_MIN
-    q = np.where(movable, p / np.where(movable, z, 1.0), 0.0)
-    moved = np.maximum(forward(q) * allowed, 0.0)
-    return moved + np.where(movable, 0.0, p)
+class _Step:
+    """One transition ``K`` restricted to the allowed cells and normalised per source cell.
+
+    ``1 / Z(x')`` with ``Z(x') = Σ_x K(x | x') 1[x allowed]`` is computed once, so repeated
+    sub-steps of the same kernel cost one forward pass each.
+    """
+
+    def __init__(self, allowed: NDArray[np.float64], forward: Operator, adjoint: Operator):
+        z = adjoint(allowed)
+        self.movable = z > _Z_MIN
+        self.inv_z = np.where(self.movable, 1.0 / np.where(self.movable, z, 1.0), 0.0)
+        self.allowed = allowed
+        self.forward = forward
+
+    def __call__(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        moved = np.maximum(self.forward(p * self.inv_z) * self.allowed, 0.0)
+        moved[~self.movable] += p[~self.movable]
+        return moved
 
 
 def _unit_steps(d: float) -> list[float]:
@@ -167,28 +176,32 @@ def gaussian_shift_transition(
     p = np.where(allowed, probabilities, 0.0)
     if allowed.all():
         # Adjoint of "shift then blur" is "blur then shift back" (symmetric kernel).
-        return _normalised_step(
-            p,
+        return _Step(
             a,
             lambda x: _blur(_shift(x, d_rows, d_cols), sigma_cells),
             lambda x: _shift(_blur(x, sigma_cells), -d_rows, -d_cols),
-        )
+        )(p)
     for axis, d in ((0, d_rows), (1, d_cols)):
+        steps: dict[float, _Step] = {}
         for step in _unit_steps(d):
-            p = _normalised_step(
-                p,
-                a,
-                partial(_shift_axis, d=step, axis=axis),
-                partial(_shift_axis, d=-step, axis=axis),
-            )
+            if step not in steps:
+                steps[step] = _Step(
+                    a,
+                    partial(_shift_axis, d=step, axis=axis),
+                    partial(_shift_axis, d=-step, axis=axis),
+                )
+            p = steps[step](p)
     variance = sigma_cells * sigma_cells
     if variance > 0.0:
         n_blur = math.ceil(variance / (2.0 / 3.0))
         w = variance / n_blur / 2.0
+        blurs = []
+        for axis in (0, 1):
+            blur = partial(_blur3_axis, w=w, axis=axis)
+            blurs.append(_Step(a, blur, blur))
         for _ in range(n_blur):
-            for axis in (0, 1):
-                blur = partial(_blur3_axis, w=w, axis=axis)
-                p = _normalised_step(p, a, blur, blur)
+            for blur_step in blurs:
+                p = blur_step(p)
     return p
 
 

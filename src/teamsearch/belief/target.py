@@ -27,6 +27,8 @@ from teamsearch.sensing.sensor import Observation, SensorSpec
 
 __all__ = ["CorrectionResult", "TargetBelief"]
 
+_MAX_RATIO = 1e100
+
 
 @dataclass(frozen=True)
 class CorrectionResult:
@@ -266,10 +268,21 @@ class TargetBelief:
             if cells.shape[0] and not np.all(self._frame.contains_cell(cells)):
                 raise OutOfBoundsError(f"observation of {obs.agent!r} has cells off the grid")
             rows, cols = cells[:, 0], cells[:, 1]
-            if outside > 0.0:
+            if outside > 0.0 and inside <= _MAX_RATIO * outside:
                 log_common += math.log(outside)
                 # Fancy-index *= applies once per distinct cell, as the likelihood must.
                 post[rows, cols] *= inside / outside
+                if cells.shape[0]:
+                    peak = float(post[rows, cols].max())
+                    if peak > _MAX_RATIO:  # keep many strong detections from overflowing
+                        post /= peak
+                        log_common += math.log(peak)
+            elif outside > 0.0:
+                # Nearly certain (e.g. Pfa ≈ 0): scale the outside down instead of the view up.
+                log_common += math.log(inside)
+                saved = post[rows, cols]
+                post *= outside / inside
+                post[rows, cols] = saved
             else:
                 # Nothing outside this view can explain z_i: keep only its cells.
                 if restrict is None:
