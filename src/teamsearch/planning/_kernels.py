@@ -368,3 +368,233 @@ def escape_region(
     if d_exit == np.inf:
         return empty
     return settled[g[settled] <= d_exit + slack]
+
+
+# --------------------------------------------------------------------------- jump point search
+@njit(cache=True, inline="always")
+def _free(enterable: NDArray[np.bool_], rows: int, cols: int, r: int, c: int) -> bool:
+    return bool(0 <= r < rows and 0 <= c < cols and enterable[r * cols + c])
+
+
+@njit(cache=True)
+def _jump_straight(
+    enterable: NDArray[np.bool_], rows: int, cols: int, r: int, c: int, dr: int, dc: int,
+    goal: int,
+) -> int:
+    """Scan from ``(r, c)`` along a straight direction; the first jump point or -1.
+
+    A jump point is the goal or a cell with a forced neighbour: moving along a row, a cell
+    ``(r ± 1, c)`` that is enterable while ``(r ± 1, c − dc)`` is not (the previous cell could
+    not have reached it diagonally without cutting a corner); columns likewise.
+    """
+    while True:
+        r += dr
+        c += dc
+        if not _free(enterable, rows, cols, r, c):
+            return -1
+        v = r * cols + c
+        if v == goal:
+            return v
+        if dr == 0:
+            for s in (-1, 1):
+                if _free(enterable, rows, cols, r + s, c) and not _free(
+                    enterable, rows, cols, r + s, c - dc
+                ):
+                    return v
+        else:
+            for s in (-1, 1):
+                if _free(enterable, rows, cols, r, c + s) and not _free(
+                    enterable, rows, cols, r - dr, c + s
+                ):
+                    return v
+
+
+@njit(cache=True)
+def _jump_diagonal(
+    enterable: NDArray[np.bool_], rows: int, cols: int, r: int, c: int, dr: int, dc: int,
+    goal: int,
+) -> int:
+    """Scan from ``(r, c)`` diagonally; a cell is a jump point if it is the goal or a straight
+    scan from it along either component direction finds one. -1 when blocked first."""
+    while True:
+        if not (
+            _free(enterable, rows, cols, r + dr, c + dc)
+            and _free(enterable, rows, cols, r + dr, c)
+            and _free(enterable, rows, cols, r, c + dc)
+        ):
+            return -1
+        r += dr
+        c += dc
+        v = r * cols + c
+        if v == goal:
+            return v
+        if (
+            _jump_straight(enterable, rows, cols, r, c, 0, dc, goal) >= 0
+            or _jump_straight(enterable, rows, cols, r, c, dr, 0, goal) >= 0
+        ):
+            return v
+
+
+@njit(cache=True, inline="always")
+def _sign(x: int) -> int:
+    return (x > 0) - (x < 0)
+
+
+@njit(cache=True)
+def _jps_directions(
+    enterable: NDArray[np.bool_], rows: int, cols: int, r: int, c: int, pdr: int, pdc: int,
+    out: NDArray[np.int64],
+) -> int:
+    """The pruned directions ``(dr, dc)`` to scan from ``(r, c)`` reached along ``(pdr, pdc)``
+    (``(0, 0)``: the start, all eight); returns their number, rows of ``out``."""
+    n = 0
+    if pdr == 0 and pdc == 0:
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                if dr != 0 or dc != 0:
+                    out[n, 0] = dr
+                    out[n, 1] = dc
+                    n += 1
+        return n
+    if pdr != 0 and pdc != 0:
+        out[0, 0], out[0, 1] = pdr, 0
+        out[1, 0], out[1, 1] = 0, pdc
+        out[2, 0], out[2, 1] = pdr, pdc
+        return 3
+    out[0, 0], out[0, 1] = pdr, pdc
+    n = 1
+    for s in (-1, 1):
+        if pdr == 0:
+            forced = _free(enterable, rows, cols, r + s, c) and not _free(
+                enterable, rows, cols, r + s, c - pdc
+            )
+            if forced:
+                out[n, 0], out[n, 1] = s, 0
+                out[n + 1, 0], out[n + 1, 1] = s, pdc
+                n += 2
+        else:
+            forced = _free(enterable, rows, cols, r, c + s) and not _free(
+                enterable, rows, cols, r - pdr, c + s
+            )
+            if forced:
+                out[n, 0], out[n, 1] = 0, s
+                out[n + 1, 0], out[n + 1, 1] = pdr, s
+                n += 2
+    return n
+
+
+@njit(cache=True)
+def search_jps(
+    enterable: NDArray[np.bool_],
+    rows: int,
+    cols: int,
+    start: int,
+    goal: int,
+    g: NDArray[np.float64],
+    parent: NDArray[np.int32],
+    mark: NDArray[np.int32],
+    gen: int,
+) -> int:
+    """Jump point search (Harabor & Grastien, AAAI 2011; the no-corner-cutting rules of their
+    ICAPS 2014 follow-up) from ``start`` to ``goal`` on a unit-cost grid.
+
+    A* over jump points only: from each expanded point, the pruned directions are scanned
+    (:func:`_jump_straight`, :func:`_jump_diagonal`) and the jump points found become its
+    successors at their octile distance. Optimal on the Moving AI graph, like :func:`search`,
+    with the same workspace contract; ``parent`` links jump points (consecutive jump points are
+    joined by one straight or diagonal run, see :func:`trace_jps`). Returns the number of
+    expanded jump points.
+    """
+    open_ = 2 * gen
+    closed = open_ + 1
+    gr = goal // cols
+    gc = goal % cols
+    dirs = np.empty((8, 2), dtype=np.int64)
+    capacity = 256
+    heap = np.empty((capacity, 3), dtype=np.int64)
+    size = 0
+    n_closed = 0
+    g[start] = 0.0
+    parent[start] = start
+    mark[start] = open_
+    h0 = _octile(start // cols - gr, start % cols - gc)
+    _heap_push(heap, size, _quantize(h0), _quantize(h0), start)
+    size += 1
+    while size > 0:
+        u = _heap_pop(heap, size)
+        size -= 1
+        if mark[u] == closed:
+            continue
+        mark[u] = closed
+        n_closed += 1
+        if u == goal:
+            break
+        ur = u // cols
+        uc = u % cols
+        p = parent[u]
+        n_dirs = _jps_directions(
+            enterable, rows, cols, ur, uc, _sign(ur - p // cols), _sign(uc - p % cols), dirs
+        )
+        for j in range(n_dirs):
+            dr = dirs[j, 0]
+            dc = dirs[j, 1]
+            if dr != 0 and dc != 0:
+                v = _jump_diagonal(enterable, rows, cols, ur, uc, dr, dc, goal)
+            else:
+                v = _jump_straight(enterable, rows, cols, ur, uc, dr, dc, goal)
+            if v < 0:
+                continue
+            mv = mark[v]
+            if mv == closed:
+                continue
+            gv = g[u] + _octile(v // cols - ur, v % cols - uc)
+            if mv == open_ and gv >= g[v]:
+                continue
+            g[v] = gv
+            parent[v] = u
+            mark[v] = open_
+            h = _octile(v // cols - gr, v % cols - gc)
+            if size == capacity:
+                capacity *= 2
+                grown = np.empty((capacity, 3), dtype=np.int64)
+                grown[:size] = heap[:size]
+                heap = grown
+            _heap_push(heap, size, _quantize(gv + h), _quantize(h), v)
+            size += 1
+    return n_closed
+
+
+@njit(cache=True)
+def trace_jps(
+    parent: NDArray[np.int32], cols: int, start: int, goal: int
+) -> tuple[NDArray[np.int64], int]:
+    """Every cell from ``start`` to ``goal`` of a :func:`search_jps` result, and the number of
+    diagonal steps, filling in the straight or diagonal run between consecutive jump points."""
+    count = 1
+    v = goal
+    while v != start:
+        p = parent[v]
+        count += max(abs(v // cols - p // cols), abs(v % cols - p % cols))
+        v = p
+    cells = np.empty((count, 2), dtype=np.int64)
+    diagonal = 0
+    i = count - 1
+    v = goal
+    cells[i, 0] = v // cols
+    cells[i, 1] = v % cols
+    while v != start:
+        p = parent[v]
+        r, c = v // cols, v % cols
+        dr = _sign(p // cols - r)
+        dc = _sign(p % cols - c)
+        steps = max(abs(p // cols - r), abs(p % cols - c))
+        if dr != 0 and dc != 0:
+            diagonal += steps
+        for _ in range(steps):
+            r += dr
+            c += dc
+            i -= 1
+            cells[i, 0] = r
+            cells[i, 1] = c
+        v = p
+    return cells, diagonal

@@ -269,11 +269,23 @@ def shortest_path(
         return GridPath(np.array([[g_r, g_c]], dtype=np.int64), 0.0, 0.0)
     if not grid.enterable[goal_flat]:
         return None
-    closed = grid.run(goal_flat, _NO_GOALS, math.inf)
     ws = _WORKSPACE
-    if ws.mark[goal_flat] != closed:
+    if grid.use_cost:
+        closed = grid.run(goal_flat, _NO_GOALS, math.inf)
+        if ws.mark[goal_flat] != closed:
+            return None
+        return _path(ws.parent, grid.cols, grid.start_flat, goal_flat, float(ws.g[goal_flat]))
+    # Unit costs: jump point search, the same optimal lengths with far fewer heap operations.
+    gen = ws.next_generation(grid.rows * grid.cols, False)
+    _kernels.search_jps(
+        grid.enterable, grid.rows, grid.cols, grid.start_flat, goal_flat, ws.g, ws.parent,
+        ws.mark, gen,
+    )
+    if ws.mark[goal_flat] != 2 * gen + 1:
         return None
-    return _path(ws.parent, grid.cols, grid.start_flat, goal_flat, float(ws.g[goal_flat]))
+    cells, n_diag = _kernels.trace_jps(ws.parent, grid.cols, grid.start_flat, goal_flat)
+    length = (cells.shape[0] - 1 - n_diag) + n_diag * SQRT2
+    return GridPath(cells, length, length)
 
 
 def shortest_path_tree(
