@@ -138,6 +138,12 @@ WORLD_CASES: list[tuple[str, str, str | None, str]] = [
         "no free cell",
     ),
     ("boundary-missing", "resolution_m: 0.5\n", "boundary", "missing"),
+    (
+        "obstacles-not-a-list",
+        GOOD_WORLD.split("obstacles")[0] + "obstacles: {a: 1}\n",
+        None,
+        "list of rectangles",
+    ),
     ("empty-file", "", None, "empty"),
 ]
 

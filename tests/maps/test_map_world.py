@@ -128,3 +128,10 @@ def test_builtin_resolution_override_and_errors() -> None:
     with pytest.raises(InputError) as err:
         load_map("builtin:nowhere")
     assert "builtin:nowhere" in str(err.value) and "paper-13m" in str(err.value)
+
+
+def test_empty_obstacles_entry_means_none(tmp_path: Path) -> None:
+    p = tmp_path / "open.yaml"
+    p.write_text("boundary: {x_min_m: 0, y_min_m: 0, x_max_m: 2, y_max_m: 1}\nobstacles:\n")
+    m = load_map(p)
+    assert m.shape == (4, 8) and m.free_mask.all()  # default resolution 0.25 m

@@ -87,9 +87,16 @@ class WorldSpec(BaseModel):
     @model_validator(mode="before")
     @classmethod
     def _obstacle_list(cls, data: Any) -> Any:
-        # YAML gives a list; strict mode wants the tuple the frozen model stores.
-        if isinstance(data, Mapping) and isinstance(data.get("obstacles"), list):
-            return {**data, "obstacles": tuple(data["obstacles"])}
+        # YAML gives a list (or nothing after ``obstacles:``); strict mode wants the tuple
+        # the frozen model stores.
+        if isinstance(data, Mapping) and "obstacles" in data:
+            obstacles = data["obstacles"]
+            if obstacles is None:
+                return {**data, "obstacles": ()}
+            if isinstance(obstacles, list):
+                return {**data, "obstacles": tuple(obstacles)}
+            if not isinstance(obstacles, tuple):
+                raise ValueError(f"obstacles must be a list of rectangles, got {obstacles!r:.40}")
         return data
 
     @model_validator(mode="after")
