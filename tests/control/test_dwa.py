@@ -178,12 +178,12 @@ def test_controller_follows_waypoints_and_arrives() -> None:
     field = _field(np.zeros(FRAME.shape, bool))
     ctrl.set_path(np.array([[1.0, 1.0], [3.0, 1.0], [3.0, 3.0]]))
     s = UnicycleState(1.0, 1.0, 0.0)
-    for step in range(300):
+    for _step in range(300):
         cmd = ctrl.command(s, field, np.zeros((0, 2)))
         if cmd.arrived:
             break
         s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)
-    assert cmd.arrived and cmd.replan, f"not arrived after {step} steps at {s}"
+    assert cmd.arrived and cmd.replan, f"not arrived after {_step} steps at {s}"
     assert math.hypot(s.x_m - 3.0, s.y_m - 3.0) <= ctrl.goal_tolerance_m
     # once arrived it brakes and stays put
     assert ctrl.command(s, field, np.zeros((0, 2))).mode == "arrived"

@@ -1,7 +1,9 @@
 """teamsearch.sim: scenarios, the multi-robot search simulator and its metrics.
 
->>> from teamsearch.sim import get_scenario, run_episode  # doctest: +SKIP
->>> run_episode(get_scenario("demo-3r-v1"), "hierarchical", seed=0).to_summary()  # doctest: +SKIP
+>>> from teamsearch.sim import run_episode
+>>> result = run_episode("demo-3r-v1", "hierarchical", seed=0, max_time_s=2.0)
+>>> result.steps, result.collisions, result.to_summary()["scenario"]
+(10, 0, 'demo-3r-v1')
 """
 
 from teamsearch.sim.config import (

@@ -20,6 +20,7 @@ paper's simulations: 1 m/s, a 2 m field-of-view half-width, 3 m range, 0.2 m rad
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Mapping
@@ -30,7 +31,14 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 from scipy import ndimage
 
 from teamsearch.control.dwa import DWAConfig
@@ -85,6 +93,15 @@ class WorldModel(_Strict):
         return self
 
 
+def _check_xy(value: list[float] | str) -> list[float] | str:
+    if isinstance(value, str):
+        if value != "random":
+            raise ValueError(f"must be [x, y] in metres or 'random', got {value!r}")
+    elif len(value) != 2 or not all(math.isfinite(v) for v in value):
+        raise ValueError(f"must be [x, y] in metres or 'random', got {value}")
+    return value
+
+
 class AgentDefaultsModel(_Strict):
     """Any robot key, applied to every agent that leaves it out."""
 
@@ -104,30 +121,22 @@ class AgentModel(AgentDefaultsModel):
 
     name: str | None = Field(default=None, min_length=1, max_length=64)
     rank: int | None = Field(default=None, ge=1)
-    start_xy_m: list[float] | Literal["random"] = "random"
+    start_xy_m: list[float] | str = "random"
     start_theta_rad: float | Literal["random"] = "random"
 
-    @model_validator(mode="after")
-    def _xy(self) -> AgentModel:
-        if isinstance(self.start_xy_m, list) and len(self.start_xy_m) != 2:
-            raise ValueError("start_xy_m must be [x, y] or 'random'")
-        return self
+    _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
 
 class TargetModel(_Strict):
     """The true target."""
 
     motion: Literal["static", "constant-velocity", "random-waypoints"] = "static"
-    start_xy_m: list[float] | Literal["random"] = "random"
+    start_xy_m: list[float] | str = "random"
     speed_mps: float = Field(default=0.3, ge=0, le=20)
     heading_rad: float | Literal["random"] = "random"
     min_start_distance_m: float | None = Field(default=None, ge=0)
 
-    @model_validator(mode="after")
-    def _xy(self) -> TargetModel:
-        if isinstance(self.start_xy_m, list) and len(self.start_xy_m) != 2:
-            raise ValueError("start_xy_m must be [x, y] or 'random'")
-        return self
+    _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
 
 class BeliefMotionModel(_Strict):
@@ -395,26 +404,37 @@ def data_dir() -> Path:
     return Path(__file__).resolve().parents[3].parent / "shared" / "data"
 
 
+_TYPE_TAGS = frozenset({"float", "int", "str", "bool", "none", "dict", "list"})
+
+
 def _key_path(loc: tuple[int | str, ...]) -> str:
     out = ""
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in ("list[float]", "literal['random']", "function-after[_xy(), AgentModel]"):
-            continue
+        elif "[" in part or "'" in part or "(" in part or part in _TYPE_TAGS:
+            continue  # pydantic's union-member and validator tags, not keys
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + part
     return out
 
 
 def _raise_validation(source: str, err: ValidationError) -> None:
-    first = err.errors()[0]
-    loc = tuple(p for p in first["loc"] if not (isinstance(p, str) and ("[" in p or "'" in p)))
-    msg = first["msg"]
+    errors = err.errors()
+    # Of a union's failed members, report the one that got furthest (the longest location).
+    first = max(errors, key=lambda e: len(_key_path(tuple(e["loc"]))))
+    msg = str(first["msg"]).removeprefix("Value error, ")
     if first["type"] == "extra_forbidden":
         msg = "unknown key"
-    extra = f" (and {err.error_count() - 1} more problems)" if err.error_count() > 1 else ""
-    raise InputError(source, f"{msg}{extra}", key=_key_path(loc) or None) from None
+    key = _key_path(tuple(first["loc"]))
+    same = [e for e in errors if _key_path(tuple(e["loc"])) == key]
+    if len(same) > 1 and first["type"] != "value_error":
+        msgs = {str(e["msg"]).removeprefix("Value error, ") for e in same}
+        custom = [m for m in msgs if m.startswith("must be")]
+        msg = custom[0] if custom else "; ".join(sorted(msgs))
+    others = len({_key_path(tuple(e["loc"])) for e in errors}) - 1
+    extra = f" (and {others} more problem{'s' if others > 1 else ''})" if others else ""
+    raise InputError(source, f"{msg}{extra}", key=key or None) from None
 
 
 def _load_world(model: WorldModel, resolution_m: float | None, base: Path, source: str
@@ -585,12 +605,16 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
     agents_raw = _resolve_agents(model)
     agents = _check_agents(source, agents_raw)
     order = [agents_raw.index(a) for a in agents]
+    planner_keys = {f.name for f in dataclasses.fields(PlannerConfig)}
+    for k in model.planner:
+        if k not in planner_keys:
+            known = ", ".join(sorted(planner_keys))
+            raise InputError(source, f"unknown key; planner keys: {known}", key=f"planner.{k}")
     try:
         planner = PlannerConfig(**model.planner)
-    except TypeError as e:
-        raise InputError(source, f"unknown planner key: {e}", key="planner") from None
-    except ValueError as e:
-        raise InputError(source, str(e), key="planner") from None
+    except (TypeError, ValueError) as e:
+        bad = next((k for k in model.planner if k in str(e)), None)
+        raise InputError(source, str(e), key=f"planner.{bad}" if bad else "planner") from None
     if model.belief_motion is not None:
         bm = model.belief_motion
         motion = MotionSpec(bm.model, bm.sigma_m, bm.vx_mps, bm.vy_mps, bm.speed_sigma_mps)

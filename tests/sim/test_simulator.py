@@ -1,0 +1,187 @@
+"""The simulator: determinism, one-time and continuous search, collisions, metrics, history."""
+
+from __future__ import annotations
+
+import json
+import math
+import pickle
+from typing import Any
+
+import numpy as np
+import pytest
+
+from teamsearch.control import ControlCommand, UnicycleState
+from teamsearch.control.dwa import ClearanceField
+from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
+from teamsearch.sim.config import AgentSpec, ScenarioSpec
+from teamsearch.sim.metrics import coverage_lower_bound_s
+
+ROOM = {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 6.0, "y_max_m": 4.0}}
+
+
+def _strip_wall_clock(summary: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in summary.items() if k not in EpisodeResult.WALL_CLOCK_FIELDS}
+
+
+def test_same_seed_same_summary_and_reset_replays() -> None:
+    spec = get_scenario("demo-3r-v1")
+    a = run_episode(spec, "hierarchical", 7, max_time_s=20.0).to_summary()
+    b = run_episode(spec, "hierarchical", 7, max_time_s=20.0).to_summary()
+    assert _strip_wall_clock(a) == _strip_wall_clock(b)
+    assert a["plan_ms"]["count"] == b["plan_ms"]["count"]
+    sim = Simulator(spec, "hierarchical", 1)
+    sim.run(max_time_s=5.0)
+    sim.reset(seed=7)
+    c = sim.run(max_time_s=20.0).to_summary()
+    assert _strip_wall_clock(c) == _strip_wall_clock(a)
+
+
+def test_placement_depends_on_the_seed_and_is_shared_across_planners() -> None:
+    spec = get_scenario("paper-13m-3r-v1")
+
+    def starts(planner: str, seed: int) -> tuple[Any, ...]:
+        sim = Simulator(spec, planner, seed)
+        return (tuple((r.state.x_m, r.state.y_m, r.state.theta_rad) for r in sim.robots),
+                sim.target_xy)
+
+    assert starts("hierarchical", 3) == starts("nearest-frontier", 3)
+    assert starts("hierarchical", 3) != starts("hierarchical", 4)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_one_time_search_finds_a_static_target(seed: int) -> None:
+    spec = get_scenario("paper-13m-3r-v1")
+    res = run_episode(spec, "hierarchical", seed, record_history=True)
+    assert res.found and res.end_reason == "found"
+    assert res.time_to_find_s is not None and 0 < res.time_to_find_s < spec.max_time_s
+    assert res.sim_time_s == pytest.approx(res.time_to_find_s)
+    assert res.collisions == 0
+    # at the moment of detection the target lay in some robot's square field of view
+    assert res.history is not None
+    pose = res.history.poses[-1]
+    tx, ty = res.history.target_xy[-1]
+    fov = np.array([a.fov_half_width_m for a in spec.agents])
+    inside = (np.abs(pose[:, 0] - tx) <= fov + 1e-9) & (np.abs(pose[:, 1] - ty) <= fov + 1e-9)
+    assert inside.any()
+    # every robot drove and stayed in free space of the TRUE map
+    frame = spec.true_map.frame
+    cells = frame.world_to_cell(res.history.poses[:, :, :2].reshape(-1, 2))
+    assert spec.true_map.passable()[cells[:, 0], cells[:, 1]].all()
+    assert all(v > 1.0 for v in res.path_length_m.values())
+
+
+def test_summary_is_json_ready_with_issue_fields() -> None:
+    res = run_episode("demo-3r-v1", "hierarchical", 2, max_time_s=15.0)
+    s = res.to_summary()
+    json.dumps(s)
+    for key in ("scenario", "planner", "seed", "found", "time_to_find_s", "time_to_95_coverage_s",
+                "coverage_efficiency", "collisions", "sim_time_s", "steps", "plan_ms", "wall_s",
+                "path_length_m", "entropy_curve", "coverage_curve", "config",
+                "fraction_in_view", "detections", "mean_time_between_detections_s"):
+        assert key in s
+    assert set(s["plan_ms"]) == {"median", "p95", "max", "count"}
+    assert s["scenario"] == "demo-3r-v1" and s["planner"] == "hierarchical"
+    assert set(s["path_length_m"]) == {"scout", "rover", "crawler"}
+    cov = np.array(s["coverage_curve"])
+    ent = np.array(s["entropy_curve"])
+    assert len(cov) <= 500 and cov[-1, 0] == pytest.approx(s["sim_time_s"])
+    assert np.all(np.diff(cov[:, 1]) >= 0) and 0 < cov[-1, 1] <= 1
+    # one-time search, perfect ray sensor: the map entropy never rises
+    assert np.all(np.diff(ent[:, 1]) <= 1e-9)
+    assert s["config"]["agents"][0]["name"] == "scout"
+    # the lower bound follows its formula over the reachable free area
+    spec = get_scenario("demo-3r-v1")
+    t_lb = coverage_lower_bound_s(spec.reachable_free_area_m2,
+                                  [a.fov_half_width_m for a in spec.agents],
+                                  [a.max_speed_mps for a in spec.agents])
+    assert s["t_lb_s"] == pytest.approx(t_lb)
+    assert pickle.loads(pickle.dumps(res)).to_summary()["steps"] == s["steps"]
+    assert pickle.loads(pickle.dumps(run_episode)) is run_episode
+
+
+def test_continuous_search_runs_to_the_time_limit_with_decay() -> None:
+    spec = get_scenario("paper-13m-3r-continuous-v1").with_overrides(max_time_s=40.0)
+    res = Simulator(spec, "hierarchical", 0, record_history=True).run()
+    assert res.mode == "continuous" and res.end_reason == "max-time"
+    assert res.sim_time_s == pytest.approx(40.0)
+    assert 0.0 <= res.fraction_in_view <= 1.0
+    assert res.detections >= (1 if res.found else 0)
+    if res.detections >= 2:
+        assert res.mean_time_between_detections_s is not None
+    assert res.history is not None
+    moved = np.hypot(*(res.history.target_xy[-1] - res.history.target_xy[0]))
+    assert moved > 0.5  # 0.3 m/s for 40 s, reflecting off walls
+    ent = res.entropy_curve[:, 1]
+    assert np.any(np.diff(ent) > 0)  # certainty decays back toward unknown
+    assert res.collisions == 0
+
+
+class _Blind:
+    """A controller that ignores obstacles: full speed straight ahead."""
+
+    def __init__(self, speed: float) -> None:
+        self.speed = speed
+
+    def set_path(self, waypoints_xy: np.ndarray) -> None:
+        pass
+
+    def command(self, state: UnicycleState, clearance: ClearanceField,
+                others_xy: np.ndarray) -> ControlCommand:
+        return ControlCommand(self.speed, 0.0, "track", False, False, 0)
+
+
+def test_collisions_are_rejected_and_counted() -> None:
+    spec = scenario_from_dict({
+        "world": ROOM, "resolution_m": 0.1,
+        "agents": [{"name": "r", "start_xy_m": [3.0, 2.0], "start_theta_rad": 0.0}],
+        "target": {"start_xy_m": [0.5, 0.5]}, "max_time_s": 6.0,
+    }, source="blind.yaml")
+
+    def blind(agent: AgentSpec, _: ScenarioSpec) -> _Blind:
+        return _Blind(agent.max_speed_mps)
+
+    sim = Simulator(spec, "nearest-frontier", 0, controller_factory=blind, record_history=True)
+    res = sim.run()
+    assert res.collisions > 0
+    assert res.history is not None
+    assert res.history.poses[:, 0, 0].max() < 6.0  # never left the world
+    assert res.path_length_m["r"] == pytest.approx(3.0 - 0.05, abs=0.11)
+
+
+def test_false_alarms_are_counted_and_do_not_end_the_search() -> None:
+    spec = scenario_from_dict({
+        "world": {**ROOM, "obstacles": [{"x_min_m": 2.9, "y_min_m": 0.0, "x_max_m": 3.1,
+                                         "y_max_m": 3.0}]},
+        "resolution_m": 0.1,
+        "agents": [{"name": "r", "start_xy_m": [1.0, 1.0], "false_alarm_probability": 0.5,
+                    "fov_half_width_m": 0.8, "range_m": 1.2}],
+        "target": {"start_xy_m": [5.5, 0.5]}, "max_time_s": 3.0,
+    }, source="fa.yaml")
+    res = run_episode(spec, "nearest-frontier", 0)
+    assert res.false_alarms > 3
+    assert not res.found and res.end_reason == "max-time"
+
+
+def test_history_is_memory_bounded() -> None:
+    spec = get_scenario("demo-3r-v1")
+    sim = Simulator(spec, "hierarchical", 0, record_history=True, snapshot_every_steps=1,
+                    max_snapshots=8)
+    res = sim.run(max_time_s=10.0)
+    h = res.history
+    assert h is not None
+    assert len(h.snapshots) < 8
+    assert h.poses.shape == (res.steps + 1, 3, 3)
+    assert h.snapshots[0].known.shape == spec.true_map.shape
+    assert h.snapshots[-1].belief.dtype == np.float32
+    assert math.isclose(float(h.snapshots[-1].belief.sum()), 1.0, rel_tol=1e-4)
+    assert h.plans and h.plans[0].reasons == ("start",)
+    assert set(h.plans[0].waypoints_xy) == set(h.agents)
+
+
+def test_step_after_the_end_raises() -> None:
+    spec = get_scenario("demo-3r-v1").with_overrides(max_time_s=0.4)
+    sim = Simulator(spec, "hierarchical", 0)
+    sim.run()
+    assert sim.done
+    with pytest.raises(RuntimeError, match="reset"):
+        sim.step()
