@@ -17,10 +17,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 from scipy import ndimage
 
@@ -97,20 +97,6 @@ def _blur(a: NDArray[np.float64], sigma_cells: float) -> NDArray[np.float64]:
     return result
 
 
-def _blur3_axis(a: NDArray[np.float64], w: float, axis: int) -> NDArray[np.float64]:
-    """Three-tap kernel ``[w, 1 − 2w, w]`` along ``axis`` (variance ``2w``), zero outside."""
-    out = (1.0 - 2.0 * w) * a
-    n = a.shape[axis]
-    if n > 1:
-        lo = [slice(None)] * a.ndim
-        hi = [slice(None)] * a.ndim
-        lo[axis] = slice(0, n - 1)
-        hi[axis] = slice(1, n)
-        out[tuple(hi)] += w * a[tuple(lo)]
-        out[tuple(lo)] += w * a[tuple(hi)]
-    return out
-
-
 Operator = Callable[[NDArray[np.float64]], NDArray[np.float64]]
 
 
@@ -132,6 +118,82 @@ class _Step:
         moved = np.maximum(self.forward(p * self.inv_z) * self.allowed, 0.0)
         moved[~self.movable] += p[~self.movable]
         return moved
+
+
+@njit(cache=True)
+def _stencil(
+    a: NDArray[np.float64], offsets: NDArray[np.int64], weights: NDArray[np.float64], axis: int
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """``out[i] = Σ_t w_t a[i − o_t]`` along ``axis`` (mass at ``j`` moves to ``j + o_t``)."""
+    rows, cols = a.shape
+    out = np.zeros_like(a)
+    for t in range(offsets.shape[0]):
+        o = offsets[t]
+        w = weights[t]
+        if w == 0.0:
+            continue
+        if axis == 0:
+            for r in range(max(0, o), min(rows, rows + o)):
+                for c in range(cols):
+                    out[r, c] += w * a[r - o, c]
+        else:
+            for r in range(rows):
+                for c in range(max(0, o), min(cols, cols + o)):
+                    out[r, c] += w * a[r, c - o]
+    return out
+
+
+@njit(cache=True)
+def _stencil_step(
+    p: NDArray[np.float64],
+    inv_z: NDArray[np.float64],
+    allowed: NDArray[np.float64],
+    offsets: NDArray[np.int64],
+    weights: NDArray[np.float64],
+    axis: int,
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """One normalised move: ``out = allowed · K(p / Z)``, plus ``p`` where ``Z = 0``."""
+    moved = _stencil(p * inv_z, offsets, weights, axis)
+    rows, cols = p.shape
+    for r in range(rows):
+        for c in range(cols):
+            moved[r, c] *= allowed[r, c]
+            if inv_z[r, c] == 0.0:
+                moved[r, c] += p[r, c]
+    return moved
+
+
+class _StencilStep:
+    """A move of at most one cell along one axis, restricted and normalised (compiled)."""
+
+    def __init__(
+        self, allowed: NDArray[np.float64], offsets: list[int], weights: list[float], axis: int
+    ) -> None:
+        self.offsets = np.asarray(offsets, dtype=np.int64)
+        self.weights = np.asarray(weights, dtype=np.float64)
+        self.axis = axis
+        self.allowed = allowed
+        z = _stencil(allowed, -self.offsets, self.weights, axis)  # the adjoint on 1[allowed]
+        movable = z > _Z_MIN
+        self.inv_z = np.where(movable, 1.0 / np.where(movable, z, 1.0), 0.0)
+
+    @classmethod
+    def shift(cls, allowed: NDArray[np.float64], d: float, axis: int) -> _StencilStep:
+        """Linear-interpolation shift by ``d`` cells, ``|d| ≤ 1``."""
+        k = math.floor(d)
+        f = d - k
+        return cls(allowed, [k, k + 1], [1.0 - f, f], axis)
+
+    @classmethod
+    def blur(cls, allowed: NDArray[np.float64], w: float, axis: int) -> _StencilStep:
+        """Three-tap kernel ``[w, 1 − 2w, w]`` (variance ``2w``)."""
+        return cls(allowed, [-1, 0, 1], [w, 1.0 - 2.0 * w, w], axis)
+
+    def __call__(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        result: NDArray[np.float64] = _stencil_step(
+            p, self.inv_z, self.allowed, self.offsets, self.weights, self.axis
+        )
+        return result
 
 
 def _unit_steps(d: float) -> list[float]:
@@ -182,23 +244,16 @@ def gaussian_shift_transition(
             lambda x: _shift(_blur(x, sigma_cells), -d_rows, -d_cols),
         )(p)
     for axis, d in ((0, d_rows), (1, d_cols)):
-        steps: dict[float, _Step] = {}
+        steps: dict[float, _StencilStep] = {}
         for step in _unit_steps(d):
             if step not in steps:
-                steps[step] = _Step(
-                    a,
-                    partial(_shift_axis, d=step, axis=axis),
-                    partial(_shift_axis, d=-step, axis=axis),
-                )
+                steps[step] = _StencilStep.shift(a, step, axis)
             p = steps[step](p)
     variance = sigma_cells * sigma_cells
     if variance > 0.0:
         n_blur = math.ceil(variance / (2.0 / 3.0))
         w = variance / n_blur / 2.0
-        blurs = []
-        for axis in (0, 1):
-            blur = partial(_blur3_axis, w=w, axis=axis)
-            blurs.append(_Step(a, blur, blur))
+        blurs = [_StencilStep.blur(a, w, axis) for axis in (0, 1)]
         for _ in range(n_blur):
             for blur_step in blurs:
                 p = blur_step(p)
