@@ -208,3 +208,27 @@ def test_agent_inside_obstacle_and_outside_map() -> None:
         visible_cells(occ[:3], frame, 1.0, 1.0, 1.0, 1.0)
     with pytest.raises(ValueError):
         visible_cells(occ, frame, 0.5, 0.5, -1.0, 1.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.floats(-0.99, 4.99), st.floats(2.01, 7.99), st.floats(0.0, 3.0), st.floats(0.05, 4.0)
+)
+def test_open_field_view_is_square_meet_disc_plus_own_cell(
+    x_m: float, y_m: float, half_w_m: float, range_m: float
+) -> None:
+    free = np.zeros(FRAME.shape, dtype=bool)
+    cells, occupied = visible_cells(free, FRAME, x_m, y_m, half_w_m, range_m)
+    xs, ys = FRAME.cell_centers()
+    dx, dy = np.abs(xs - x_m), np.abs(ys - y_m)
+    expect = (dx <= half_w_m) & (dy <= half_w_m) & (np.hypot(dx, dy) <= range_m)
+    expect[FRAME.point_to_cell(x_m, y_m)] = True
+    got = np.zeros(FRAME.shape, dtype=bool)
+    got[cells[:, 0], cells[:, 1]] = True
+    # Cells whose centre lies within 1e-6 m of the boundary may go either way (rounding).
+    edge = (
+        (np.abs(dx - half_w_m) < 1e-6) | (np.abs(dy - half_w_m) < 1e-6)
+        | (np.abs(np.hypot(dx, dy) - range_m) < 1e-6)
+    )
+    np.testing.assert_array_equal(got[~edge], expect[~edge])
+    assert not occupied.any()
