@@ -214,20 +214,22 @@ class LawnmowerPlanner:
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
             h = ctx.half_width(robot)
-            sweeps = [boustrophedon_cells(c, 2 * h + 1) for c in cells]
-            entries = np.array([s[0] for s in sweeps], dtype=np.int64).reshape(-1, 2)
-            paths = ctx.search_paths(robot, entries)
+            lane = 2 * h + 1
+            # a sweep starts at the bottom of its first lane (see boustrophedon_cells)
+            first = [min(lane // 2, c.cols.size - 1) for c in cells]
+            entries = np.array([(c.row_lo[j], c.cols[j]) for c, j in zip(cells, first,
+                                                                          strict=True)],
+                               dtype=np.int64).reshape(-1, 2)
+            batch = ctx.geometry(robot, entries)
             order = [i for i in range(len(cells)) if i not in taken] + sorted(taken)
-            chosen = next((i for i in order if paths[i] is not None), None)
+            chosen = next((i for i in order if batch.reached[i]), None)
             if chosen is None:
                 plans.append(plan_from_candidate(robot, (), None, ctx.no_plan_reason(robot)))
                 continue
             taken.add(chosen)
-            path = paths[chosen]
-            assert path is not None
-            approach = ctx.waypoints(robot, path, entries[chosen])
-            sweep_xy = view.frame.cell_to_world(sweeps[chosen][1:])
-            wp = np.concatenate([approach, sweep_xy])
-            cand = ctx.score(robot, "global", entries[chosen], path, wp, ledger)
+            sweep = boustrophedon_cells(cells[chosen], lane)
+            wp = np.concatenate([batch.waypoints(chosen), view.frame.cell_to_world(sweep[1:])])
+            cand = ctx.score(robot, "global", entries[chosen], batch.path_cells_of(chosen),
+                             float(batch.search_cost[chosen]), wp, ledger)
             plans.append(plan_from_candidate(robot, (cand,), 0))
         return TeamPlan(self.name, tuple(plans))

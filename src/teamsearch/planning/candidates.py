@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
@@ -32,8 +33,12 @@ from teamsearch.geometry.frame import Frame
 from teamsearch.planning.decomposition import Decomposition, vertical_cell_decomposition
 from teamsearch.planning.frontiers import FrontierCluster, frontier_clusters, frontier_mask
 from teamsearch.planning.information import ClaimLedger, fov_half_width_cells
-from teamsearch.planning.paths import GridPath, shortest_path_tree, traversal_cost
-from teamsearch.planning.reparam import path_length_m, reparameterize
+from teamsearch.planning.paths import (
+    SearchTree,
+    shortest_path_tree,
+    traversal_cost,
+)
+from teamsearch.planning.reparam import path_length_m, reparameterize, sample_polyline
 from teamsearch.planning.types import (
     Candidate,
     CandidateKind,
@@ -44,6 +49,7 @@ from teamsearch.planning.types import (
 )
 
 __all__ = [
+    "PathBatch",
     "PlanContext",
     "SearchGrid",
     "argmax_utility",
@@ -103,6 +109,135 @@ def _coarse_cost(cost: NDArray[np.float64], f: int) -> NDArray[np.float64]:
     return np.asarray(_blocks(cost, f, np.inf).max(axis=(1, 3)), dtype=np.float64)
 
 
+@dataclass(frozen=True)
+class PathBatch:
+    """The traced, re-parameterised paths of one robot to many goals (internal, read-only).
+
+    Path k's cells are ``path_cells[path_offsets[k]:path_offsets[k+1]]`` on the search grid,
+    its world polyline and samples likewise in ``waypoints_xy`` / ``samples_xy``.
+    """
+
+    goals: NDArray[np.int64]
+    reached: NDArray[np.bool_]
+    search_cost: NDArray[np.float64]
+    path_cells: NDArray[np.int64]
+    path_offsets: NDArray[np.int64]
+    n_diagonal: NDArray[np.int64]
+    waypoints_xy: NDArray[np.float64]
+    waypoint_offsets: NDArray[np.int64]
+    samples_xy: NDArray[np.float64]
+    sample_offsets: NDArray[np.int64]
+    sample_cells: NDArray[np.int64]
+    length_m: NDArray[np.float64]
+
+    def path_cells_of(self, k: int) -> NDArray[np.int64]:
+        """The search-grid cells of path k."""
+        out: NDArray[np.int64] = self.path_cells[self.path_offsets[k] : self.path_offsets[k + 1]]
+        return out
+
+    def waypoints(self, k: int) -> NDArray[np.float64]:
+        """World polyline to goal k, starting at the robot."""
+        out: NDArray[np.float64] = self.waypoints_xy[
+            self.waypoint_offsets[k] : self.waypoint_offsets[k + 1]]
+        return out
+
+    def samples(self, k: int) -> NDArray[np.float64]:
+        """IG samples of path k."""
+        out: NDArray[np.float64] = self.samples_xy[
+            self.sample_offsets[k] : self.sample_offsets[k + 1]]
+        return out
+
+
+@nb.njit(cache=True)
+def _trace_and_sample(
+    parent: NDArray[np.int64], cols_s: int, start: int, goals_s: NDArray[np.int64],
+    reached: NDArray[np.bool_], goals_fine: NDArray[np.int64], rx: float, ry: float,
+    ox: float, oy: float, res_s: float, res_f: float, add_fine_goal: bool, rows_f: int,
+    cols_f: int, ds_m: float, reach_m: float,
+) -> tuple[
+    NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.float64],
+    NDArray[np.int64], NDArray[np.float64], NDArray[np.int64], NDArray[np.int64],
+    NDArray[np.float64],
+]:
+    """For every reached goal: trace the tree, build the world polyline (robot, corner cells
+    after the start, the fine goal on a coarse grid), its length, its samples and their cells."""
+    g = goals_s.size
+    counts = np.zeros(g, np.int64)
+    for k in range(g):
+        if reached[k]:
+            v = goals_s[k]
+            n = 1
+            while v != start:
+                v = parent[v]
+                n += 1
+            counts[k] = n
+    poff = np.zeros(g + 1, np.int64)
+    woff = np.zeros(g + 1, np.int64)
+    soff = np.zeros(g + 1, np.int64)
+    for k in range(g):
+        poff[k + 1] = poff[k] + counts[k]
+    cells = np.empty((poff[g], 2), np.int64)
+    ndiag = np.zeros(g, np.int64)
+    kmax = int(np.floor(reach_m / ds_m + 1e-9)) + 1
+    wp = np.empty((poff[g] + 2 * g, 2))
+    smp = np.empty((kmax * g, 2))
+    length = np.zeros(g)
+    nw = 0
+    ns = 0
+    for k in range(g):
+        woff[k] = nw
+        soff[k] = ns
+        if not reached[k]:
+            continue
+        a, n = poff[k], counts[k]
+        v = goals_s[k]
+        for i in range(n - 1, -1, -1):
+            cells[a + i, 0] = v // cols_s
+            cells[a + i, 1] = v % cols_s
+            v = parent[v]
+        w0 = nw
+        wp[nw, 0] = rx
+        wp[nw, 1] = ry
+        nw += 1
+        for i in range(1, n):
+            dr = cells[a + i, 0] - cells[a + i - 1, 0]
+            dc = cells[a + i, 1] - cells[a + i - 1, 1]
+            if dr != 0 and dc != 0:
+                ndiag[k] += 1
+            corner = i == n - 1
+            if not corner:
+                corner = (cells[a + i + 1, 0] - cells[a + i, 0] != dr
+                          or cells[a + i + 1, 1] - cells[a + i, 1] != dc)
+            if corner:
+                wp[nw, 0] = ox + (cells[a + i, 1] + 0.5) * res_s
+                wp[nw, 1] = oy + (cells[a + i, 0] + 0.5) * res_s
+                nw += 1
+        if add_fine_goal or n == 1:
+            wp[nw, 0] = ox + (goals_fine[k, 1] + 0.5) * res_f
+            wp[nw, 1] = oy + (goals_fine[k, 0] + 0.5) * res_f
+            nw += 1
+        # drop repeated points (the robot at its cell centre, a coarse goal at the fine one)
+        m = w0 + 1
+        for i in range(w0 + 1, nw):
+            if wp[i, 0] != wp[m - 1, 0] or wp[i, 1] != wp[m - 1, 1]:
+                wp[m, 0] = wp[i, 0]
+                wp[m, 1] = wp[i, 1]
+                m += 1
+        nw = m
+        for i in range(w0, nw - 1):
+            length[k] += np.hypot(wp[i + 1, 0] - wp[i, 0], wp[i + 1, 1] - wp[i, 1])
+        ns += sample_polyline(wp[w0:nw], ds_m, reach_m, smp[ns:])
+    woff[g] = nw
+    soff[g] = ns
+    sc = np.empty((ns, 2), np.int64)
+    for i in range(ns):
+        r = int(np.floor((smp[i, 1] - oy) / res_f))
+        c = int(np.floor((smp[i, 0] - ox) / res_f))
+        sc[i, 0] = min(max(r, 0), rows_f - 1)
+        sc[i, 1] = min(max(c, 0), cols_f - 1)
+    return cells, poff, ndiag, wp[:nw].copy(), woff, smp[:ns].copy(), soff, sc, length
+
+
 class PlanContext:
     """Everything one team plan computes once and shares between robots (internal state of one
     pure planning call; never kept between calls)."""
@@ -116,10 +251,12 @@ class PlanContext:
         self.value = view.value_grid(config.objective)
         self.factor = config.downsample_for(view.frame.shape)
         self._grids: dict[float, SearchGrid] = {}
+        self._occupied = view.known.occupied_mask
         self.robots = order_robots(robots)
-        self.starts = {r.spec.name: self.start_cell(r) for r in self.robots}
+        self.starts = self.start_cells(self.robots)
         # team-independent goals: a robot's candidates never depend on who else is planned
         self._frontiers: dict[tuple[int, float], tuple[FrontierCluster, ...]] = {}
+        self._local_goals: dict[tuple[int, float], NDArray[np.int64]] = {}
         self.decomposition: Decomposition = vertical_cell_decomposition(
             view.known.unknown_mask, passable=self.grid(0.0).enterable_fine
         )
@@ -146,9 +283,12 @@ class PlanContext:
         return self._frontiers[key]
 
     def local_goals(self, robot: RobotState) -> NDArray[np.int64]:
-        """``(L, 2)`` frontier goal cells of the robot."""
-        return np.array([c.goal_cell for c in self.frontiers(robot)],
-                        dtype=np.int64).reshape(-1, 2)
+        """``(L, 2)`` frontier goal cells of the robot (cached)."""
+        key = (self.frontier_tile_cells(robot), self.inflation_m(robot))
+        if key not in self._local_goals:
+            self._local_goals[key] = np.array(
+                [c.goal_cell for c in self.frontiers(robot)], dtype=np.int64).reshape(-1, 2)
+        return self._local_goals[key]
 
     # ------------------------------------------------------------------ grids
     def inflation_m(self, robot: RobotState) -> float:
@@ -176,24 +316,29 @@ class PlanContext:
             self._grids[key] = grid
         return self._grids[key]
 
-    def start_cell(self, robot: RobotState) -> tuple[int, int]:
-        """The robot's full-resolution cell.
+    def start_cells(self, robots: Sequence[RobotState]) -> dict[str, tuple[int, int]]:
+        """The robots' full-resolution cells, by name.
 
         Raises:
-            PlanningError: the robot is outside the map or on a known-occupied cell.
+            PlanningError: a robot is outside the map or on a known-occupied cell.
         """
-        name, x, y = robot.spec.name, robot.x_m, robot.y_m
-        if not bool(self.frame.contains_world([[x, y]])[0]):
-            raise PlanningError(
-                f"robot {name!r} at ({x:.3f}, {y:.3f}) m is outside the map {self.frame.extent}"
-            )
-        r, c = self.frame.point_to_cell(x, y)
-        if self.view.known.occupied_mask[r, c]:
-            raise PlanningError(
-                f"robot {name!r} at ({x:.3f}, {y:.3f}) m starts inside an obstacle "
-                f"(cell ({r}, {c}) is occupied in the known map)"
-            )
-        return r, c
+        if not robots:
+            return {}
+        xy = np.array([[r.x_m, r.y_m] for r in robots], dtype=np.float64)
+        cells, inside = self.frame.world_to_cell_masked(xy)
+        out: dict[str, tuple[int, int]] = {}
+        for robot, (r, c), ok in zip(robots, cells.tolist(), inside.tolist(), strict=True):
+            name, x, y = robot.spec.name, robot.x_m, robot.y_m
+            if not ok:
+                raise PlanningError(f"robot {name!r} at ({x:.3f}, {y:.3f}) m is outside the "
+                                    f"map {self.frame.extent}")
+            if self._occupied[r, c]:
+                raise PlanningError(
+                    f"robot {name!r} at ({x:.3f}, {y:.3f}) m starts inside an obstacle "
+                    f"(cell ({r}, {c}) is occupied in the known map)"
+                )
+            out[name] = (r, c)
+        return out
 
     # ------------------------------------------------------------------ candidates
     def nearest(self, robot: RobotState, goals: NDArray[np.int64], cap: int) -> NDArray[np.int64]:
@@ -218,11 +363,10 @@ class PlanContext:
         kinds += ["local"] * li.size
         return goals.astype(np.int64), kinds
 
-    def search_paths(
-        self, robot: RobotState, goals: NDArray[np.int64]
-    ) -> list[GridPath | None]:
-        """Paths on the robot's search grid to each goal (full-resolution cells), by one
-        bounded Dijkstra, widened to the whole map when no goal lies within the bound."""
+    def search(self, robot: RobotState, goals: NDArray[np.int64]) -> SearchTree:
+        """One Dijkstra from the robot towards the goals (full-resolution cells) on its search
+        grid, bounded by ``search_radius_factor · v_max · h``; widened to the whole map when no
+        goal lies within the bound."""
         grid = self.grid(self.inflation_m(robot))
         f = grid.factor
         sr, sc = self.starts[robot.spec.name]
@@ -231,36 +375,37 @@ class PlanContext:
         if not passable[start]:  # a coarse start block that also holds an obstacle
             passable = passable.copy()
             passable[start] = True
-        if goals.shape[0] == 0:
-            return []
         gs = goals // f
         spec = robot.spec
         bound = (self.config.search_radius_factor * spec.max_speed_mps * self.config.horizon_s
                  / grid.frame.resolution_m)
         tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost, max_length=bound)
-        paths = list(tree.paths_to(gs))
-        if all(p is None for p in paths):
+        if gs.shape[0] and not np.any(np.isfinite(tree.distance[gs[:, 0], gs[:, 1]])):
             tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
-            paths = list(tree.paths_to(gs))
-        # a fine goal whose own cell is blocked for this robot is not reachable
-        fine_ok = grid.enterable_fine[goals[:, 0], goals[:, 1]]
-        return [p if ok else None for p, ok in zip(paths, fine_ok, strict=True)]
+        return tree
 
-    def waypoints(self, robot: RobotState, path: GridPath, goal: NDArray[np.int64]) -> NDArray[
-        np.float64
-    ]:
-        """World polyline: the robot, the path's corner cells after the start, the fine goal."""
+    def geometry(self, robot: RobotState, goals: NDArray[np.int64]) -> PathBatch:
+        """Search, then trace, re-parameterise and locate the samples of every goal's path."""
+        goals = np.ascontiguousarray(goals, dtype=np.int64).reshape(-1, 2)
         grid = self.grid(self.inflation_m(robot))
-        pts = [np.array([[robot.x_m, robot.y_m]])]
-        corners = path.corner_cells()
-        if len(corners) > 1:
-            pts.append(grid.frame.cell_to_world(corners[1:]))
-        if grid.factor > 1 or len(corners) == 1:
-            pts.append(self.frame.cell_to_world(goal.reshape(1, 2)))
-        wp = np.concatenate(pts)
-        keep = np.concatenate([[True], np.any(np.diff(wp, axis=0) != 0, axis=1)])
-        out: NDArray[np.float64] = wp[keep]
-        return out
+        tree = self.search(robot, goals)
+        f = grid.factor
+        gs = goals // f
+        dist = tree.distance[gs[:, 0], gs[:, 1]]
+        # a fine goal whose own cell is blocked for this robot is not reachable
+        reached = np.isfinite(dist) & grid.enterable_fine[goals[:, 0], goals[:, 1]]
+        cols_s = grid.frame.cols
+        spec, cfg, fr = robot.spec, self.config, self.frame
+        start = tree.start[0] * cols_s + tree.start[1]
+        out = _trace_and_sample(
+            tree.parent.reshape(-1), cols_s, start, gs[:, 0] * cols_s + gs[:, 1], reached,
+            goals, robot.x_m, robot.y_m, fr.origin_x_m, fr.origin_y_m,
+            grid.frame.resolution_m, fr.resolution_m, f > 1, fr.rows, fr.cols,
+            spec.max_speed_mps * cfg.sample_dt_s, spec.max_speed_mps * cfg.horizon_s,
+        )
+        for a in out:
+            a.setflags(write=False)
+        return PathBatch(goals, reached, np.where(reached, dist, np.inf), *out)
 
     def sample_cells(self, samples_xy: NDArray[np.float64]) -> NDArray[np.int64]:
         """Full-resolution cells of world samples (clipped onto the grid)."""
@@ -273,26 +418,35 @@ class PlanContext:
         """The robot's FOV half-width in full-resolution cells."""
         return fov_half_width_cells(robot.spec.fov_half_width_m, self.frame.resolution_m)
 
+    def _price(self, robot: RobotState, ig: NDArray[np.float64], length_m: NDArray[np.float64]
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """(IG, cost) with Pd applied for the target objective; c = w_c·|s|/v_max."""
+        spec, cfg = robot.spec, self.config
+        if cfg.objective == "target":
+            ig = ig * spec.detection_probability
+        return ig, cfg.travel_cost_weight * length_m / spec.max_speed_mps
+
     def score(
         self,
         robot: RobotState,
         kind: CandidateKind,
         goal: NDArray[np.int64],
-        path: GridPath | None,
+        path_cells: NDArray[np.int64],
+        search_cost: float,
         waypoints_xy: NDArray[np.float64],
         ledger: ClaimLedger,
     ) -> Candidate:
-        """Re-parameterise a path for the robot and score U = IG − w_c·|s|/v_max."""
-        spec, cfg = robot.spec, self.config
-        samples = reparameterize(waypoints_xy, spec.max_speed_mps, cfg.sample_dt_s,
+        """Re-parameterise one polyline for the robot and score U = IG − w_c·|s|/v_max."""
+        cfg = self.config
+        samples = reparameterize(waypoints_xy, robot.spec.max_speed_mps, cfg.sample_dt_s,
                                  cfg.horizon_s)
-        ig = ledger.gain(self.sample_cells(samples), self.half_width(robot))
-        if cfg.objective == "target":
-            ig *= spec.detection_probability
+        cells = self.sample_cells(samples)
+        ig0 = ledger.gain(cells, self.half_width(robot))
         length = path_length_m(waypoints_xy)
-        cost = cfg.travel_cost_weight * length / spec.max_speed_mps
-        return Candidate(kind, (int(goal[0]), int(goal[1])), path, waypoints_xy, samples,
-                         ig, cost, ig - cost, length)
+        ig, cost = self._price(robot, np.array([ig0]), np.array([length]))
+        return Candidate(kind, (int(goal[0]), int(goal[1])), path_cells, waypoints_xy, samples,
+                         float(ig[0]), float(cost[0]), float(ig[0] - cost[0]), length,
+                         cells, search_cost)
 
     def candidates(
         self,
@@ -304,18 +458,28 @@ class PlanContext:
         """Every reachable candidate of the robot, scored given ``ledger``'s claims."""
         if goals is None or kinds is None:
             goals, kinds = self.goal_set(robot)
-        paths = self.search_paths(robot, goals)
-        out: list[Candidate] = []
-        for kind, goal, path in zip(kinds, goals, paths, strict=True):
-            if path is None:
-                continue
-            out.append(self.score(robot, kind, goal, path, self.waypoints(robot, path, goal),
-                                  ledger))
+        if goals.shape[0] == 0:
+            return ()
+        b = self.geometry(robot, goals)
+        ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
+                                                   self.half_width(robot)), b.length_m)
+        util = ig - cost
+        po, wo, so = b.path_offsets.tolist(), b.waypoint_offsets.tolist(), b.sample_offsets.tolist()
+        gl, igl, cl, ul = goals.tolist(), ig.tolist(), cost.tolist(), util.tolist()
+        ll, scl = b.length_m.tolist(), b.search_cost.tolist()
+        out = [
+            Candidate.trusted(
+                kinds[k], (gl[k][0], gl[k][1]), b.path_cells[po[k] : po[k + 1]],
+                b.waypoints_xy[wo[k] : wo[k + 1]], b.samples_xy[so[k] : so[k + 1]], igl[k],
+                cl[k], ul[k], ll[k], b.sample_cells[so[k] : so[k + 1]], scl[k],
+            )
+            for k in np.flatnonzero(b.reached).tolist()
+        ]
         return tuple(out)
 
     def claim(self, robot: RobotState, candidate: Candidate, ledger: ClaimLedger) -> None:
         """Add the candidate's FOV union to the claimed cells."""
-        ledger.claim(self.sample_cells(candidate.samples_xy), self.half_width(robot))
+        ledger.claim(candidate.sample_cells, self.half_width(robot))
 
     def no_plan_reason(self, robot: RobotState) -> str:
         """Why a robot has no candidate."""

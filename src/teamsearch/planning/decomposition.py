@@ -236,18 +236,17 @@ def vertical_cell_decomposition(
             raise ValueError(f"passable shape {passable.shape} != region shape {shape}")
         way = _nearest_passable(labels, np.ascontiguousarray(passable, dtype=bool), cr, cc, True)
     order = np.argsort(cid, kind="stable")  # intervals of a cell stay in column order
-    starts = np.concatenate(([0], np.cumsum(np.bincount(cid, minlength=ncells))))
-    cells: list[DecompCell] = []
-    for k in range(ncells):  # one iteration per decomposition cell
-        sel = order[starts[k] : starts[k + 1]]
-        arrs = []
-        for a in (icol, ilo, ihi):
-            v = a[sel].copy()
-            v.setflags(write=False)
-            arrs.append(v)
-        wp = None if way[k, 0] < 0 else (int(way[k, 0]), int(way[k, 1]))
-        cells.append(
-            DecompCell(k, arrs[0], arrs[1], arrs[2], int(area[k]), (float(cr[k]), float(cc[k])),
-                       wp)
-        )
+    bounds = np.cumsum(np.bincount(cid, minlength=ncells))[:-1]
+    split = []
+    for a in (icol, ilo, ihi):
+        v = a[order]
+        v.setflags(write=False)  # cells hold read-only views of it
+        split.append(np.split(v, bounds))
+    wr, wc = way[:, 0].tolist(), way[:, 1].tolist()
+    areas, crl, ccl = area.astype(np.int64).tolist(), cr.tolist(), cc.tolist()
+    cells = [  # one item per decomposition cell
+        DecompCell(k, split[0][k], split[1][k], split[2][k], areas[k], (crl[k], ccl[k]),
+                   None if wr[k] < 0 else (wr[k], wc[k]))
+        for k in range(ncells)
+    ]
     return Decomposition(shape, tuple(cells), labels)

@@ -119,20 +119,14 @@ def frontier_clusters(
     first = np.searchsorted(lab[order], np.arange(n))
     best = order[first]
     by_label = np.argsort(lab, kind="stable")
-    starts = np.concatenate(([0], np.cumsum(size)))
     cells_all = np.stack([rows, cols], axis=1).astype(np.int64)[by_label]
-    out: list[FrontierCluster] = []
-    for k in range(n):  # one iteration per cluster, not per cell
-        if not np.isfinite(dist2[best[k]]):
-            continue
-        cells = cells_all[starts[k] : starts[k + 1]].copy()
-        cells.setflags(write=False)
-        out.append(
-            FrontierCluster(
-                cells=cells,
-                goal_cell=(int(rows[best[k]]), int(cols[best[k]])),
-                size=int(size[k]),
-                centroid_rc=(float(cr[k]), float(cc[k])),
-            )
-        )
+    cells_all.setflags(write=False)  # clusters hold read-only views of it
+    pieces = np.split(cells_all, np.cumsum(size)[:-1])
+    ok = np.isfinite(dist2[best]).tolist()
+    goal_r, goal_c = rows[best].tolist(), cols[best].tolist()
+    sizes, crl, ccl = size.tolist(), cr.tolist(), cc.tolist()
+    out = [  # one item per cluster, not per cell
+        FrontierCluster(pieces[k], (goal_r[k], goal_c[k]), sizes[k], (crl[k], ccl[k]))
+        for k in range(n) if ok[k]
+    ]
     return tuple(out)

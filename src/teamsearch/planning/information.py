@@ -99,6 +99,23 @@ def _union_gain(
 
 
 @nb.njit(cache=True)
+def _gains_batch(
+    prefix: NDArray[np.float64], cells: NDArray[np.int64], offsets: NDArray[np.int64], h: int
+) -> NDArray[np.float64]:
+    """IG of each candidate ``k`` whose sample cells are ``cells[offsets[k]:offsets[k+1]]``."""
+    n = offsets.size - 1
+    out = np.zeros(n)
+    for k in range(n):
+        a, b = offsets[k], offsets[k + 1]
+        if b <= a:
+            continue
+        sub = cells[a:b]
+        order = np.argsort(sub[:, 1])
+        out[k] = _union_gain(prefix, sub[order, 0].copy(), sub[order, 1].copy(), h)
+    return out
+
+
+@nb.njit(cache=True)
 def _paint_union(
     mask: NDArray[np.bool_], rs: NDArray[np.int64], cs: NDArray[np.int64], h: int
 ) -> None:
@@ -208,6 +225,15 @@ class ClaimLedger:
         """IG of the samples given the cells claimed so far."""
         rs, cs = _as_cells(samples_cells)
         return float(_union_gain(self._prefix, rs, cs, int(half_width_cells)))
+
+    def gains(
+        self, cells: NDArray[np.int64], offsets: NDArray[np.int64], half_width_cells: int
+    ) -> NDArray[np.float64]:
+        """IG of many candidates at once: candidate k's samples are
+        ``cells[offsets[k]:offsets[k+1]]``."""
+        c = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 2)
+        o = np.ascontiguousarray(offsets, dtype=np.int64)
+        return _gains_batch(self._prefix, c, o, int(half_width_cells))
 
     def claim(self, samples_cells: ArrayLike, half_width_cells: int) -> None:
         """Add the FOV union of the samples to the claimed cells."""

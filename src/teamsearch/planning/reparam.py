@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -96,24 +97,51 @@ def reparameterize(
                     ("horizon_s", horizon_s)):
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be finite and > 0, got {v!r}")
-    p = np.asarray(path_xy, dtype=np.float64).reshape(-1, 2)
-    if len(p) < 2:
-        return np.zeros((0, 2))
-    seg = np.hypot(*np.diff(p, axis=0).T)
-    arc = np.concatenate(([0.0], np.cumsum(seg)))
-    total = float(arc[-1])
-    ds = speed_mps * sample_dt_s
-    reach = min(total, speed_mps * horizon_s)
-    # small tolerance so that |s| = 10, ds = 2 gives exactly five points
-    k = math.floor(reach / ds + 1e-9)
-    s = ds * np.arange(1, k + 1, dtype=np.float64)
-    if total <= speed_mps * horizon_s + 1e-9 and total > 0 and (k == 0 or total - s[-1] > 1e-9):
-        s = np.append(s, total)
-    if s.size == 0:
-        return np.zeros((0, 2))
-    x = np.interp(s, arc, p[:, 0])
-    y = np.interp(s, arc, p[:, 1])
-    return np.stack([x, y], axis=1)
+    p = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
+    out = np.empty((max_samples(p, speed_mps * sample_dt_s, speed_mps * horizon_s), 2))
+    k = sample_polyline(p, speed_mps * sample_dt_s, speed_mps * horizon_s, out)
+    return out[:k].copy()
+
+
+@nb.njit(cache=True)
+def max_samples(p: NDArray[np.float64], ds_m: float, reach_m: float) -> int:
+    """Upper bound on the samples :func:`sample_polyline` writes for this path."""
+    return 0 if p.shape[0] < 2 else int(np.floor(reach_m / ds_m + 1e-9)) + 1
+
+
+@nb.njit(cache=True)
+def sample_polyline(
+    p: NDArray[np.float64], ds_m: float, reach_m: float, out: NDArray[np.float64]
+) -> int:
+    """Write the samples of polyline ``p`` into ``out`` and return their number.
+
+    Samples at arc length ds, 2·ds, … ≤ min(|s|, reach); plus the end point when
+    |s| ≤ reach and it is off the sample grid (tolerance 1e-9 m, so |s| = 10, ds = 2 gives five
+    points). Zero-length segments are skipped.
+    """
+    n = p.shape[0]
+    if n < 2:
+        return 0
+    total = 0.0
+    for i in range(n - 1):
+        total += np.hypot(p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1])
+    lim = min(total, reach_m)
+    k = int(np.floor(lim / ds_m + 1e-9))
+    add_end = total > 0 and total <= reach_m + 1e-9 and (k == 0 or total - k * ds_m > 1e-9)
+    m = k + (1 if add_end else 0)
+    i = 0
+    arc0 = 0.0
+    seg = np.hypot(p[1, 0] - p[0, 0], p[1, 1] - p[0, 1])
+    for j in range(m):
+        s = (j + 1) * ds_m if j < k else total
+        while (arc0 + seg < s or seg == 0.0) and i < n - 2:
+            arc0 += seg
+            i += 1
+            seg = np.hypot(p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1])
+        t = 0.0 if seg == 0.0 else min(1.0, max(0.0, (s - arc0) / seg))
+        out[j, 0] = p[i, 0] + t * (p[i + 1, 0] - p[i, 0])
+        out[j, 1] = p[i, 1] + t * (p[i + 1, 1] - p[i, 1])
+    return m
 
 
 def reparameterize_for(

@@ -16,17 +16,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal, Protocol, runtime_checkable
+from dataclasses import dataclass, field, fields
+from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
-
-if TYPE_CHECKING:
-    from teamsearch.planning.paths import GridPath
+from teamsearch.planning.paths import GridPath
 
 Objective = Literal["occupancy", "target"]
 CandidateKind = Literal["global", "local"]
@@ -46,7 +44,13 @@ __all__ = [
 
 
 def _frozen_array(a: ArrayLike, dtype: Any, *, shape2: bool = False) -> NDArray[Any]:
-    """A read-only C-contiguous copy of ``a`` (``(N, 2)`` when ``shape2``)."""
+    """A read-only C-contiguous copy of ``a`` (``(N, 2)`` when ``shape2``); an array that is
+    already read-only with a read-only base (nobody can write it) is kept as it is."""
+    if (isinstance(a, np.ndarray) and a.dtype == dtype and not a.flags.writeable
+            and a.flags.c_contiguous and (not shape2 or (a.ndim == 2 and a.shape[1] == 2))
+            and (a.base is None or (isinstance(a.base, np.ndarray)
+                                    and not a.base.flags.writeable))):
+        return a
     out = np.array(a, dtype=dtype, copy=True)
     if shape2:
         out = out.reshape(-1, 2)
@@ -254,8 +258,8 @@ class PlannerConfig:
     frontier_adjacency: int = 8
     unknown_cost: float = 2.0
     inflation_radius_m: float | None = None
-    max_global_candidates: int = 24
-    max_local_candidates: int = 24
+    max_global_candidates: int = 16
+    max_local_candidates: int = 16
     max_search_cells: int = 65_536
     search_downsample: int | None = None
     search_radius_factor: float = 2.0
@@ -318,7 +322,8 @@ class Candidate:
     Attributes:
         kind: ``"global"`` (cell-decomposition waypoint) or ``"local"`` (frontier goal).
         goal_cell: ``(row, col)`` of the goal on the view's frame.
-        path: the grid path found by the search (on the search grid, see ``waypoints_xy``).
+        path_cells: ``(N, 2)`` cells of the searched path on the search grid (the view's grid,
+            or its coarsening, see ``PlannerConfig.max_search_cells``); :attr:`path` wraps them.
         waypoints_xy: ``(N, 2)`` world ``[x, y]`` of the path, metres; the first row is the
             robot's own position.
         samples_xy: ``(K, 2)`` world points every ds along the first v_max·h metres (start
@@ -326,24 +331,50 @@ class Candidate:
         information_gain_bits: IG(s), bits (``target`` objective: probability mass × Pd).
         cost: c(s) = w_c·|s|/v_max, in the same unit as IG.
         utility: U(s) = IG(s) − c(s).
-        length_m: |s|, metres.
+        length_m: |s|, metres (of ``waypoints_xy``).
+        sample_cells: ``(K, 2)`` view cells of the samples (FOV centres).
+        search_cost: the search's weighted cost of ``path_cells`` (see ``traversal_cost``).
     """
 
     kind: CandidateKind
     goal_cell: tuple[int, int]
-    path: GridPath | None
+    path_cells: NDArray[np.int64]
     waypoints_xy: NDArray[np.float64]
     samples_xy: NDArray[np.float64]
     information_gain_bits: float
     cost: float
     utility: float
     length_m: float
+    sample_cells: NDArray[np.int64] = field(default_factory=lambda: np.zeros((0, 2), np.int64))
+    search_cost: float = math.nan
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "waypoints_xy", _frozen_array(self.waypoints_xy, np.float64,
-                                                               shape2=True))
-        object.__setattr__(self, "samples_xy", _frozen_array(self.samples_xy, np.float64,
-                                                             shape2=True))
+        for key, dtype in (("path_cells", np.int64), ("waypoints_xy", np.float64),
+                           ("samples_xy", np.float64), ("sample_cells", np.int64)):
+            object.__setattr__(self, key, _frozen_array(getattr(self, key), dtype,
+                                                        shape2=True))
+
+    @classmethod
+    def trusted(cls, *values: Any) -> Candidate:
+        """Build from field values in declaration order WITHOUT validation or copies.
+
+        For planners that pass read-only arrays they own (the batch kernels); anything else
+        should call the normal constructor.
+        """
+        obj = object.__new__(cls)
+        for name, v in zip(_CANDIDATE_FIELDS, values, strict=True):
+            object.__setattr__(obj, name, v)
+        return obj
+
+    @property
+    def path(self) -> GridPath:
+        """The search path as a :class:`~teamsearch.planning.paths.GridPath` (built on access)."""
+        p = GridPath.from_cells(self.path_cells)
+        return GridPath(p.cells, p.length, p.length if math.isnan(self.search_cost)
+                        else self.search_cost)
+
+
+_CANDIDATE_FIELDS = tuple(f.name for f in fields(Candidate))
 
 
 @dataclass(frozen=True)
