@@ -437,3 +437,14 @@ def test_escape_never_uses_the_band_to_squeeze_through_a_far_gap() -> None:
     assert shortest_path(passable, (1, 3), (6, 15), cost=cost) is None
     ok = shortest_path(passable, (1, 3), (6, 5), cost=cost)
     assert ok is not None and np.isfinite(cost[tuple(ok.cells[-1])])
+
+
+@settings(max_examples=40)
+@given(arrays(np.int64, (7, 9), elements=st.integers(0, 3)), st.data())
+def test_huge_multipliers_use_the_heap_and_stay_exact(levels, data) -> None:
+    # Steps above 4096 switch Dijkstra from the bucket ring to the binary heap.
+    cost = np.array([1.0, 1.0, 3000.0, 7000.0])[levels]
+    passable = np.ones(cost.shape, dtype=bool)
+    start = (data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8)))
+    field = distance_field_from(passable, start, cost=cost)
+    np.testing.assert_allclose(field, reference_distances(passable, start, cost), rtol=1e-12)

@@ -157,6 +157,44 @@ def _heap_pop(heap: NDArray[np.int64], size: int) -> int:
     return top
 
 
+@njit(cache=True, inline="always")
+def _relax(
+    g: NDArray[np.float64],
+    parent: NDArray[np.int32],
+    mark: NDArray[np.int32],
+    cost: NDArray[np.float64],
+    use_cost: bool,
+    u: int,
+    v: int,
+    length: float,
+    gen: int,
+) -> float:
+    """Relax the step ``u → v`` of geometric ``length``: the new ``g(v)`` if it improved (and
+    was stored with its parent), else -1."""
+    mv = mark[v]
+    if mv == 2 * gen + 1:
+        return -1.0
+    step = length * 0.5 * (cost[u] + cost[v]) if use_cost else length
+    gv = g[u] + step
+    if mv == 2 * gen and gv >= g[v]:
+        return -1.0
+    g[v] = gv
+    parent[v] = u
+    mark[v] = 2 * gen
+    return float(gv)
+
+
+@njit(cache=True)
+def _mark_goals(goals: NDArray[np.int64], goal_mark: NDArray[np.int32], gen: int) -> int:
+    """Stamp the goals with ``gen``; returns how many distinct ones there are."""
+    remaining = 0
+    for k in range(goals.size):
+        if goal_mark[goals[k]] != gen:
+            goal_mark[goals[k]] = gen
+            remaining += 1
+    return remaining
+
+
 @njit(cache=True)
 def search(
     enterable: NDArray[np.bool_],
@@ -210,11 +248,7 @@ def search(
     gr = goal // cols if astar else 0
     gc = goal % cols if astar else 0
 
-    remaining = 0
-    for k in range(goals.size):
-        if goal_mark[goals[k]] != gen:
-            goal_mark[goals[k]] = gen
-            remaining += 1
+    remaining = _mark_goals(goals, goal_mark, gen)
 
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
@@ -259,22 +293,12 @@ def search(
             if remaining == 0:
                 break
         key_u = _quantize(gu + _octile(u // cols - gr, u % cols - gc)) if astar else -1
-        cu = cost[u] if use_cost else 1.0
         n_moves = _moves(enterable, rows, cols, u, move_v, move_len)
         for j in range(n_moves):
             v = move_v[j]
-            mv = mark[v]
-            if mv == closed:
+            gv = _relax(g, parent, mark, cost, use_cost, u, v, move_len[j], gen)
+            if gv < 0:
                 continue
-            step = move_len[j]
-            if use_cost:
-                step = step * 0.5 * (cu + cost[v])
-            gv = gu + step
-            if mv == open_ and gv >= g[v]:
-                continue
-            g[v] = gv
-            parent[v] = u
-            mark[v] = open_
             h = _octile(v // cols - gr, v % cols - gc) if astar else 0.0
             key = _quantize(gv + h)
             if key == key_u:
@@ -598,3 +622,105 @@ def trace_jps(
             cells[i, 1] = c
         v = p
     return cells, diagonal
+
+
+# --------------------------------------------------------------------------- bucket Dijkstra
+@njit(cache=True)
+def dijkstra_buckets(
+    enterable: NDArray[np.bool_],
+    cost: NDArray[np.float64],
+    use_cost: bool,
+    rows: int,
+    cols: int,
+    start: int,
+    goals: NDArray[np.int64],
+    max_cost: float,
+    max_step: float,
+    g: NDArray[np.float64],
+    parent: NDArray[np.int32],
+    mark: NDArray[np.int32],
+    goal_mark: NDArray[np.int32],
+    gen: int,
+) -> int:
+    """Dijkstra with a bucket queue of unit width (Dial 1969; Dinitz 1978): exact because every
+    step weighs ≥ 1.
+
+    Cell ``v`` waits in bucket ``⌊g(v)⌋``. While bucket ``b`` is emptied no cell can enter it
+    (a successor weighs ``≥ g(u) + 1 ≥ b + 1``) and no cell in it can improve another one in it
+    (that would need ``g(u) + 1 < b + 1``), so the cells of a bucket may be settled in any order.
+    ``⌊max_step⌋ + 2`` buckets in a ring suffice, ``max_step`` bounding one step's weight. The
+    same inputs, outputs and workspace contract as :func:`search` in Dijkstra mode; O(1) per
+    queue operation instead of O(log n).
+    """
+    open_ = 2 * gen
+    closed = open_ + 1
+    remaining = _mark_goals(goals, goal_mark, gen)
+    n_buckets = int(max_step) + 2
+    head = np.full(n_buckets, -1, dtype=np.int64)
+    capacity = 1024
+    e_cell = np.empty(capacity, dtype=np.int64)
+    e_next = np.empty(capacity, dtype=np.int64)
+    free = -1
+    used = 0
+    move_v = np.empty(8, dtype=np.int64)
+    move_len = np.empty(8, dtype=np.float64)
+
+    g[start] = 0.0
+    parent[start] = start
+    mark[start] = open_
+    e_cell[0] = start
+    e_next[0] = -1
+    head[0] = 0
+    used = 1
+    pending = 1  # entries in the ring
+    n_closed = 0
+    b = 0
+    last_bucket = np.inf if max_cost == np.inf else np.floor(max_cost)
+    while pending > 0 and b <= last_bucket:
+        slot = b % n_buckets
+        e = head[slot]
+        head[slot] = -1
+        while e >= 0:
+            u = e_cell[e]
+            nxt = e_next[e]
+            e_next[e] = free  # recycle the entry
+            free = e
+            pending -= 1
+            e = nxt
+            if mark[u] == closed or np.floor(g[u]) != b:
+                continue  # stale: settled already, or improved into an earlier bucket
+            gu = g[u]
+            if gu > max_cost:
+                continue
+            mark[u] = closed
+            n_closed += 1
+            if remaining > 0 and goal_mark[u] == gen:
+                goal_mark[u] = gen - 1
+                remaining -= 1
+                if remaining == 0:
+                    return n_closed
+            for j in range(_moves(enterable, rows, cols, u, move_v, move_len)):
+                v = move_v[j]
+                gv = _relax(g, parent, mark, cost, use_cost, u, v, move_len[j], gen)
+                if gv < 0:
+                    continue
+                if free >= 0:
+                    slot_e = free
+                    free = e_next[free]
+                else:
+                    if used == capacity:
+                        capacity *= 2
+                        grown_c = np.empty(capacity, dtype=np.int64)
+                        grown_n = np.empty(capacity, dtype=np.int64)
+                        grown_c[:used] = e_cell[:used]
+                        grown_n[:used] = e_next[:used]
+                        e_cell, e_next = grown_c, grown_n
+                    slot_e = used
+                    used += 1
+                vb = int(np.floor(gv)) % n_buckets
+                e_cell[slot_e] = v
+                e_next[slot_e] = head[vb]
+                head[vb] = slot_e
+                pending += 1
+        b += 1
+    return n_closed

@@ -6,6 +6,14 @@ length 1 and a diagonal step √2 (in cells), and there is no corner cutting —
 legal only if both orthogonally adjacent cells are enterable too. The paper (Kim, Gupta & Sentis,
 Algorithm 1) plans each candidate path with A*; the planner here evaluates many candidate goals of a
 robot with ONE Dijkstra search (:func:`shortest_path_tree`, :func:`shortest_paths_from`).
+:func:`shortest_path` without a cost grid runs jump point search (Harabor & Grastien, AAAI 2011,
+with the no-corner-cutting rules of ICAPS 2014): A* over the few "jump points" of the grid, the
+same optimal lengths with far fewer queue operations; with a cost grid, plain A*.
+
+All searches are numba kernels over flat arrays with a binary heap (:mod:`._kernels`); they
+reuse per-thread buffers internally but return fresh, read-only results and never modify their
+arguments. Lengths are exact to about 1e-7 cells (every Moving AI problem reproduces its optimal
+length; heap keys are quantised to 2⁻²⁴ cells).
 
 Cost-aware search: an optional ``cost`` grid of per-cell multipliers ``c ≥ 1`` (``inf`` = blocked)
 weights the step ``u → v`` by the average of the two cells::
@@ -59,6 +67,9 @@ SQRT2: float = math.sqrt(2.0)
 _NO_GOALS = np.empty(0, dtype=np.int64)
 _NO_COST = np.empty(0, dtype=np.float64)
 _ESCAPE_SLACK_CELLS = 1.0
+_MAX_BUCKETS = 4096.0
+"""Dijkstra uses a unit-width bucket ring (one bucket per unit of step weight) up to this step
+weight, a binary heap beyond (cost grids with huge multipliers)."""
 
 
 def _readonly(a: NDArray[np.generic]) -> None:
@@ -232,9 +243,11 @@ def shortest_path(
 ) -> GridPath | None:
     """The shortest path from ``start`` to ``goal`` by A* with the octile heuristic.
 
-    ``h(v) = Δ_max + (√2 − 1) · Δ_min`` with ``Δ`` the row and column distances to the goal: the
-    exact distance on an empty grid, so admissible and consistent, also with a cost grid (every
-    multiplier is ≥ 1). Moves and weights as in the module docstring (Moving AI rules).
+    ``f(v) = g(v) + h(v)``, ``h(v) = Δ_max + (√2 − 1) · Δ_min`` with ``Δ`` the row and column
+    distances to the goal: the exact distance on an empty grid, so admissible and consistent,
+    also with a cost grid (every multiplier is ≥ 1). Moves and weights as in the module
+    docstring (Moving AI rules). Without ``cost`` the A* runs over jump points (jump point
+    search); with ``cost``, over every cell. Of several shortest paths, any one is returned.
 
     Args:
         passable: ``(rows, cols)`` bool grid of the cells a robot may enter.
@@ -562,23 +575,26 @@ class _Grid:
         """Search into the thread's workspace; returns the closed mark of this generation."""
         ws = _WORKSPACE
         gen = ws.next_generation(self.rows * self.cols, goals.size > 0)
-        _kernels.search(
-            self.enterable,
-            self.cost,
-            self.use_cost,
-            self.rows,
-            self.cols,
-            self.start_flat,
-            goal,
-            goals,
-            max_cost,
-            ws.g,
-            ws.parent,
-            ws.mark,
-            ws.goal_mark,
-            gen,
-        )
+        max_step = self.max_step() if goal < 0 else math.inf
+        if max_step <= _MAX_BUCKETS:
+            _kernels.dijkstra_buckets(
+                self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
+                goals, max_cost, max_step, ws.g, ws.parent, ws.mark, ws.goal_mark, gen,
+            )
+        else:
+            _kernels.search(
+                self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
+                goal, goals, max_cost, ws.g, ws.parent, ws.mark, ws.goal_mark, gen,
+            )
         return 2 * gen + 1
+
+    def max_step(self) -> float:
+        """An upper bound on one step's weight: √2 × the largest multiplier of an enterable
+        cell (the start's included)."""
+        if not self.use_cost:
+            return SQRT2
+        top = float(np.max(self.cost, where=self.enterable, initial=1.0))
+        return SQRT2 * max(top, float(self.cost[self.start_flat]))
 
     @staticmethod
     def build(
