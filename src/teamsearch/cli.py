@@ -1,10 +1,520 @@
-"""Command line (placeholder until the CLI lands)."""
+"""The ``teamsearch`` command: parse, build the configuration, call the library, write results.
+
+Subcommands::
+
+    teamsearch demo [--out DIR]                      3 heterogeneous robots on demo-3r-v1
+    teamsearch run SCENARIO|MAP|FILE.yaml [...]      one episode: summary.json + figures
+    teamsearch bench SCENARIO|MAP... [...]           Monte Carlo comparison, resumable
+    teamsearch scenarios                             the registered scenarios
+    teamsearch planners                              the registered planners
+    teamsearch ros serve|agent|sim ...               ROS 2 nodes (needs rclpy)
+
+Errors a user can cause (a bad flag, file or value) print ONE line
+``teamsearch: error: <message>`` on stderr and exit with status 2; Ctrl-C exits with 130.
+Every output file is written atomically (a temporary file in the same folder, then
+``os.replace``), so an interrupted command leaves either the old file or the new one.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn, TextIO
+
+from teamsearch.errors import InputError, TeamsearchError
+
+PROG = "teamsearch"
+DEMO_SCENARIO = "demo-3r-v1"
+"""The embedded scenario of ``teamsearch demo``."""
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``teamsearch`` command."""
+class _UsageError(Exception):
+    """An argparse error, reported as one line (argparse would print the usage too)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        sub = self.prog.split(" ", 1)[1] if " " in self.prog else ""
+        hint = f" (see '{PROG} {sub} --help')" if sub else f" (see '{PROG} --help')"
+        raise _UsageError(f"{message}{hint}")
+
+
+# ------------------------------------------------------------------ flag value types
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number > 0, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or any(p == "" for p in parts):
+        raise argparse.ArgumentTypeError(
+            f"expected a comma-separated list like 1,2,3, got {text!r}"
+        )
+    values = tuple(_positive_int(p) for p in parts)
+    if len(set(values)) != len(values):
+        raise argparse.ArgumentTypeError(f"repeated value in {text!r}")
+    return values
+
+
+def _scheduler(text: str) -> str:
+    if text == "local":
+        return text
+    scheme, sep, rest = text.partition("://")
+    host, colon, port = rest.rpartition(":")
+    if not (sep and scheme and host and colon and port.isdigit()):
+        raise argparse.ArgumentTypeError(
+            f"expected 'local' or a scheduler address like tcp://HOST:PORT, got {text!r}"
+        )
+    return text
+
+
+def _name_list(text: str) -> tuple[str, ...]:
+    parts = tuple(p.strip() for p in text.split(","))
+    if any(p == "" for p in parts):
+        raise argparse.ArgumentTypeError(f"expected a comma-separated list of names, got {text!r}")
+    if len(set(parts)) != len(parts):
+        raise argparse.ArgumentTypeError(f"repeated name in {text!r}")
+    return parts
+
+
+# ------------------------------------------------------------------ the parser
+def _add_max_time(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--max-time",
+        type=_positive_float,
+        metavar="SECONDS",
+        help="episode limit in simulated seconds (default: the scenario's)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``teamsearch`` command (used by ``main`` and the docs)."""
+    p = _Parser(
+        prog=PROG,
+        description="Information-theoretic multi-robot target search (Kim, Gupta, Sentis).",
+    )
+    from teamsearch import __version__
+
+    p.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    d = sub.add_parser("demo", help="3 heterogeneous robots search the embedded demo world")
+    d.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder")
+    d.add_argument("--seed", type=_seed, default=0, help="episode seed (default 0)")
+    d.add_argument("--planner", default="hierarchical", help="planner (default hierarchical)")
+    d.add_argument("--no-animation", action="store_true", help="skip animation.gif")
+    d.set_defaults(handler=_cmd_demo)
+
+    r = sub.add_parser("run", help="one episode: summary.json, figures and animation")
+    r.add_argument("scenario", metavar="SCENARIO|MAP|FILE.yaml")
+    r.add_argument("--agents", type=_positive_int, help="team size (default: the scenario's)")
+    r.add_argument("--planner", default="hierarchical", help="planner (default hierarchical)")
+    r.add_argument("--seed", type=_seed, default=0, help="episode seed (default 0)")
+    r.add_argument(
+        "--out", type=Path, help="output folder (default runs/<scenario>-<planner>-s<seed>)"
+    )
+    _add_max_time(r)
+    r.add_argument("--no-animation", action="store_true", help="skip the animation")
+    r.set_defaults(handler=_cmd_run)
+
+    b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
+    b.add_argument("scenarios", nargs="+", metavar="SCENARIO|MAP")
+    b.add_argument(
+        "--agents", type=_int_list, help="team sizes, e.g. 1,2,3 (default: the scenario's)"
+    )
+    b.add_argument(
+        "--planners",
+        type=_name_list,
+        default=("hierarchical",),
+        help="comma-separated planner names (default hierarchical)",
+    )
+    b.add_argument("--episodes", type=_positive_int, default=10, help="episodes per combination")
+    b.add_argument("--seed", type=_seed, default=0, help="bench seed (default 0)")
+    b.add_argument("--out", type=Path, default=Path("runs/bench"), help="output folder")
+    _add_max_time(b)
+    b.add_argument("--workers", type=_positive_int, default=1, help="worker processes")
+    b.add_argument(
+        "--scheduler",
+        type=_scheduler,
+        metavar="ADDRESS",
+        help="Dask scheduler tcp://HOST:PORT, or 'local' for a LocalCluster",
+    )
+    b.add_argument("--no-plots", action="store_true", help="skip the figures")
+    b.set_defaults(handler=_cmd_bench)
+
+    s = sub.add_parser("scenarios", help="list the registered scenarios")
+    s.set_defaults(handler=_cmd_scenarios)
+    pl = sub.add_parser("planners", help="list the registered planners")
+    pl.set_defaults(handler=_cmd_planners)
+
+    ros = sub.add_parser(
+        "ros", help="ROS 2 nodes: serve | agent | sim (needs rclpy)", add_help=False
+    )
+    ros.add_argument("ros_args", nargs=argparse.REMAINDER)
+    ros.set_defaults(handler=_cmd_ros)
+    return p
+
+
+# ------------------------------------------------------------------ shared helpers
+def _check_planner(name: str, source: str) -> None:
+    from teamsearch.planning.registry import available_planners
+
+    names = available_planners()
+    if name not in names:
+        raise InputError(source, f"unknown planner {name!r} (available: {', '.join(names)})")
+
+
+def _write_json(path: Path, data: Any) -> None:
+    from teamsearch.experiments.results import atomic_write_text
+
+    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+def _make_dir(path: Path) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(path), f"cannot create the output folder ({exc.strerror})") from None
+    return path
+
+
+def _fmt(value: Any, spec: str = ".1f", unit: str = "") -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "-"
+    return f"{value:{spec}}{unit}"
+
+
+def _table(rows: Sequence[Sequence[str]], out: TextIO) -> None:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    for k, r in enumerate(rows):
+        out.write("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() + "\n")
+        if k == 0:
+            out.write("  ".join("-" * w for w in widths) + "\n")
+
+
+def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
+    lengths = summary.get("path_length_m") or {}
+    rows = [["robot", "rank", "speed", "coverage (FOV half-width)", "path length"]]
+    for a in spec.agents:
+        rows.append(
+            [
+                a.name,
+                str(a.rank),
+                f"{a.max_speed_mps:.2f} m/s",
+                f"{a.fov_half_width_m:.2f} m",
+                _fmt(lengths.get(a.name), ".1f", " m"),
+            ]
+        )
+    _table(rows, out)
+    plan = summary.get("plan_ms") or {}
+    found = bool(summary.get("found"))
+    out.write("\n")
+    _table(
+        [
+            ["result", "value"],
+            ["target found", "yes" if found else "no"],
+            ["time to find", _fmt(summary.get("time_to_find_s"), ".1f", " s (simulated)")],
+            ["time to 95 % coverage", _fmt(summary.get("time_to_95_coverage_s"), ".1f", " s")],
+            [
+                "coverage efficiency",
+                _fmt(summary.get("coverage_efficiency"), ".2f", " (T_lb / T_95, 1 = ideal)"),
+            ],
+            ["collisions", str(summary.get("collisions", "-"))],
+            [
+                "plan time",
+                f"median {_fmt(plan.get('median'), '.1f')} ms, "
+                f"p95 {_fmt(plan.get('p95'), '.1f')} ms, {plan.get('count', 0)} plans",
+            ],
+            ["wall time", _fmt(summary.get("wall_s"), ".1f", " s")],
+        ],
+        out,
+    )
+
+
+def _run_one(
+    ref: str,
+    *,
+    agents: int | None,
+    planner: str,
+    seed: int,
+    out_dir: Path,
+    max_time_s: float | None,
+    animation: bool,
+    stdout: TextIO,
+) -> int:
+    from teamsearch.experiments.episode import resolve_scenario, run_recorded
+
+    _check_planner(planner, "--planner")
+    spec = resolve_scenario(ref, agents, max_time_s)
+    _make_dir(out_dir)
+    result = run_recorded(spec, planner, seed)
+    summary = result.to_summary()
+    _write_json(out_dir / "summary.json", summary)
+    written = [out_dir / "summary.json"]
+
+    from teamsearch.viz.animation import save_animation
+    from teamsearch.viz.episode_plots import plot_curves, plot_trajectories
+
+    written.append(plot_trajectories(spec, result, out_dir / "trajectories.png"))
+    written.append(plot_curves(summary, out_dir / "curves.png"))
+    if animation:
+        written.append(save_animation(spec, result, out_dir / "animation.gif"))
+    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
+    _print_episode(spec, summary, stdout)
+    stdout.write("\nwrote " + ", ".join(str(p) for p in written) + "\n")
     return 0
+
+
+# ------------------------------------------------------------------ subcommands
+def _cmd_demo(args: argparse.Namespace, stdout: TextIO) -> int:
+    return _run_one(
+        DEMO_SCENARIO,
+        agents=None,
+        planner=args.planner,
+        seed=args.seed,
+        out_dir=args.out,
+        max_time_s=None,
+        animation=not args.no_animation,
+        stdout=stdout,
+    )
+
+
+def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
+    out = args.out
+    if out is None:
+        stem = Path(args.scenario).stem if Path(args.scenario).suffix else args.scenario
+        out = Path("runs") / f"{stem}-{args.planner}-s{args.seed}"
+    return _run_one(
+        args.scenario,
+        agents=args.agents,
+        planner=args.planner,
+        seed=args.seed,
+        out_dir=out,
+        max_time_s=args.max_time,
+        animation=not args.no_animation,
+        stdout=stdout,
+    )
+
+
+def _bench_backend(args: argparse.Namespace) -> Any:
+    from teamsearch.experiments.bench import ProcessBackend, SerialBackend
+
+    if args.scheduler is not None:
+        from teamsearch.experiments.distributed import DaskBackend
+
+        return DaskBackend(args.scheduler, workers=args.workers)
+    if args.workers > 1:
+        return ProcessBackend(args.workers)
+    return SerialBackend()
+
+
+def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
+    from tqdm import tqdm
+
+    from teamsearch.experiments.bench import BenchSettings, run_bench
+    from teamsearch.experiments.episode import resolve_scenario, run_task, team_size
+
+    for name in args.planners:
+        _check_planner(name, "--planners")
+    settings = BenchSettings(
+        scenarios=tuple(args.scenarios),
+        planners=tuple(args.planners),
+        agents=args.agents,
+        episodes=args.episodes,
+        seed=args.seed,
+        max_time_s=args.max_time,
+    )
+    for ref in settings.scenarios:  # every scenario and team size is valid before any runs
+        for n in settings.agents or (None,):
+            resolve_scenario(ref, n, settings.max_time_s)
+    bar: list[Any] = []
+
+    def on_start(total: int, done: int) -> None:
+        if done:
+            stdout.write(f"resuming: {done} of {total} episodes already in {args.out}\n")
+            stdout.flush()
+        bar.append(
+            tqdm(
+                total=total,
+                initial=done,
+                unit="episode",
+                file=sys.stderr,
+                dynamic_ncols=True,
+                mininterval=0.5,
+                desc="bench",
+            )
+        )
+
+    backend = _bench_backend(args)
+    try:
+        outcome = run_bench(
+            settings,
+            args.out,
+            runner=run_task,
+            backend=backend,
+            team_size=team_size,
+            on_start=on_start,
+            on_row=lambda _row: bar[0].update(1),
+        )
+    finally:
+        if bar:
+            bar[0].close()
+        backend.close()
+    written = [args.out / "results.csv", args.out / "summary.json"]
+    if not args.no_plots:
+        from teamsearch.viz.bench_plots import plot_coverage_efficiency, plot_time_to_find
+
+        written.append(plot_time_to_find(outcome.groups, args.out / "time_to_find.png"))
+        written.append(
+            plot_coverage_efficiency(outcome.groups, args.out / "coverage_efficiency.png")
+        )
+    rows = [
+        [
+            "scenario",
+            "planner",
+            "robots",
+            "found",
+            "time to find (s) mean [95 % CI]",
+            "median",
+            "coverage eff.",
+            "plan ms (median)",
+        ]
+    ]
+    for g in outcome.groups:
+        t = g["time_to_find_s"]
+        ci = f"[{_fmt(t['ci_low'])}, {_fmt(t['ci_high'])}]" if t["ci_low"] is not None else ""
+        rows.append(
+            [
+                g["scenario"],
+                g["planner"],
+                str(g["agents"]),
+                f"{g['found']}/{g['episodes']}",
+                f"{_fmt(t['mean'])} {ci}".strip(),
+                _fmt(t["median"]),
+                _fmt(g["coverage_efficiency"]["mean"], ".2f"),
+                _fmt(g["plan_ms"]["median"]),
+            ]
+        )
+    _table(rows, stdout)
+    stdout.write(
+        f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before; wrote "
+        + ", ".join(str(p) for p in written)
+        + "\n"
+    )
+    return 0
+
+
+def _cmd_scenarios(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.sim.scenarios import get_scenario, scenario_entries
+
+    rows = [["id", "map", "agents", "mode", "description"]]
+    for e in scenario_entries():
+        try:
+            spec = get_scenario(e.id)
+            world = (
+                f"{spec.world.name} ({spec.true_map.frame.width_m:g}x"
+                f"{spec.true_map.frame.height_m:g} m)"
+            )
+            rows.append([e.id, world, str(len(spec.agents)), spec.mode, e.description])
+        except TeamsearchError as exc:
+            rows.append([e.id, "(unavailable)", "-", "-", f"{e.description} [{exc}]"])
+    _table(rows, stdout)
+    return 0
+
+
+def _cmd_planners(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.planning.registry import available_planners
+
+    for name in available_planners():
+        stdout.write(name + "\n")
+    return 0
+
+
+def _cmd_ros(args: argparse.Namespace, stdout: TextIO) -> int:
+    try:
+        from teamsearch.ros import cli as ros_cli
+    except ImportError as exc:
+        raise InputError(
+            "ros", f"needs ROS 2 (rclpy): pip install 'teamsearch[ros]' ({exc})"
+        ) from None
+    parser = _Parser(prog=PROG)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    ros_cli.add_ros_parser(sub)
+    ns = parser.parse_args(["ros", *args.ros_args])
+    handler: Callable[[argparse.Namespace], int] = ns.handler
+    try:
+        return int(handler(ns))
+    except ImportError as exc:  # rclpy or a message package is imported by the node itself
+        raise InputError(
+            "ros", f"needs ROS 2 (rclpy): pip install 'teamsearch[ros]' ({exc})"
+        ) from None
+
+
+# ------------------------------------------------------------------ entry point
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``teamsearch`` command; returns the exit status.
+
+    Args:
+        argv: the arguments after the program name (default ``sys.argv[1:]``).
+
+    Returns:
+        0 on success, 2 on a usage or input error (one line on stderr), 130 on Ctrl-C.
+
+    >>> main(["bench", "x", "--episodes", "0"])
+    2
+    """
+    try:
+        try:
+            argl = list(sys.argv[1:] if argv is None else argv)
+            if argl[:1] == ["ros"]:  # everything after `ros` belongs to the ROS adapter
+                return _cmd_ros(argparse.Namespace(ros_args=argl[1:]), sys.stdout)
+            args = build_parser().parse_args(argl)
+            return int(args.handler(args, sys.stdout))
+        except _UsageError as exc:
+            _error(str(exc))
+        except TeamsearchError as exc:
+            _error(str(exc))
+        except SystemExit as exc:  # --help / --version
+            return exc.code if isinstance(exc.code, int) else 0
+    except KeyboardInterrupt:
+        sys.stderr.write(f"\n{PROG}: interrupted\n")
+        return 130
+    return 2
+
+
+def _error(message: str) -> None:
+    line = " ".join(message.split())  # one line, whatever the message holds
+    sys.stderr.write(f"{PROG}: error: {line}\n")

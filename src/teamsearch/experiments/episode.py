@@ -1,0 +1,160 @@
+"""From what a user typed to a simulated episode: scenario references, team size, one bench task.
+
+A *scenario reference* is what ``teamsearch run`` and ``teamsearch bench`` accept:
+
+1. a registered scenario id (``teamsearch scenarios`` lists them), e.g. ``paper-13m-3r-v1``;
+2. a scenario YAML file (a mapping with a ``world`` key; :func:`teamsearch.sim.load_scenario`);
+3. any map file the loader reads (ROS map YAML, Moving AI ``.map``, floor-plan image, world
+   YAML with rectangles): :func:`teamsearch.sim.scenario_from_map` puts default robots on it
+   (1 m/s, 2 m field-of-view half-width, see :data:`teamsearch.sim.config.AGENT_DEFAULTS`),
+   three unless a team size is given, with starts and target drawn from the episode seed.
+
+Changing the team size of a scenario (``--agents N``): with fewer robots than the scenario has,
+the first ``N`` in rank order are kept (the leader always stays); with more, copies of the
+lowest-ranked robot are appended (same capabilities, ranks ``len+1 .. N``, names ``r<rank>``,
+random starts from the seed, since a copied explicit start would put two robots on one spot).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from dataclasses import replace
+from typing import Any
+
+from teamsearch.errors import InputError
+from teamsearch.experiments.bench import BenchTask
+from teamsearch.experiments.results import Row, flatten_summary
+from teamsearch.sim.config import AgentSpec, ScenarioSpec
+from teamsearch.sim.metrics import EpisodeResult
+from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
+from teamsearch.sim.simulator import Simulator, run_episode
+
+
+def with_team_size(spec: ScenarioSpec, n: int) -> ScenarioSpec:
+    """``spec`` with ``n`` robots (see the module docstring for how robots are added/removed).
+
+    Raises:
+        InputError: ``n`` < 1 (source ``--agents``).
+    """
+    if n < 1:
+        raise InputError("--agents", f"must be >= 1, got {n}")
+    agents = sorted(spec.agents, key=lambda a: a.rank)
+    if n == len(agents):
+        return spec
+    if n < len(agents):
+        new: list[AgentSpec] = agents[:n]
+    else:
+        template = agents[-1]
+        taken = {a.name for a in agents}
+        new = list(agents)
+        for rank in range(len(agents) + 1, n + 1):
+            name = f"r{rank}"
+            while name in taken:
+                name += "x"
+            taken.add(name)
+            new.append(
+                replace(template, name=name, rank=rank, start_xy_m=None, start_theta_rad=None)
+            )
+    resolved = dict(spec.resolved)
+    resolved["agents"] = [dict(a.__dict__) for a in new]
+    resolved["team_size_override"] = {"from": len(agents), "to": n}
+    return replace(spec, agents=tuple(new), resolved=resolved)
+
+
+def with_max_time(spec: ScenarioSpec, max_time_s: float) -> ScenarioSpec:
+    """``spec`` with another simulated time limit (source ``--max-time`` when invalid)."""
+    if not max_time_s > 0:
+        raise InputError("--max-time", f"must be > 0 simulated seconds, got {max_time_s}")
+    resolved = dict(spec.resolved)
+    resolved["max_time_s"] = float(max_time_s)
+    return replace(spec, max_time_s=float(max_time_s), resolved=resolved)
+
+
+@functools.lru_cache(maxsize=32)
+def resolve_scenario(
+    ref: str, agents: int | None = None, max_time_s: float | None = None
+) -> ScenarioSpec:
+    """The scenario a user means by ``ref``, with an optional team size and time limit.
+
+    ``ref`` is resolved by :func:`teamsearch.sim.scenarios.resolve_scenario` (a bare map gets
+    ``agents`` default robots, three if ``None``); a scenario with another team size goes
+    through :func:`with_team_size`; :func:`with_max_time` applies the time limit. Cached per
+    process (a :class:`ScenarioSpec` is immutable), so a worker that runs many episodes of one
+    scenario reads its map once.
+
+    Args:
+        ref: scenario id, scenario YAML file or map file.
+        agents: team size override, or ``None`` for the scenario's own.
+        max_time_s: simulated time limit override, or ``None``.
+
+    Raises:
+        InputError: unknown id and no such file, unreadable or invalid file, bad overrides.
+    """
+    if agents is not None and agents < 1:
+        raise InputError("--agents", f"must be >= 1, got {agents}")
+    try:  # a bare map gets `agents` default robots; a scenario must already have that many
+        spec = _sim_resolve(ref, agents=agents)
+    except InputError as exc:
+        if exc.key != "--agents" or agents is None:
+            raise
+        spec = with_team_size(_sim_resolve(ref), agents)
+    if max_time_s is not None:
+        spec = with_max_time(spec, max_time_s)
+    return spec
+
+
+SNAPSHOT_PERIOD_S = 0.5
+"""Simulated time between the knowledge snapshots of a recorded run (animation frames)."""
+SNAPSHOT_BUDGET_BYTES = 200_000_000
+"""Memory allowed for the snapshots of a recorded run (known map int8 + belief float32)."""
+
+
+def run_recorded(spec: ScenarioSpec, planner: str, seed: int) -> EpisodeResult:
+    """One episode with its history, snapshotting the team's knowledge every
+    :data:`SNAPSHOT_PERIOD_S` simulated seconds, at most :data:`SNAPSHOT_BUDGET_BYTES` of them
+    (the simulator thins older snapshots when the cap is reached).
+
+    The summary equals that of :func:`teamsearch.sim.simulator.run_episode` with the same
+    arguments: recording does not change the episode.
+    """
+    per_snapshot = 5 * spec.true_map.frame.size
+    cap = int(max(2, min(150, SNAPSHOT_BUDGET_BYTES // max(per_snapshot, 1))))
+    sim = Simulator(
+        spec,
+        planner,
+        seed,
+        record_history=True,
+        snapshot_every_steps=max(1, round(SNAPSHOT_PERIOD_S / spec.dt_s)),
+        max_snapshots=cap,
+    )
+    return sim.run()
+
+
+def team_size(ref: str) -> int:
+    """The team size of scenario reference ``ref`` as written (no override)."""
+    return len(resolve_scenario(ref).agents)
+
+
+def run_task(task: BenchTask) -> Row:
+    """Run one bench episode and return its results row (picklable, for worker processes).
+
+    The row holds the task's key columns and seed, then the flattened
+    :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`).
+    """
+    spec = resolve_scenario(
+        task.scenario, task.agents if task.override_agents else None, task.max_time_s
+    )
+    result = run_episode(spec, task.planner, task.seed)
+    summary: Mapping[str, Any] = result.to_summary()
+    row: Row = {
+        "scenario": task.scenario,
+        "planner": task.planner,
+        "agents": task.agents,
+        "episode": task.episode,
+        "seed": task.seed,
+    }
+    for key, value in flatten_summary(summary).items():
+        if key not in row:
+            row[key] = value
+    return row

@@ -1,0 +1,139 @@
+"""``teamsearch bench``: same rows serial / 2 processes / Dask, resume after kill -9 and Ctrl-C."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from teamsearch.cli import main
+from teamsearch.experiments.bench import WALL_CLOCK_COLUMNS
+from teamsearch.experiments.results import ResultsTable
+
+BENCH = [
+    "bench",
+    "paper-13m-2r-v1",
+    "--agents",
+    "1,2",
+    "--planners",
+    "hierarchical,nearest-frontier",
+    "--episodes",
+    "3",
+    "--seed",
+    "21",
+    "--max-time",
+    "5",
+]
+TOTAL = 2 * 2 * 3
+
+
+def _rows(out: Path) -> list[dict[str, Any]]:
+    table = ResultsTable.open(out / "results.csv")
+    return [{k: v for k, v in r.items() if k not in WALL_CLOCK_COLUMNS} for r in table.rows]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("bench") / "serial"
+    assert main([*BENCH, "--out", str(out)]) == 0
+    return out
+
+
+def test_serial_bench_outputs(reference: Path) -> None:
+    rows = _rows(reference)
+    assert len(rows) == TOTAL
+    assert len({(r["planner"], r["agents"], r["episode"]) for r in rows}) == TOTAL
+    # paired: the seed depends on the episode index only
+    by_episode: dict[int, set[int]] = {}
+    for r in rows:
+        by_episode.setdefault(int(r["episode"]), set()).add(int(r["seed"]))
+    assert all(len(seeds) == 1 for seeds in by_episode.values())
+    assert len({next(iter(s)) for s in by_episode.values()}) == 3
+    summary = json.loads((reference / "summary.json").read_text())
+    groups = {(g["planner"], g["agents"]): g for g in summary["groups"]}
+    assert set(groups) == {(p, n) for p in ("hierarchical", "nearest-frontier") for n in (1, 2)}
+    for (planner, n), g in groups.items():
+        mine = [r for r in rows if r["planner"] == planner and r["agents"] == n]
+        found = [r for r in mine if r["found"]]
+        assert g["episodes"] == 3 and g["found"] == len(found)
+        assert g["success_rate"] == pytest.approx(len(found) / 3)
+        if found:
+            mean = sum(float(r["time_to_find_s"]) for r in found) / len(found)
+            assert g["time_to_find_s"]["mean"] == pytest.approx(mean)
+    for name in ("time_to_find.png", "coverage_efficiency.png", "bench.json"):
+        assert (reference / name).exists()
+
+
+def test_two_workers_and_dask_give_the_serial_rows(reference: Path, tmp_path: Path) -> None:
+    assert main([*BENCH, "--out", str(tmp_path / "pool"), "--workers", "2", "--no-plots"]) == 0
+    assert _rows(tmp_path / "pool") == _rows(reference)
+    dask = tmp_path / "dask"
+    argv = [*BENCH, "--out", str(dask), "--scheduler", "local", "--workers", "2", "--no-plots"]
+    assert main(argv) == 0
+    assert _rows(dask) == _rows(reference)
+
+
+def _start(out: Path) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "teamsearch", *BENCH, "--out", str(out), "--no-plots"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+
+
+def _wait_for_rows(proc: subprocess.Popen[bytes], csv: Path, n: int) -> None:
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if csv.exists() and len(csv.read_text().splitlines()) >= n + 1:
+            return
+        if proc.poll() is not None:
+            pytest.fail(f"bench ended before {n} rows: {proc.stderr.read() if proc.stderr else ''}")
+        time.sleep(0.02)
+    pytest.fail("bench made no progress")
+
+
+def test_resume_after_kill_9(reference: Path, tmp_path: Path) -> None:
+    out = tmp_path / "killed"
+    proc = _start(out)
+    _wait_for_rows(proc, out / "results.csv", 2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    if proc.stderr:
+        proc.stderr.close()
+    kept = len(ResultsTable.open(out / "results.csv").rows)
+    assert 2 <= kept < TOTAL, "the bench must have been interrupted mid-run"
+    assert not (out / "summary.json").exists()
+    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference)
+
+
+def test_ctrl_c_exits_130_and_resumes(reference: Path, tmp_path: Path) -> None:
+    out = tmp_path / "interrupted"
+    proc = _start(out)
+    _wait_for_rows(proc, out / "results.csv", 1)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=60) == 130
+    err = proc.stderr.read().decode() if proc.stderr else ""
+    assert "Traceback" not in err and "interrupted" in err
+    csv = (out / "results.csv").read_text()
+    assert csv.endswith("\n")  # no torn line after a Ctrl-C
+    assert not [p for p in os.listdir(out) if p.startswith(".")]
+    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference)
+
+
+def test_other_settings_in_the_same_out_are_refused(
+    reference: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = [*BENCH, "--out", str(reference)]
+    argv[argv.index("--episodes") + 1] = "4"
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "other settings" in err[0] and "episodes" in err[0]

@@ -1,0 +1,104 @@
+"""``teamsearch run`` and ``teamsearch demo``: the files they write and what is in them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from PIL import Image
+
+from teamsearch.cli import main
+
+REPO = Path(__file__).resolve().parents[2]
+DATA = REPO.parent / "shared" / "data"
+
+REQUIRED = {
+    "scenario",
+    "planner",
+    "seed",
+    "found",
+    "time_to_find_s",
+    "time_to_95_coverage_s",
+    "coverage_efficiency",
+    "collisions",
+    "sim_time_s",
+    "steps",
+    "plan_ms",
+    "wall_s",
+    "path_length_m",
+    "entropy_curve",
+    "coverage_curve",
+    "config",
+}
+
+
+def _summary(out: Path) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads((out / "summary.json").read_text())
+    return data
+
+
+def _no_temp_files(out: Path) -> None:
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_run_writes_summary_figures_and_animation(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    argv = ["run", "paper-13m-2r-v1", "--planner", "nearest-frontier", "--seed", "4"]
+    assert main([*argv, "--max-time", "4", "--out", str(out)]) == 0
+    s = _summary(out)
+    assert set(s) >= REQUIRED
+    assert (s["scenario"], s["planner"], s["seed"]) == ("paper-13m-2r-v1", "nearest-frontier", 4)
+    assert set(s["plan_ms"]) == {"median", "p95", "max", "count"}
+    assert len(s["path_length_m"]) == 2
+    assert s["sim_time_s"] <= 4.0 + 1e-9
+    assert s["config"]["max_time_s"] == 4.0
+    assert all(len(p) == 2 for p in s["entropy_curve"] + s["coverage_curve"])
+    assert s["found"] == (s["time_to_find_s"] is not None)
+    for name in ("trajectories.png", "curves.png"):
+        with Image.open(out / name) as im:
+            assert im.format == "PNG" and im.width > 400
+    with Image.open(out / "animation.gif") as gif:
+        assert gif.format == "GIF" and gif.n_frames > 3
+    _no_temp_files(out)
+    text = capsys.readouterr().out
+    assert "summary.json" in text and "target found" in text
+
+
+def test_run_is_deterministic_and_agents_override(tmp_path: Path) -> None:
+    outs = [tmp_path / "a", tmp_path / "b"]
+    for out in outs:
+        argv = ["run", "paper-13m-1r-v1", "--agents", "3", "--seed", "9", "--max-time", "3"]
+        assert main([*argv, "--no-animation", "--out", str(out)]) == 0
+    a, b = (_summary(o) for o in outs)
+    assert not (outs[0] / "animation.gif").exists()
+    for s in (a, b):
+        s.pop("wall_s")
+        s.pop("plan_ms")
+    assert a == b
+    assert len(a["path_length_m"]) == 3
+    assert [r["rank"] for r in a["config"]["agents"]] == [1, 2, 3]
+
+
+def test_run_on_a_real_map_places_default_robots(tmp_path: Path) -> None:
+    ros_map = DATA / "rosmaps" / "lse_arena" / "lse_arena.yaml"
+    out = tmp_path / "lse"
+    argv = ["run", str(ros_map), "--agents", "2", "--max-time", "2", "--no-animation"]
+    assert main([*argv, "--out", str(out)]) == 0
+    s = _summary(out)
+    assert len(s["path_length_m"]) == 2
+    assert s["collisions"] == 0
+
+
+def test_demo_prints_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out), "--no-animation"]) == 0
+    text = capsys.readouterr().out
+    for word in ("scout", "rover", "crawler", "m/s", "target found", "coverage efficiency"):
+        assert word in text
+    s = _summary(out)
+    assert s["scenario"] == "demo-3r-v1" and set(s) >= REQUIRED
+    assert (out / "trajectories.png").exists() and (out / "curves.png").exists()
