@@ -240,3 +240,20 @@ def test_no_progress_watchdog_triggers_recovery() -> None:
         s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)
     # Either the DWA found its way around the short wall, or it asked for help.
     assert cmd.arrived or replans >= 1
+
+
+@given(first=obstacle_grids, second=obstacle_grids)
+def test_incremental_clearance_equals_a_full_rebuild(
+    first: list[tuple[int, int]], second: list[tuple[int, int]]
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in first:
+        occ[r, c] = True
+    base = ClearanceField.from_occupied(FRAME, occ, max_distance_m=0.8)
+    grown = base.with_obstacles(np.array(second, dtype=np.int64).reshape(-1, 2))
+    for r, c in second:
+        occ[r, c] = True
+    full = ClearanceField.from_occupied(FRAME, occ, max_distance_m=0.8)
+    assert np.array_equal(grown.occupied, full.occupied)
+    np.testing.assert_allclose(grown.lower_bound_m, full.lower_bound_m, atol=1e-12)
+    assert not np.shares_memory(grown.lower_bound_m, base.lower_bound_m)

@@ -270,6 +270,20 @@ def _clear_many(
     return out
 
 
+@njit(cache=True)  # type: ignore[misc]
+def _lower_near(lb: NDArray[np.float64], cells: NDArray[np.int64], k: int, res: float) -> None:
+    rows, cols = lb.shape
+    s2 = math.sqrt(2.0)
+    for n in range(cells.shape[0]):
+        r0 = cells[n, 0]
+        c0 = cells[n, 1]
+        for r in range(max(0, r0 - k), min(rows, r0 + k + 1)):
+            for c in range(max(0, c0 - k), min(cols, c0 + k + 1)):
+                v = (math.hypot(r - r0, c - c0) - s2) * res
+                if v < lb[r, c]:
+                    lb[r, c] = v
+
+
 @dataclass(frozen=True)
 class ClearanceField:
     """Distance from a point to the nearest obstacle, for fast clearance look-ups.
@@ -286,16 +300,24 @@ class ClearanceField:
     Attributes:
         frame: the grid.
         occupied: bool ``[row, col]`` obstacles (read-only).
-        lower_bound_m: float64 ``[row, col]`` clearance lower bound, metres.
+        lower_bound_m: float64 ``[row, col]`` clearance lower bound, metres, capped at
+            ``max_distance_m``.
+        max_distance_m: the cap, metres.
     """
 
     frame: Frame
     occupied: NDArray[np.bool_]
     lower_bound_m: NDArray[np.float64]
+    max_distance_m: float = 2.0
 
     @classmethod
-    def from_occupied(cls, frame: Frame, occupied: ArrayLike) -> ClearanceField:
+    def from_occupied(
+        cls, frame: Frame, occupied: ArrayLike, *, max_distance_m: float = 2.0
+    ) -> ClearanceField:
         """Build from a boolean grid of obstacles (the KNOWN occupied cells, for DWA).
+
+        The bound is capped at ``max_distance_m`` (clearance beyond it never matters to the
+        controller), which lets :meth:`with_obstacles` update it locally.
 
         >>> f = Frame(0.0, 0.0, 1.0, 5, 5)
         >>> occ = np.zeros((5, 5), bool); occ[2, 0] = True
@@ -307,13 +329,42 @@ class ClearanceField:
         occ = np.array(occupied, dtype=bool)
         if occ.shape != frame.shape:
             raise ValueError(f"occupied shape {occ.shape} != frame shape {frame.shape}")
+        if not max_distance_m > 0:
+            raise ValueError(f"max_distance_m must be > 0, got {max_distance_m}")
         padded = np.zeros((frame.rows + 2, frame.cols + 2), dtype=bool)
         padded[1:-1, 1:-1] = ~occ
         edt = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
         dist = (np.asarray(edt, dtype=np.float64) - math.sqrt(2.0)) * frame.resolution_m
+        np.minimum(dist, max_distance_m, out=dist)
         dist.setflags(write=False)
         occ.setflags(write=False)
-        return cls(frame, occ, dist)
+        return cls(frame, occ, dist, float(max_distance_m))
+
+    def with_obstacles(self, cells: ArrayLike) -> ClearanceField:
+        """A new field with the cells ``(K, 2)`` also occupied (this one is unchanged).
+
+        Exact: ``lb ← min(lb, (‖c − o‖ − √2)·res)`` over the cells ``c`` within the cap of each
+        new obstacle ``o``; cost ``O(K·(cap/res)²)``, far below a full transform when few
+        obstacles are new.
+
+        >>> f = Frame(0.0, 0.0, 1.0, 5, 5)
+        >>> occ = np.zeros((5, 5), bool); occ[2, 0] = True
+        >>> a = ClearanceField.from_occupied(f, np.zeros((5, 5), bool)).with_obstacles([[2, 0]])
+        >>> bool(np.allclose(a.lower_bound_m, ClearanceField.from_occupied(f, occ).lower_bound_m))
+        True
+        """
+        c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        if not np.all(self.frame.contains_cell(c)):
+            raise ValueError("obstacle cells off the grid")
+        occ = self.occupied.copy()
+        lb = self.lower_bound_m.copy()
+        c = c[~occ[c[:, 0], c[:, 1]]]
+        occ[c[:, 0], c[:, 1]] = True
+        k = math.ceil(self.max_distance_m / self.frame.resolution_m + math.sqrt(2.0)) + 1
+        _lower_near(lb, c, k, self.frame.resolution_m)
+        occ.setflags(write=False)
+        lb.setflags(write=False)
+        return ClearanceField(self.frame, occ, lb, self.max_distance_m)
 
     def at(self, xy: ArrayLike, *, exact_within_m: float = 1.0) -> NDArray[np.float64]:
         """Clearance (m) at world points ``(N, 2)``: exact below ``exact_within_m``."""
@@ -399,7 +450,7 @@ def _rollout_scores(
                         y = y0 - rr * (math.cos(th0 + w * t) - math.cos(th0))
                 elif v != 0.0:
                     continue
-                cl = _clear_at(x, y, lb, occ, ox, oy, res, need_free + cap)
+                cl = _clear_at(x, y, lb, occ, ox, oy, res, need_free)
                 for m in range(others.shape[0]):
                     d = math.hypot(x - others[m, 0], y - others[m, 1]) - other_r
                     if d < cl:
@@ -425,7 +476,7 @@ def _rollout_scores(
 
 def dwa_step(
     state: UnicycleState,
-    goal_xy: Sequence[float] | NDArray[np.float64],
+    goal_xy: Sequence[float] | NDArray[np.float64] | tuple[float, float],
     clearance: ClearanceField,
     config: DWAConfig,
     others_xy: ArrayLike = (),
@@ -461,39 +512,73 @@ def dwa_step(
     """
     c = config
     v_lo, v_hi, w_lo, w_hi = dynamic_window(state, c)
-    vs = np.linspace(v_lo, v_hi, c.v_samples)
-    ws = np.linspace(w_lo, w_hi, c.omega_samples)
-    if w_lo < 0.0 < w_hi:
-        ws[np.argmin(np.abs(ws))] = 0.0
-    if v_lo <= 0.0 <= v_hi:
-        vs[np.argmin(np.abs(vs))] = 0.0
     others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
     other_r = c.robot_radius_m if others_radius_m is None else float(others_radius_m)
     f = clearance.frame
-    g = np.asarray(goal_xy, dtype=np.float64).reshape(2)
-    scores, clear = _rollout_scores(
-        float(state.x_m), float(state.y_m), float(state.theta_rad), vs, ws,
-        float(g[0]), float(g[1]), clearance.lower_bound_m, clearance.occupied,
-        f.origin_x_m, f.origin_y_m,
+    v, w, score, n_ok, moving = _dwa_select(
+        float(state.x_m), float(state.y_m), float(state.theta_rad), v_lo, v_hi, w_lo, w_hi,
+        c.v_samples, c.omega_samples, float(goal_xy[0]), float(goal_xy[1]),
+        clearance.lower_bound_m, clearance.occupied, f.origin_x_m, f.origin_y_m,
         f.resolution_m, others, other_r, c.robot_radius_m, c.safety_margin_m,
         c.clearance_cap_m, c.rollout_time_s, c.rollout_step_s, c.max_speed_mps,
         c.heading_weight, c.clearance_weight, c.speed_weight, c.progress_weight,
     )
-    n = scores.size
-    ok = np.isfinite(scores)
-    n_ok = int(ok.sum())
+    n = c.v_samples * c.omega_samples
     if n_ok == 0:
-        i, j = np.unravel_index(int(np.argmax(clear)), clear.shape)
-        # Brake: the admissible set is empty, so slow down as hard as the window allows.
-        v = vs[0] if abs(vs[0]) < abs(vs[-1]) else vs[-1]
-        return DWACommand(float(v), float(ws[j]), float("-inf"), True, 0, n)
-    i, j = np.unravel_index(int(np.argmax(scores)), scores.shape)
-    v = float(vs[i])
-    w = float(ws[j])
-    moving = bool(np.any(ok & (np.abs(vs)[:, None] > 0.05 * c.max_speed_mps)))
+        return DWACommand(v, w, float("-inf"), True, 0, n)
     # A best command of (about) zero is a local minimum of G: stuck as well.
     idle = abs(v) < 0.05 * c.max_speed_mps and abs(w) < 0.05 * c.max_yaw_rate_rps
-    return DWACommand(v, w, float(scores[i, j]), (not moving) or idle, n_ok, n)
+    return DWACommand(v, w, score, (not moving) or idle, n_ok, n)
+
+
+@njit(cache=True)  # type: ignore[misc]
+def _samples(lo: float, hi: float, n: int) -> NDArray[np.float64]:
+    """``n`` evenly spaced values over ``[lo, hi]``, the one nearest 0 snapped to 0 if inside."""
+    out = np.linspace(lo, hi, n)
+    if lo <= 0.0 <= hi:
+        out[np.argmin(np.abs(out))] = 0.0
+    return out
+
+
+@njit(cache=True)  # type: ignore[misc]
+def _dwa_select(
+    x0: float, y0: float, th0: float, v_lo: float, v_hi: float, w_lo: float, w_hi: float,
+    nv: int, nw: int, gx: float, gy: float,
+    lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
+    others: NDArray[np.float64], other_r: float,
+    radius: float, margin: float, cap: float, t_roll: float, step: float,
+    v_max: float, wh: float, wc: float, wv: float, wp: float,
+) -> tuple[float, float, float, int, bool]:
+    """Sample the window, score, pick: ``(v, ω, score, n_admissible, any_moving)``."""
+    vs = _samples(v_lo, v_hi, nv)
+    ws = _samples(w_lo, w_hi, nw)
+    scores, clear = _rollout_scores(x0, y0, th0, vs, ws, gx, gy, lb, occ, ox, oy, res, others,
+                                    other_r, radius, margin, cap, t_roll, step, v_max,
+                                    wh, wc, wv, wp)
+    best = -np.inf
+    bi, bj = 0, 0
+    n_ok = 0
+    moving = False
+    best_clear = -np.inf
+    cj = 0
+    for i in range(nv):
+        for j in range(nw):
+            sc = scores[i, j]
+            if clear[i, j] > best_clear:
+                best_clear = clear[i, j]
+                cj = j
+            if np.isfinite(sc):
+                n_ok += 1
+                if abs(vs[i]) > 0.05 * v_max:
+                    moving = True
+                if sc > best:
+                    best = sc
+                    bi, bj = i, j
+    if n_ok == 0:
+        # Brake as hard as the window allows, turning toward the most open sample.
+        v = vs[0] if abs(vs[0]) < abs(vs[nv - 1]) else vs[nv - 1]
+        return v, ws[cj], -np.inf, 0, False
+    return vs[bi], ws[bj], best, n_ok, moving
 
 
 # ---------------------------------------------------------------------------------- controller

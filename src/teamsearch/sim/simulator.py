@@ -244,7 +244,10 @@ def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
         progress_weight=c.progress_weight,
         robot_radius_m=agent.radius_m,
         safety_margin_m=c.safety_margin_m,
-        rollout_step_s=max(spec.dt_s, 0.1),
+        # Rollout points at most (r + margin) apart keep a thin wall from slipping between
+        # two of them.
+        rollout_step_s=max(spec.dt_s, min(0.25, (agent.radius_m + c.safety_margin_m)
+                                          / agent.max_speed_mps)),
     )
     res = spec.true_map.frame.resolution_m
     return DWAController(cfg, lookahead_m=max(c.lookahead_m, 2 * res),
@@ -263,6 +266,18 @@ def _motion_model(spec: ScenarioSpec) -> MotionModel:
     if m.model == "constant-velocity":
         return ConstantVelocityMotion(m.vx_mps, m.vy_mps, m.sigma_m)
     return RandomWalkMotion(m.speed_sigma_mps)
+
+
+def _duplicated(keys: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Mask of the entries that repeat an earlier entry of ``keys``.
+
+    >>> _duplicated(np.array([3, 1, 3, 3])).tolist()
+    [False, False, True, True]
+    """
+    _, first = np.unique(keys, return_index=True)
+    dup = np.ones(len(keys), dtype=bool)
+    dup[first] = False
+    return dup
 
 
 # ============================================================================ simulator
@@ -372,7 +387,9 @@ class Simulator:
         self.end_reason: str | None = None
         self._entropy_curve: list[tuple[float, float]] = []
         self._coverage_curve: list[tuple[float, float]] = []
-        self._curve_every = max(1, round(spec.max_time_s / spec.dt_s / 2000))
+        # about two curve points per simulated second, at most ~1000 per episode
+        self._curve_every = max(1, round(0.5 / spec.dt_s),
+                                math.ceil(spec.max_time_s / spec.dt_s / 1000))
         self._h_times: list[float] = []
         self._h_poses: list[NDArray[np.float64]] = []
         self._h_target: list[NDArray[np.float64]] = []
@@ -419,8 +436,13 @@ class Simulator:
         return self._clearance
 
     # ------------------------------------------------------------------ one step
-    def step(self) -> StepInfo:
-        """Advance ``dt_s``: control, move target, sense, fuse, detect, replan."""
+    def step(self, *, replan: bool = True) -> StepInfo:
+        """Advance ``dt_s``: control, move target, sense, fuse, detect, replan.
+
+        Args:
+            replan: with False the team keeps its current paths whatever happens (for
+                benchmarks of the per-step cost and for debugging).
+        """
         if self.done:
             raise RuntimeError("the episode is over; call reset()")
         spec = self.spec
@@ -458,7 +480,7 @@ class Simulator:
         elif self.time_s >= spec.max_time_s - 1e-9:
             self.end_reason = "max-time"
         replanned = False
-        if not self.done:
+        if replan and not self.done:
             if self._dirty:
                 reasons.extend(f"{r.name}:blocked" for r in self.robots if self._path_blocked(r))
             if self.time_s - self._last_plan_time >= spec.replan_period_s - 1e-9:
@@ -483,49 +505,62 @@ class Simulator:
 
     # ------------------------------------------------------------------ pieces
     def _blocked_true(self, x_m: float, y_m: float) -> bool:
-        frame = self.spec.true_map.frame
-        cells, inside = frame.world_to_cell_masked(np.array([[x_m, y_m]]))
-        return (not bool(inside[0])) or bool(self._true_blocking[cells[0, 0], cells[0, 1]])
+        """True when the point is off the map or in an occupied cell of the TRUE map."""
+        f = self.spec.true_map.frame
+        # the frame's half-open floor rule, inlined: this runs for every robot every step
+        c = math.floor((x_m - f.origin_x_m) / f.resolution_m)
+        r = math.floor((y_m - f.origin_y_m) / f.resolution_m)
+        if not (0 <= r < f.rows and 0 <= c < f.cols):
+            return True
+        return bool(self._true_blocking[r, c])
 
     def _sense_and_fuse(self) -> None:
         spec = self.spec
         frame = spec.true_map.frame
         targets = self._target.xy.reshape(1, 2)
-        t_cell, t_inside = frame.world_to_cell_masked(targets)
         obs: list[Observation] = []
-        in_view = False
         detected = False
-        new_obstacle = False
         for robot in self.robots:
             o = robot.sensor.sense(self._true_blocking, frame, robot.state.x_m, robot.state.y_m,
                                    targets, robot.rng, agent=robot.name)
             obs.append(o)
-            self.grid_map.update(o.cells, o.occupied)
-            rows, cols = o.cells[:, 0], o.cells[:, 1]
-            occ_cells = o.cells[o.occupied]
-            if len(occ_cells) and not self._obstacles[occ_cells[:, 0], occ_cells[:, 1]].all():
-                self._obstacles[occ_cells[:, 0], occ_cells[:, 1]] = True
-                new_obstacle = True
-            fresh = ~self._seen[rows, cols]
-            if fresh.any():
-                fr, fc = rows[fresh], cols[fresh]
-                self._seen[fr, fc] = True
-                self._covered += int(self._region_free[fr, fc].sum())
-            if t_inside[0] and bool(np.any((rows == t_cell[0, 0]) & (cols == t_cell[0, 1]))):
-                in_view = True
             if o.detected:
                 if o.false_alarm:
                     self.false_alarms += 1
                 else:
                     detected = True
         self.last_observations = tuple(obs)
+        # One fused update of everything the team saw this step (each robot's scan counts).
+        cells = np.concatenate([o.cells for o in obs])
+        occupied = np.concatenate([o.occupied for o in obs])
+        self.grid_map.update(cells, occupied)
+        rows, cols = cells[:, 0], cells[:, 1]
+        occ_cells = cells[occupied]
+        new_cells = occ_cells[~self._obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
+        new_obstacle = bool(len(new_cells))
+        if new_obstacle:
+            self._obstacles[new_cells[:, 0], new_cells[:, 1]] = True
+        fresh = ~self._seen[rows, cols]
+        if fresh.any():
+            fr, fc = rows[fresh], cols[fresh]
+            before = int(self._region_free[fr, fc].sum())
+            self._seen[fr, fc] = True
+            # a cell seen by two robots at once is listed twice: count it once
+            self._covered += before - int(np.count_nonzero(
+                self._region_free[fr, fc] & _duplicated(fr * frame.cols + fc)))
+        t_cell, t_inside = frame.world_to_cell_masked(targets)
+        in_view = bool(t_inside[0]) and bool(np.any((rows == t_cell[0, 0]) &
+                                                    (cols == t_cell[0, 1])))
         if spec.mode == "continuous" and spec.decay_half_life_s is not None and self.steps > 0:
             self.grid_map.decay(spec.dt_s, spec.decay_half_life_s)
         if self.steps > 0 and not self._skip_predict:
             self.belief.predict(spec.dt_s, self._motion, self._obstacles)
         self.belief.update(obs, self._obstacles)
         if new_obstacle:
-            self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
+            if len(new_cells) > 0.02 * frame.size:
+                self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
+            else:
+                self._clearance = self._clearance.with_obstacles(new_cells)
             self._dirty = True
         if in_view:
             self._in_view_steps += 1
@@ -556,14 +591,38 @@ class Simulator:
         # one that comes much closer cuts the path.
         return bool(np.any(clear < 0.5 * robot.spec.radius_m))
 
+    def planning_view(self) -> PlanningView:
+        """What the team knows now, as the planner's input."""
+        return PlanningView.from_maps(self.grid_map, self.belief)
+
+    def robot_states(self) -> list[RobotState]:
+        """The robots' poses as the planner sees them (rank order)."""
+        return [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad)
+                for r in self.robots]
+
+    def replan(self, reason: str = "external") -> TeamPlan:
+        """Replan the team now (outside the automatic triggers) and return the plan."""
+        self._replan((reason,))
+        assert self.last_plan is not None
+        return self.last_plan
+
+    def apply_plan(self, plan: TeamPlan, *, reason: str = "external") -> None:
+        """Make the robots follow ``plan`` (e.g. one received from a remote search server).
+
+        Robots missing from the plan keep their current path.
+        """
+        self._apply(plan, (reason,), 0.0)
+
     def _replan(self, reasons: tuple[str, ...]) -> None:
-        view = PlanningView.from_maps(self.grid_map, self.belief)
-        states = [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad)
-                  for r in self.robots]
+        view = self.planning_view()
+        states = self.robot_states()
         t0 = time.perf_counter()
         plan: TeamPlan = self.planner.plan(view, states, self._planner_rng)
         ms = (time.perf_counter() - t0) * 1000.0
         self._plan_ms.append(ms)
+        self._apply(plan, reasons, ms)
+
+    def _apply(self, plan: TeamPlan, reasons: tuple[str, ...], ms: float) -> None:
         self._last_plan_time = self.time_s
         self.last_plan = plan
         any_ok = False

@@ -1,0 +1,257 @@
+"""Simulator benchmark: per-step cost, its growth, episodes/s, and the paper's search-time claim.
+
+Run: ``.venv/bin/python benchmarks/bench_sim.py [--quick] [--write] [--sections a,b,c,d]``.
+
+(a) One simulation step — sense + fuse + control, NO replanning — for 10 robots on a
+    200 × 200 map (20 m × 20 m at 0.1 m, rectangular obstacles), every robot driving (a robot
+    that reaches its goal is given a new path between timed steps, untimed). Target ≤ 5 ms.
+    With the split into the per-robot pieces (ray sensor, DWA) and the team fusion.
+(b) Growth: the same step for 1, 3, 10, 20 robots on 200 × 200 and for 10 robots on
+    100 × 100, 200 × 200, 400 × 400 maps (side by side in one run, as ratios to the base).
+(c) Episodes/s of the paper's scenarios with the hierarchical planner, one process.
+(d) Search time on the 13 m scenario with 1, 2 and 3 robots, paired seeds (the same seed gives
+    the same target; robots added in rank order): does adding a second robot more than halve
+    the time to find, as the paper claims?
+
+``--write`` stores the markdown in ``benchmarks/results/sim.md`` (temp file + rename).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+from scipy import stats
+
+from teamsearch.sim import ScenarioSpec, Simulator, get_scenario, run_episode, scenario_from_dict
+from teamsearch.sim.simulator import Robot
+
+REPO = Path(__file__).resolve().parents[1]
+RESULTS = REPO / "benchmarks" / "results" / "sim.md"
+STEP_TARGET_MS = 5.0
+
+
+def machine_lines() -> list[str]:
+    """Platform, CPU model, core count and library versions."""
+    cpu = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return [
+        f"- platform: {platform.platform()}",
+        f"- CPU: {cpu}, {os.cpu_count()} cores (load average at start {load:.1f})",
+        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
+    ]
+
+
+def square_world(side_cells: int, robots: int, resolution_m: float = 0.1) -> ScenarioSpec:
+    """A side × side world with a regular pattern of rectangular obstacles."""
+    side = side_cells * resolution_m
+    obstacles = []
+    step = side / 4
+    for i in range(4):
+        for j in range(4):
+            x, y = (i + 0.35) * step, (j + 0.35) * step
+            obstacles.append({"x_min_m": x, "y_min_m": y, "x_max_m": x + 0.3 * step,
+                              "y_max_m": y + 0.2 * step})
+    return scenario_from_dict({
+        "id": f"bench-{side_cells}-{robots}r",
+        "world": {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": side,
+                               "y_max_m": side}, "obstacles": obstacles},
+        "resolution_m": resolution_m, "agents_count": robots, "max_time_s": 1e5,
+        "agent_defaults": {"detection_probability": 0.01},
+        "dt_s": 0.1, "replan_period_s": 1e5,
+    }, source="bench")
+
+
+def step_cost_ms(spec: ScenarioSpec, steps: int, planner: str = "nearest-frontier") -> float:
+    """Median wall time of ``Simulator.step(replan=False)`` with every robot driving."""
+    sim = Simulator(spec, planner, 0)
+    times: list[float] = []
+    for k in range(steps + 10):
+        if sim.done:
+            sim.reset(seed=sim.seed + 1)  # untimed: the target was found, start another
+        if any(_idle(r) for r in sim.robots):
+            sim.replan("bench")  # untimed: keeps every robot driving
+        t0 = time.perf_counter()
+        sim.step(replan=False)
+        if k >= 10:  # warm-up: JIT and caches
+            times.append(time.perf_counter() - t0)
+    return 1000.0 * statistics.median(times)
+
+
+def _idle(robot: Robot) -> bool:
+    mode = getattr(robot.controller, "mode", "track")
+    return mode in ("idle", "arrived")
+
+
+def piece_costs_ms(spec: ScenarioSpec, reps: int) -> dict[str, float]:
+    """Median per-call cost of the pieces of one step, for the robots of ``spec``."""
+    from teamsearch.control.dwa import ClearanceField
+
+    sim = Simulator(spec, "nearest-frontier", 0)
+    for _ in range(20):
+        if not sim.done:
+            sim.step(replan=False)
+    frame = spec.true_map.frame
+    xy = np.array([[r.state.x_m, r.state.y_m] for r in sim.robots])
+    out: dict[str, list[float]] = {"sense (per robot)": [], "DWA (per robot)": [],
+                                   "grid + belief fusion (team)": [],
+                                   "clearance field rebuild": []}
+    blocking = ~spec.true_map.passable()
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        obs = [rb.sensor.sense(blocking, frame, rb.state.x_m, rb.state.y_m, [[0.5, 0.5]],
+                               rb.rng, agent=rb.name) for rb in sim.robots]
+        out["sense (per robot)"].append((time.perf_counter() - t0) / len(sim.robots))
+        t0 = time.perf_counter()
+        for i, rb in enumerate(sim.robots):
+            rb.controller.command(rb.state, sim.clearance, np.delete(xy, i, axis=0))
+        out["DWA (per robot)"].append((time.perf_counter() - t0) / len(sim.robots))
+        t0 = time.perf_counter()
+        sim.grid_map.update(np.concatenate([o.cells for o in obs]),
+                            np.concatenate([o.occupied for o in obs]))
+        sim.belief.update(obs, sim.clearance.occupied)
+        out["grid + belief fusion (team)"].append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ClearanceField.from_occupied(frame, sim.clearance.occupied)
+        out["clearance field rebuild"].append(time.perf_counter() - t0)
+    return {k: 1000.0 * statistics.median(v) for k, v in out.items()}
+
+
+def section_step(quick: bool) -> list[str]:
+    steps = 60 if quick else 200
+    spec = square_world(200, 10)
+    ms = step_cost_ms(spec, steps)
+    pieces = piece_costs_ms(spec, 20 if quick else 60)
+    met = "met" if ms <= STEP_TARGET_MS else "NOT met"
+    lines = ["### (a) One step, 10 robots, 200 × 200 cells (sense + fuse + control, no replanning)",
+             "", f"median {ms:.2f} ms per step over {steps} steps — target ≤ {STEP_TARGET_MS} ms: "
+             f"**{met}**", "", "| piece | median ms |", "|---|---|"]
+    lines += [f"| {k} | {v:.3f} |" for k, v in pieces.items()]
+    return [*lines, ""]
+
+
+def section_growth(quick: bool) -> list[str]:
+    steps = 40 if quick else 120
+    cases = ((1, 200), (3, 200), (10, 200), (20, 200), (10, 100), (10, 400))
+    ms = {case: step_cost_ms(square_world(case[1], case[0]), steps) for case in cases}
+    base = ms[(10, 200)]
+    lines = ["### (b) How the step cost grows (ratio to 10 robots on 200 × 200)", "",
+             "| robots | map cells | ms/step | ratio |", "|---|---|---|---|"]
+    lines += [f"| {r} | {side} × {side} | {t:.2f} | {t / base:.2f} |"
+              for (r, side), t in ms.items()]
+    return [*lines, ""]
+
+
+def section_episodes(quick: bool) -> list[str]:
+    plan = [("paper-13m-1r-v1", 5), ("paper-13m-2r-v1", 5), ("paper-13m-3r-v1", 5),
+            ("paper-25m-5r-v1", 3), ("paper-35m-10r-v1", 2), ("apartment-2r-v1", 3)]
+    if quick:
+        plan = [(s, 1) for s, _ in plan]
+    lines = ["### (c) Episodes per second, hierarchical planner, one process", "",
+             "| scenario | episodes | found | mean sim time s | mean wall s | episodes/s "
+             "| median plan ms |", "|---|---|---|---|---|---|---|"]
+    for sid, n in plan:
+        spec = get_scenario(sid)
+        t0 = time.perf_counter()
+        res = [run_episode(spec, "hierarchical", seed) for seed in range(n)]
+        wall = time.perf_counter() - t0
+        plan_ms = np.concatenate([r.plan_ms for r in res])
+        lines.append(
+            f"| {sid} | {n} | {sum(r.found for r in res)}/{n} | "
+            f"{np.mean([r.sim_time_s for r in res]):.1f} | {wall / n:.2f} | {n / wall:.2f} | "
+            f"{np.median(plan_ms):.1f} |")
+    return [*lines, ""]
+
+
+def _ci(values: list[float]) -> tuple[float, float, float]:
+    a = np.asarray(values, dtype=float)
+    mean = float(a.mean())
+    if len(a) < 2:
+        return mean, float("nan"), float("nan")
+    half = float(stats.t.ppf(0.975, len(a) - 1) * a.std(ddof=1) / math.sqrt(len(a)))
+    return mean, mean - half, mean + half
+
+
+def section_search_time(quick: bool) -> list[str]:
+    seeds = 5 if quick else 20
+    results: dict[int, list[Any]] = {}
+    for n in (1, 2, 3):
+        spec = get_scenario(f"paper-13m-{n}r-v1")
+        results[n] = [run_episode(spec, "hierarchical", s) for s in range(seeds)]
+    max_t = {n: get_scenario(f"paper-13m-{n}r-v1").max_time_s for n in (1, 2, 3)}
+    lines = [f"### (d) Search time on the 13 m scenario, 1 vs 2 vs 3 robots ({seeds} paired "
+             "seeds, hierarchical)", "",
+             "Unfound episodes count at the time limit (a lower bound on their time).", "",
+             "| robots | found | mean time to find s [95% CI] | median s | mean T95 s "
+             "| coverage efficiency |", "|---|---|---|---|---|---|"]
+    times: dict[int, list[float]] = {}
+    for n, res in results.items():
+        t = [r.time_to_find_s if r.found else max_t[n] for r in res]
+        times[n] = t
+        m, lo, hi = _ci(t)
+        t95 = [r.time_to_95_coverage_s for r in res if r.time_to_95_coverage_s is not None]
+        eff = [r.coverage_efficiency for r in res if r.coverage_efficiency is not None]
+        lines.append(
+            f"| {n} | {sum(r.found for r in res)}/{len(res)} | {m:.1f} [{lo:.1f}, {hi:.1f}] | "
+            f"{statistics.median(t):.1f} | {np.mean(t95) if t95 else float('nan'):.1f} | "
+            f"{np.mean(eff) if eff else float('nan'):.2f} |")
+    r12 = np.mean(times[1]) / np.mean(times[2])
+    r23 = np.mean(times[2]) / np.mean(times[3])
+    paired = np.array(times[1]) / np.maximum(np.array(times[2]), 1e-9)
+    halved = int(np.sum(paired > 2.0))
+    verdict = "holds" if r12 > 2.0 else "does NOT hold"
+    lines += ["", f"- mean T(1) / T(2) = **{r12:.2f}**; mean T(2) / T(3) = {r23:.2f}",
+              f"- per seed, the second robot more than halved the time in {halved}/{seeds} "
+              "episodes",
+              f"- the paper's claim (\"adding an agent reduces the time by more than half\") "
+              f"**{verdict}** here for 1 → 2 robots", ""]
+    return lines
+
+
+SECTIONS: dict[str, Callable[[bool], list[str]]] = {
+    "a": section_step, "b": section_growth, "c": section_episodes, "d": section_search_time,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer steps and episodes")
+    ap.add_argument("--write", action="store_true", help=f"write {RESULTS}")
+    ap.add_argument("--sections", default="a,b,c,d", help="comma-separated subset of a,b,c,d")
+    args = ap.parse_args(argv)
+    out = ["## Simulator (helper \"sim\")", "", *machine_lines(), ""]
+    for key in args.sections.split(","):
+        t0 = time.perf_counter()
+        out += SECTIONS[key.strip()](args.quick)
+        print(f"[section {key} took {time.perf_counter() - t0:.0f} s]", file=sys.stderr)
+    text = "\n".join(out) + "\n"
+    print(text)
+    if args.write:
+        RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=RESULTS.parent, prefix=".sim-", suffix=".md")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, RESULTS)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
