@@ -199,3 +199,29 @@ def test_deterministic_and_inputs_untouched() -> None:
     assert np.array_equal(view.entropy_bits, before)
     with pytest.raises(ValueError):
         a.plans[0].waypoints_xy[0, 0] = 1.0
+
+
+def test_coarse_search_grid_gives_collision_free_paths_on_the_fine_map() -> None:
+    g = np.random.default_rng(5)
+    occ = np.full((41, 43), -1, dtype=np.int8)
+    occ[5:30, 5:30] = 0
+    for _ in range(6):  # known rectangular obstacles inside the explored part
+        r, c = g.integers(8, 26, 2)
+        occ[r : r + 3, c : c + 2] = 100
+    occ[10:14, 10:14] = 0  # keep the robots' start blocks free
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.25, 41, 43), occ)
+    robots = [_robot("a", 1, 2.9, 2.9, radius=0.1), _robot("b", 2, 3.1, 3.2, fov=0.5)]
+    cfg = PlannerConfig(search_downsample=3, horizon_s=8.0)
+    plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
+    claimed = np.zeros(view.frame.shape, dtype=bool)
+    for robot, p in zip(robots, plan.plans, strict=True):
+        assert p.ok, p.reason
+        assert _collision_free(view, p.waypoints_xy)
+        c = p.chosen_candidate
+        assert c is not None and c.path.length > 0
+        goal_xy = view.frame.cell_to_world([c.goal_cell])[0]
+        np.testing.assert_allclose(p.waypoints_xy[-1], goal_xy)  # ends on the fine goal
+        h = int(robot.spec.fov_half_width_m / 0.25 + 1e-9)
+        assert p.information_gain_bits == pytest.approx(
+            information_gain(c.sample_cells, h, view.entropy_bits, claimed))
+        claimed |= fov_mask(c.sample_cells, h, view.frame.shape)

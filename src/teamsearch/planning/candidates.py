@@ -21,6 +21,7 @@ the full-resolution value grid.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -258,11 +259,12 @@ class PlanContext:
         self._frontiers: dict[tuple[int, float], tuple[FrontierCluster, ...]] = {}
         self._local_goals: dict[tuple[int, float], NDArray[np.int64]] = {}
         self.decomposition: Decomposition = vertical_cell_decomposition(
-            view.known.unknown_mask, passable=self.grid(0.0).enterable_fine
+            view.known.unknown_mask,
+            passable=view.known.passable(unknown_is_free=math.isfinite(config.unknown_cost)),
         )
         self.global_goals = self.decomposition.waypoints()
-        self.any_frontier = bool(
-            np.any(frontier_mask(view.known, adjacency=config.frontier_adjacency)))
+        self.frontier = frontier_mask(view.known, adjacency=config.frontier_adjacency)
+        self.any_frontier = bool(self.frontier.any())
 
     def frontier_tile_cells(self, robot: RobotState) -> int:
         """Frontier split tile, cells: ``frontier_tile_m``, else the robot's FOV side."""
@@ -279,6 +281,7 @@ class PlanContext:
             self._frontiers[key] = frontier_clusters(
                 self.view.known, cfg.min_frontier_cells, adjacency=cfg.frontier_adjacency,
                 passable=self.grid(key[1]).enterable_fine, tile_cells=key[0],
+                frontier=self.frontier,
             )
         return self._frontiers[key]
 

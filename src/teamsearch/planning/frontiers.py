@@ -63,6 +63,7 @@ def frontier_clusters(
     adjacency: int = 8,
     passable: NDArray[np.bool_] | None = None,
     tile_cells: int | None = None,
+    frontier: NDArray[np.bool_] | None = None,
 ) -> tuple[FrontierCluster, ...]:
     """Cluster the frontier of ``known`` into goals.
 
@@ -74,6 +75,7 @@ def frontier_clusters(
             default: every frontier cell. Clusters with no passable cell are dropped.
         tile_cells: split every kept cluster by a grid of square tiles of this side (cells),
             so that one long frontier (the rim of a room) offers several goals; None: no split.
+        frontier: the :func:`frontier_mask` of ``known`` if already computed (not checked).
 
     Returns:
         Clusters ordered by their first cell in row-major order (tiles: by cluster, then tile).
@@ -85,7 +87,7 @@ def frontier_clusters(
     """
     if min_cells < 1:
         raise ValueError(f"min_cells must be ≥ 1, got {min_cells!r}")
-    front = frontier_mask(known, adjacency=adjacency)
+    front = frontier_mask(known, adjacency=adjacency) if frontier is None else frontier
     labels, n = ndimage.label(front, structure=_EIGHT)
     if n == 0:
         return ()

@@ -189,16 +189,21 @@ class PlanningView:
         return cls(frame, known, np.asarray(ent, dtype=np.float64), tp)
 
     @classmethod
-    def from_maps(cls, grid_map: Any, belief: Any | None = None) -> PlanningView:
+    def from_maps(
+        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False
+    ) -> PlanningView:
         """Build the view from an ``OccupancyGridMap`` and optionally a ``TargetBelief``.
 
         Args:
-            grid_map: anything with ``.frame``, ``.to_occupancy_map() -> OccupancyMap`` and
+            grid_map: anything with ``.to_occupancy_map() -> OccupancyMap`` and
                 ``.entropy_bits() -> float grid`` (``teamsearch.maps.logodds.OccupancyGridMap``).
             belief: anything with ``.probabilities`` on the same frame (``TargetBelief``).
+            known_as_zero: give known cells 0 bits (the paper's ternary entropy map).
         """
         known = grid_map.to_occupancy_map()
-        ent = np.asarray(grid_map.entropy_bits(), dtype=np.float64)
+        raw = grid_map.entropy_bits(known_as_zero=True) if known_as_zero else (
+            grid_map.entropy_bits())
+        ent = np.asarray(raw, dtype=np.float64)
         tp = None if belief is None else np.asarray(belief.probabilities, dtype=np.float64)
         return cls(known.frame, known, ent, tp)
 
@@ -262,7 +267,7 @@ class PlannerConfig:
     max_local_candidates: int = 16
     max_search_cells: int = 65_536
     search_downsample: int | None = None
-    search_radius_factor: float = 2.0
+    search_radius_factor: float = 1.5
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -361,9 +366,10 @@ class Candidate:
         For planners that pass read-only arrays they own (the batch kernels); anything else
         should call the normal constructor.
         """
+        if len(values) != len(_CANDIDATE_FIELDS):
+            raise TypeError(f"Candidate.trusted takes {len(_CANDIDATE_FIELDS)} values")
         obj = object.__new__(cls)
-        for name, v in zip(_CANDIDATE_FIELDS, values, strict=True):
-            object.__setattr__(obj, name, v)
+        obj.__dict__.update(zip(_CANDIDATE_FIELDS, values))  # bypasses the frozen __setattr__
         return obj
 
     @property
