@@ -211,6 +211,7 @@ def search(
     mark: NDArray[np.int32],
     goal_mark: NDArray[np.int32],
     gen: int,
+    order: NDArray[np.int32],
 ) -> int:
     """A* (``goal ≥ 0``) or Dijkstra (``goal < 0``) from ``start`` over flat grids.
 
@@ -238,9 +239,11 @@ def search(
         goal_mark: workspace for ``goals`` (``== gen``: a goal not yet settled); may be empty
             when ``goals`` is.
         gen: this search's generation, ≥ 1.
+        order: workspace; its first entries receive the closed cells in the order settled.
 
     Returns:
-        The number of closed (settled) cells. Their distances and parents are final.
+        The number ``K`` of closed (settled) cells, ``order[:K]``. Their distances and parents
+        are final.
     """
     open_ = 2 * gen
     closed = open_ + 1
@@ -283,6 +286,7 @@ def search(
         if gu > max_cost:
             break
         mark[u] = closed
+        order[n_closed] = u
         n_closed += 1
         if astar:
             if u == goal:
@@ -318,34 +322,6 @@ def search(
 
 
 @njit(cache=True)
-def trace(
-    parent: NDArray[np.signedinteger[Any]], cols: int, start: int, goal: int
-) -> tuple[NDArray[np.int64], int]:
-    """Cells ``(N, 2)`` of ``(row, col)`` from ``start`` to a settled ``goal`` and the number of
-    diagonal steps among them, following ``parent`` pointers."""
-    count = 1
-    v = goal
-    while v != start:
-        v = parent[v]
-        count += 1
-    cells = np.empty((count, 2), dtype=np.int64)
-    diagonal = 0
-    v = goal
-    i = count - 1
-    while True:
-        cells[i, 0] = v // cols
-        cells[i, 1] = v % cols
-        if v == start:
-            break
-        p = parent[v]
-        if (v // cols != p // cols) and (v % cols != p % cols):
-            diagonal += 1
-        v = p
-        i -= 1
-    return cells, diagonal
-
-
-@njit(cache=True)
 def escape_region(
     passable: NDArray[np.bool_],
     finite: NDArray[np.bool_],
@@ -369,6 +345,7 @@ def escape_region(
     g = np.empty(n, dtype=np.float64)
     parent = np.empty(n, dtype=np.int32)
     mark = np.zeros(n, dtype=np.int32)
+    order = np.empty(n, dtype=np.int32)
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
     # Widen the band search geometrically until an exit is found or the band is exhausted.
@@ -377,7 +354,7 @@ def escape_region(
     while True:
         gen += 1
         search(band, np.empty(0), False, rows, cols, start, -1, empty, bound, g, parent, mark,
-               empty.astype(np.int32), gen)
+               empty.astype(np.int32), gen, order)
         settled = np.flatnonzero(mark == 2 * gen + 1)
         d_exit = np.inf
         for i in range(settled.size):
@@ -641,6 +618,7 @@ def dijkstra_buckets(
     mark: NDArray[np.int32],
     goal_mark: NDArray[np.int32],
     gen: int,
+    order: NDArray[np.int32],
 ) -> int:
     """Dijkstra with a bucket queue of unit width (Dial 1969; Dinitz 1978): exact because every
     step weighs ≥ 1.
@@ -693,6 +671,7 @@ def dijkstra_buckets(
             if gu > max_cost:
                 continue
             mark[u] = closed
+            order[n_closed] = u
             n_closed += 1
             if remaining > 0 and goal_mark[u] == gen:
                 goal_mark[u] = gen - 1
@@ -724,3 +703,47 @@ def dijkstra_buckets(
                 pending += 1
         b += 1
     return n_closed
+
+
+@njit(cache=True, inline="always")
+def _parent_of(parents: NDArray[np.signedinteger[Any]], keys: NDArray[np.int64], v: int) -> int:
+    if keys.size == 0:
+        return int(parents[v])
+    return int(parents[np.searchsorted(keys, v)])
+
+
+@njit(cache=True)
+def trace(
+    parents: NDArray[np.signedinteger[Any]],
+    keys: NDArray[np.int64],
+    cols: int,
+    start: int,
+    goal: int,
+) -> tuple[NDArray[np.int64], int]:
+    """Cells ``(N, 2)`` of ``(row, col)`` from ``start`` to a settled ``goal`` and the number of
+    diagonal steps among them, following parent pointers.
+
+    ``keys`` empty: ``parents`` is a flat grid (``parents[v]`` the parent of ``v``). Otherwise a
+    compact tree: ``keys`` the sorted flat indices of the settled cells and ``parents[i]`` the
+    parent of ``keys[i]``.
+    """
+    count = 1
+    v = goal
+    while v != start:
+        v = _parent_of(parents, keys, v)
+        count += 1
+    cells = np.empty((count, 2), dtype=np.int64)
+    diagonal = 0
+    v = goal
+    i = count - 1
+    while True:
+        cells[i, 0] = v // cols
+        cells[i, 1] = v % cols
+        if v == start:
+            break
+        p = _parent_of(parents, keys, v)
+        if (v // cols != p // cols) and (v % cols != p % cols):
+            diagonal += 1
+        v = p
+        i -= 1
+    return cells, diagonal

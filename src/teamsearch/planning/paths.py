@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -176,41 +177,86 @@ class GridPath:
         return frame.cell_to_world(self.cells)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SearchTree:
     """The result of one Dijkstra search from a start: distances and the shortest-path tree.
 
+    Stored compactly (the ``K`` settled cells only), so a search that stopped early costs
+    ``O(K)``, not ``O(rows · cols)``; the full grids :attr:`distance` and :attr:`parent` are
+    built on first access. Prefer :meth:`distance_at`, :meth:`path_to` and :meth:`paths_to`.
+
     Attributes:
         start: ``(row, col)`` of the search's start.
-        distance: ``(rows, cols)`` float grid of the cost of the shortest path from the start
-            (the length in cells when no cost grid was given); ``inf`` where the search did not
-            settle the cell (unreachable, or beyond ``max_length``, or not needed once all goals
-            were settled). Read-only.
-        parent: ``(rows, cols)`` int64 grid of the flat index ``row * cols + col`` of each
-            settled cell's predecessor (the start is its own); -1 where not settled. Read-only.
+        shape: ``(rows, cols)`` of the searched grid.
+        settled: ``(K,)`` int64 flat indices ``row * cols + col`` of the settled cells, in the
+            order they were settled (non-decreasing distance). Read-only.
+        settled_distance: ``(K,)`` their shortest-path costs (lengths in cells without a cost
+            grid). Read-only.
+        settled_parent: ``(K,)`` int64 flat index of each one's predecessor (the start is its
+            own). Read-only.
 
     >>> free = np.ones((3, 4), dtype=bool)
     >>> tree = shortest_path_tree(free, (0, 0))
-    >>> round(float(tree.distance[2, 3]), 6)
-    3.828427
+    >>> round(float(tree.distance[2, 3]), 6), tree.distance_at([[2, 3]]).round(6).tolist()
+    (3.828427, [3.828427])
     >>> path = tree.path_to((2, 3))
     >>> path.start, path.goal, len(path), round(path.length, 6)
     ((0, 0), (2, 3), 4, 3.828427)
     """
 
     start: tuple[int, int]
-    distance: NDArray[np.float64]
-    parent: NDArray[np.int64]
+    shape: tuple[int, int]
+    settled: NDArray[np.int64]
+    settled_distance: NDArray[np.float64]
+    settled_parent: NDArray[np.int64]
 
-    @property
-    def shape(self) -> tuple[int, int]:
-        """``(rows, cols)`` of the searched grid."""
-        return (int(self.distance.shape[0]), int(self.distance.shape[1]))
+    @cached_property
+    def _sorted(self) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.int64]]:
+        """Settled cells sorted by flat index, with their distances and parents."""
+        by_cell = np.argsort(self.settled, kind="stable")
+        return self.settled[by_cell], self.settled_distance[by_cell], self.settled_parent[by_cell]
+
+    @cached_property
+    def distance(self) -> NDArray[np.float64]:
+        """``(rows, cols)`` float grid of the shortest-path costs; ``inf`` where the search did not
+        settle the cell (unreachable, beyond ``max_length``, or not needed once all goals were
+        settled). Read-only; built on first access."""
+        d = np.full(self.shape[0] * self.shape[1], np.inf)
+        d[self.settled] = self.settled_distance
+        d = d.reshape(self.shape)
+        _readonly(d)
+        return d
+
+    @cached_property
+    def parent(self) -> NDArray[np.int64]:
+        """``(rows, cols)`` int64 grid of each settled cell's predecessor (flat index; the start
+        is its own); -1 where not settled. Read-only; built on first access."""
+        p = np.full(self.shape[0] * self.shape[1], -1, dtype=np.int64)
+        p[self.settled] = self.settled_parent
+        p = p.reshape(self.shape)
+        _readonly(p)
+        return p
 
     @property
     def reached_mask(self) -> NDArray[np.bool_]:
         """Cells with a known shortest path (finite :attr:`distance`)."""
-        return np.isfinite(self.distance)
+        m = np.zeros(self.shape[0] * self.shape[1], dtype=bool)
+        m[self.settled] = True
+        return m.reshape(self.shape)
+
+    def distance_at(self, cells: ArrayLike) -> NDArray[np.float64]:
+        """Distances ``(G,)`` of ``(G, 2)`` cells (``inf`` where not settled), in ``O(G log K)``.
+
+        Raises:
+            OutOfBoundsError: a cell is off the grid.
+        """
+        c = _cells(cells, self.shape, "cells")
+        keys, dist, _ = self._sorted
+        flat = c[:, 0] * self.shape[1] + c[:, 1]
+        if keys.size == 0:
+            return np.full(flat.size, np.inf)
+        i = np.minimum(np.searchsorted(keys, flat), keys.size - 1)
+        return np.where(keys[i] == flat, dist[i], np.inf)
 
     def path_to(self, cell: ArrayLike) -> GridPath | None:
         """The shortest path from :attr:`start` to ``cell``, or ``None`` if it was not settled.
@@ -219,12 +265,13 @@ class SearchTree:
             OutOfBoundsError: ``cell`` is off the grid.
         """
         r, c = _cell(cell, self.shape, "cell")
-        d = float(self.distance[r, c])
+        d = float(self.distance_at([[r, c]])[0])
         if not math.isfinite(d):
             return None
         cols = self.shape[1]
+        keys, _, parents = self._sorted
         start = self.start[0] * cols + self.start[1]
-        return _path(self.parent.reshape(-1), cols, start, r * cols + c, d)
+        return _path(parents, keys, cols, start, r * cols + c, d)
 
     def paths_to(self, cells: ArrayLike) -> tuple[GridPath | None, ...]:
         """:meth:`path_to` for each cell of ``(G, 2)`` cells."""
@@ -284,10 +331,12 @@ def shortest_path(
         return None
     ws = _WORKSPACE
     if grid.use_cost:
-        closed = grid.run(goal_flat, _NO_GOALS, math.inf)
-        if ws.mark[goal_flat] != closed:
+        grid.run(goal_flat, _NO_GOALS, math.inf)
+        if ws.mark[goal_flat] != 2 * ws.gen + 1:
             return None
-        return _path(ws.parent, grid.cols, grid.start_flat, goal_flat, float(ws.g[goal_flat]))
+        return _path(
+            ws.parent, _NO_GOALS, grid.cols, grid.start_flat, goal_flat, float(ws.g[goal_flat])
+        )
     # Unit costs: jump point search, the same optimal lengths with far fewer heap operations.
     gen = ws.next_generation(grid.rows * grid.cols, False)
     _kernels.search_jps(
@@ -345,18 +394,18 @@ def shortest_path_tree(
     if math.isnan(bound) or bound < 0:
         raise ValueError(f"max_length must be >= 0, got {max_length}")
     if grid.start_flat < 0:
-        distance = np.full(grid.shape, np.inf)
-        parent = np.full(grid.shape, -1, dtype=np.int64)
+        settled = np.empty(0, dtype=np.int64)
+        distance = np.empty(0, dtype=np.float64)
+        parent = np.empty(0, dtype=np.int64)
     else:
-        closed_mark = grid.run(-1, goal_flat, bound)
+        n_closed = grid.run(-1, goal_flat, bound)
         ws = _WORKSPACE
-        n = grid.rows * grid.cols
-        closed = ws.mark[:n] == closed_mark
-        distance = np.where(closed, ws.g[:n], np.inf).reshape(grid.shape)
-        parent = np.where(closed, ws.parent[:n].astype(np.int64), -1).reshape(grid.shape)
-    _readonly(distance)
-    _readonly(parent)
-    return SearchTree(grid.start_rc, distance, parent)
+        settled = ws.order[:n_closed].astype(np.int64)
+        distance = ws.g[settled]
+        parent = ws.parent[settled].astype(np.int64)
+    for a in (settled, distance, parent):
+        _readonly(a)
+    return SearchTree(grid.start_rc, grid.shape, settled, distance, parent)
 
 
 def shortest_paths_from(
@@ -511,9 +560,14 @@ def _cells(cells: ArrayLike, shape: tuple[int, int], what: str) -> NDArray[np.in
 
 
 def _path(
-    parent: NDArray[np.signedinteger[Any]], cols: int, start: int, goal: int, cost: float
+    parents: NDArray[np.signedinteger[Any]],
+    keys: NDArray[np.int64],
+    cols: int,
+    start: int,
+    goal: int,
+    cost: float,
 ) -> GridPath:
-    cells, n_diag = _kernels.trace(parent, cols, start, goal)
+    cells, n_diag = _kernels.trace(parents, keys, cols, start, goal)
     n_steps = cells.shape[0] - 1
     return GridPath(cells, (n_steps - n_diag) + n_diag * SQRT2, cost)
 
@@ -533,6 +587,7 @@ class _Workspace(threading.local):
         self.parent = np.empty(0, dtype=np.int32)
         self.mark = np.empty(0, dtype=np.int32)
         self.goal_mark = np.empty(0, dtype=np.int32)
+        self.order = np.empty(0, dtype=np.int32)
         self.gen = 0
 
     def next_generation(self, n: int, with_goals: bool) -> int:
@@ -541,6 +596,7 @@ class _Workspace(threading.local):
             self.g = np.empty(n, dtype=np.float64)
             self.parent = np.empty(n, dtype=np.int32)
             self.mark = np.zeros(n, dtype=np.int32)
+            self.order = np.empty(n, dtype=np.int32)
             self.goal_mark = np.empty(0, dtype=np.int32)
         if with_goals and self.goal_mark.size < n:
             self.goal_mark = np.zeros(self.mark.size, dtype=np.int32)
@@ -572,21 +628,20 @@ class _Grid:
         return (self.rows, self.cols)
 
     def run(self, goal: int, goals: NDArray[np.int64], max_cost: float) -> int:
-        """Search into the thread's workspace; returns the closed mark of this generation."""
+        """Search into the thread's workspace (generation ``ws.gen``); returns the number of
+        settled cells, listed first in ``ws.order``."""
         ws = _WORKSPACE
         gen = ws.next_generation(self.rows * self.cols, goals.size > 0)
         max_step = self.max_step() if goal < 0 else math.inf
         if max_step <= _MAX_BUCKETS:
-            _kernels.dijkstra_buckets(
+            return int(_kernels.dijkstra_buckets(
                 self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
-                goals, max_cost, max_step, ws.g, ws.parent, ws.mark, ws.goal_mark, gen,
-            )
-        else:
-            _kernels.search(
-                self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
-                goal, goals, max_cost, ws.g, ws.parent, ws.mark, ws.goal_mark, gen,
-            )
-        return 2 * gen + 1
+                goals, max_cost, max_step, ws.g, ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
+            ))
+        return int(_kernels.search(
+            self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
+            goal, goals, max_cost, ws.g, ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
+        ))
 
     def max_step(self) -> float:
         """An upper bound on one step's weight: √2 × the largest multiplier of an enterable
