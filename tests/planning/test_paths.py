@@ -310,10 +310,10 @@ def test_tree_paths_and_distances_agree() -> None:
         assert_valid_path(path, grid, (0, 0), tuple(cell))
     assert not tree.parent.flags.writeable
     assert tree.parent[0, 0] == 0
-    # The compact form agrees with the grids; cells were settled by non-decreasing distance.
+    # The compact form agrees with the grids; cells were settled bucket by bucket (⌊d⌋).
     every = np.argwhere(np.ones(grid.shape, dtype=bool))
     np.testing.assert_array_equal(tree.distance_at(every), tree.distance.reshape(-1))
-    assert np.all(np.diff(tree.settled_distance) >= -1e-12)
+    assert np.all(np.diff(np.floor(tree.settled_distance)) >= 0)
     assert tree.settled.size == int(tree.reached_mask.sum())
     np.testing.assert_array_equal(tree.reached_mask, np.isfinite(tree.distance))
 

@@ -189,7 +189,8 @@ class SearchTree:
         start: ``(row, col)`` of the search's start.
         shape: ``(rows, cols)`` of the searched grid.
         settled: ``(K,)`` int64 flat indices ``row * cols + col`` of the settled cells, in the
-            order they were settled (non-decreasing distance). Read-only.
+            order they were settled: by unit buckets of distance (``⌊d⌋`` non-decreasing; within
+            a bucket, any order). Read-only.
         settled_distance: ``(K,)`` their shortest-path costs (lengths in cells without a cost
             grid). Read-only.
         settled_parent: ``(K,)`` int64 flat index of each one's predecessor (the start is its
