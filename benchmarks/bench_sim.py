@@ -19,6 +19,7 @@ Run: ``.venv/bin/python benchmarks/bench_sim.py [--quick] [--write] [--sections 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import platform
@@ -190,15 +191,23 @@ def _ci(values: list[float]) -> tuple[float, float, float]:
     return mean, mean - half, mean + half
 
 
+PLANNER_SET: dict[str, float] = {}
+"""PlannerConfig overrides for section (d), from ``--planner-set key=value``."""
+
+
 def section_search_time(quick: bool) -> list[str]:
     seeds = 5 if quick else 20
     results: dict[int, list[Any]] = {}
+    max_t = {}
     for n in (1, 2, 3):
         spec = get_scenario(f"paper-13m-{n}r-v1")
+        if PLANNER_SET:
+            spec = spec.with_overrides(planner=dataclasses.replace(spec.planner, **PLANNER_SET))
+        max_t[n] = spec.max_time_s
         results[n] = [run_episode(spec, "hierarchical", s) for s in range(seeds)]
-    max_t = {n: get_scenario(f"paper-13m-{n}r-v1").max_time_s for n in (1, 2, 3)}
+    tuned = f", planner overrides {PLANNER_SET}" if PLANNER_SET else ", default planner config"
     lines = [f"### (d) Search time on the 13 m scenario, 1 vs 2 vs 3 robots ({seeds} paired "
-             "seeds, hierarchical)", "",
+             f"seeds, hierarchical{tuned})", "",
              "Unfound episodes count at the time limit (a lower bound on their time).", "",
              "| robots | found | mean time to find s [95% CI] | median s | mean T95 s "
              "| coverage efficiency |", "|---|---|---|---|---|---|"]
@@ -236,7 +245,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer steps and episodes")
     ap.add_argument("--write", action="store_true", help=f"write {RESULTS}")
     ap.add_argument("--sections", default="a,b,c,d", help="comma-separated subset of a,b,c,d")
+    ap.add_argument("--planner-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="PlannerConfig override for section d (repeatable)")
     args = ap.parse_args(argv)
+    for item in args.planner_set:
+        key, _, value = item.partition("=")
+        PLANNER_SET[key] = float(value)
     out = ["## Simulator (helper \"sim\")", "", *machine_lines(), ""]
     for key in args.sections.split(","):
         t0 = time.perf_counter()

@@ -185,3 +185,30 @@ def test_step_after_the_end_raises() -> None:
     assert sim.done
     with pytest.raises(RuntimeError, match="reset"):
         sim.step()
+
+
+@pytest.mark.parametrize("motion", ["constant-velocity", "random-waypoints"])
+def test_moving_targets_stay_in_free_space_and_move(motion: str) -> None:
+    spec = scenario_from_dict({
+        "world": {**ROOM, "obstacles": [{"x_min_m": 2.9, "y_min_m": 0.0, "x_max_m": 3.1,
+                                         "y_max_m": 3.0}]},
+        "resolution_m": 0.1, "mode": "continuous", "max_time_s": 30.0,
+        "agents": [{"name": "r", "start_xy_m": [0.5, 3.5], "detection_probability": 0.5}],
+        "target": {"motion": motion, "speed_mps": 0.8, "start_xy_m": [4.5, 1.0]},
+    }, source="moving.yaml")
+    res = Simulator(spec, "nearest-frontier", 5, record_history=True).run()
+    assert res.history is not None
+    path = res.history.target_xy
+    cells = spec.true_map.frame.world_to_cell(path)
+    assert spec.true_map.passable()[cells[:, 0], cells[:, 1]].all()
+    steps = np.hypot(*np.diff(path, axis=0).T)
+    assert steps.max() <= 0.8 * spec.dt_s + 1e-9  # never faster than its speed
+    assert steps.sum() > 0.5 * 0.8 * 30.0  # and it keeps moving (reflects, re-targets)
+    # it crossed the wall's x at least once: it got around it, not through it
+    assert (path[:, 0] < 2.9).any() or motion == "constant-velocity"
+
+
+def test_with_overrides_updates_the_resolved_configuration() -> None:
+    spec = get_scenario("demo-3r-v1").with_overrides(max_time_s=12.0)
+    assert spec.max_time_s == 12.0 and spec.resolved["max_time_s"] == 12.0
+    assert get_scenario("demo-3r-v1").resolved["max_time_s"] == 300.0

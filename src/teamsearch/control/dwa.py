@@ -631,6 +631,9 @@ class Controller(Protocol):
 
     The simulator calls :meth:`set_path` whenever a robot receives a new plan and
     :meth:`command` once per control period. The command must respect the robot's limits.
+    Optional extras the simulator uses when present: ``remaining_waypoints_xy`` (the path
+    still ahead, checked against newly seen obstacles to trigger a replan), ``mode`` and
+    ``recoveries`` (reported in the metrics).
     """
 
     def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:

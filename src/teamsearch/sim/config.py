@@ -345,10 +345,17 @@ class ScenarioSpec:
         return None
 
     def with_overrides(self, **changes: Any) -> ScenarioSpec:
-        """A copy with some fields replaced (e.g. ``max_time_s``); not re-validated."""
-        from dataclasses import replace
+        """A copy with some fields replaced (e.g. ``max_time_s``), the resolved configuration
+        updated to match (the new values are the caller's responsibility: not re-validated).
 
-        return replace(self, **changes)
+        Raises:
+            TypeError: a name that is not a field.
+        """
+        resolved = dict(self.resolved)
+        for key, value in changes.items():
+            if key in resolved and isinstance(value, float | int | str | bool | type(None)):
+                resolved[key] = value
+        return dataclasses.replace(self, **changes, resolved=resolved)
 
 
 # ============================================================================ geometry checks

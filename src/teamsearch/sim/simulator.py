@@ -216,7 +216,16 @@ class Robot:
 
 @dataclass(frozen=True)
 class StepInfo:
-    """What one :meth:`Simulator.step` did."""
+    """What one :meth:`Simulator.step` did.
+
+    Attributes:
+        time_s: simulated time after the step, s.
+        detected: some robot truly detected the target in this step.
+        false_alarms: false detections reported in this step.
+        collisions: moves rejected in this step (a robot would have entered a true obstacle).
+        replanned: the team was replanned at the end of this step.
+        done: the episode is over.
+    """
 
     time_s: float
     detected: bool
@@ -401,7 +410,7 @@ class Simulator:
         self._sense_and_fuse()
         self._record_step()
         self._replan(("start",))
-        return StepInfo(0.0, self.found, 0, 0, True, self.done)
+        return StepInfo(0.0, self._detect_prev, self.false_alarms, 0, True, self.done)
 
     def _planning_radius_m(self, agent: AgentSpec) -> float:
         """The footprint the planner inflates obstacles by: ``r + margin + (√2 − 1)·res/2``.
@@ -489,7 +498,7 @@ class Simulator:
                 self._replan(tuple(reasons))
                 replanned = True
         self._dirty = False
-        return StepInfo(self.time_s, self.found, self.false_alarms - false0,
+        return StepInfo(self.time_s, self._detect_prev, self.false_alarms - false0,
                         self.collisions - collisions0, replanned, self.done)
 
     def run(self, max_time_s: float | None = None) -> EpisodeResult:

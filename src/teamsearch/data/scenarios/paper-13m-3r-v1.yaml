@@ -7,6 +7,6 @@ agents_count: 3
 agent_defaults: {max_speed_mps: 1.0, fov_half_width_m: 2.0, range_m: 3.0}
 target: {motion: static}
 mode: one-time
-max_time_s: 300
+max_time_s: 400
 dt_s: 0.2
 replan_period_s: 2.0
