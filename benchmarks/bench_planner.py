@@ -182,15 +182,20 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {label} | {med * 1e3:.2f} | {p95 * 1e3:.2f} | {cpu * 1e3:.2f} "
               f"| {target * 1e3:.0f} | {ok} | {mem:.1f} |")
 
-    print("\nbaselines on case B, median time as a ratio to hierarchical (same run):")
+    print("\nbaselines on case B, CPU median as a ratio to hierarchical (same run, interleaved):")
     (view, robots), _, n = cases["B 10 robots 200x200 (0.25 m)"]
-    _, _, base = timeit(lambda: hier.plan(view, robots, rng), n)
+    names = ("hierarchical", "independent", "nearest-frontier", "coordinated-frontier",
+             "random-frontier", "lawnmower")
+    planners = {name: make_planner(name) for name in names}
+    cpu_of: dict[str, list[float]] = {name: [] for name in names}
+    for _ in range(3):  # interleave rounds so load changes hit every planner alike
+        for name, p in planners.items():
+            cpu_of[name].append(timeit(lambda p=p: p.plan(view, robots, rng), max(3, n // 3))[2])
+    base = float(np.median(cpu_of["hierarchical"]))
     print("| planner | CPU median ms | ratio |")
     print("|---|---|---|")
-    for name in ("hierarchical", "independent", "nearest-frontier", "coordinated-frontier",
-                 "random-frontier", "lawnmower"):
-        p = make_planner(name)
-        _, _, cpu = timeit(lambda p=p: p.plan(view, robots, rng), n)
+    for name in names:
+        cpu = float(np.median(cpu_of[name]))
         print(f"| {name} | {cpu * 1e3:.2f} | {cpu / base:.2f} |")
 
     print("\ngrowth with robots (200x200, 0.25 m):")

@@ -2,7 +2,22 @@
 
 The paper's planner is :class:`HierarchicalPlanner` (``make_planner("hierarchical")``); see
 :mod:`teamsearch.planning.hierarchical` for Algorithm 1 and :mod:`teamsearch.planning.types`
-for the utility U(s) = IG(s) − w_c·|s|/v_max.
+for the utility U(s) = IG(s) − w_c·|s|/v_max. A heterogeneous team on a shared map:
+
+>>> import numpy as np
+>>> from teamsearch.geometry import Frame
+>>> occ = np.full((20, 20), -1, np.int8)      # 10 m x 10 m at 0.5 m, mostly unknown
+>>> occ[:, :6] = 0                            # the explored strip on the left
+>>> occ[8:12, 3] = 100                        # a known obstacle
+>>> view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 20, 20), occ)
+>>> team = [RobotState(RobotSpec("scout", 1.5, 1.0, 3.0, 0.2, rank=1), 1.0, 1.0),
+...         RobotState(RobotSpec("mule", 0.5, 1.5, 2.0, 0.3, rank=2), 1.0, 8.0)]
+>>> plan = make_planner("hierarchical", PlannerConfig(horizon_s=6.0)).plan(
+...     view, team, np.random.default_rng(0))
+>>> for p in plan.plans:
+...     print(p.robot, p.status, np.round(p.waypoints_xy, 2).tolist(), round(p.utility, 2))
+scout ok [[1.0, 1.0], [4.75, 4.75], [6.25, 4.75]] 51.46
+mule ok [[1.0, 8.0], [2.75, 8.25]] 17.46
 """
 
 from teamsearch.planning.baselines import (
