@@ -382,10 +382,15 @@ class PlanContext:
         spec = robot.spec
         bound = (self.config.search_radius_factor * spec.max_speed_mps * self.config.horizon_s
                  / grid.frame.resolution_m)
-        tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost, max_length=bound)
-        if gs.shape[0] and not np.any(np.isfinite(tree.distance[gs[:, 0], gs[:, 1]])):
-            tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
-        return tree
+        # a goal farther than the bound in a straight line cannot be settled within it: leave
+        # it out, so that the search stops as soon as every goal in range is settled
+        near = np.hypot(gs[:, 0] - start[0], gs[:, 1] - start[1]) <= bound
+        if np.any(near):
+            tree = shortest_path_tree(passable, start, goals=gs[near], cost=grid.cost,
+                                      max_length=bound)
+            if np.any(np.isfinite(tree.distance[gs[:, 0], gs[:, 1]])):
+                return tree
+        return shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
 
     def geometry(self, robot: RobotState, goals: NDArray[np.int64]) -> PathBatch:
         """Search, then trace, re-parameterise and locate the samples of every goal's path."""
