@@ -151,7 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
     b.add_argument("scenarios", nargs="+", metavar="SCENARIO|MAP")
     b.add_argument(
-        "--agents", type=_int_list, help="team sizes, e.g. 1,2,3 (default: the scenario's)"
+        "--agents",
+        type=_int_list,
+        help="team sizes, e.g. 1,2,3 (default: the scenario's). Fewer robots keep the top of "
+        "the hierarchy; more add copies of the lowest-ranked robot at random starts",
     )
     b.add_argument(
         "--planners",
@@ -168,7 +171,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler",
         type=_scheduler,
         metavar="ADDRESS",
-        help="Dask scheduler tcp://HOST:PORT, or 'local' for a LocalCluster",
+        help="run on a Dask cluster: tcp://HOST:PORT of its scheduler, or 'local' to start a "
+        "LocalCluster of --workers processes on this machine",
     )
     b.add_argument("--no-plots", action="store_true", help="skip the figures")
     b.set_defaults(handler=_cmd_bench)

@@ -17,7 +17,7 @@ import io
 import json
 import math
 import os
-import tempfile
+import uuid
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -112,9 +112,10 @@ def atomic_write_text(path: Path, text: str) -> None:
     A reader (or a crash) sees either the old file or the complete new one, never a part.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+        # mode "x": a fresh file with the user's umask (mkstemp would make it 0600)
+        with open(tmp, "x", encoding="utf-8", newline="") as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-import tempfile
+import uuid
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -19,9 +19,7 @@ def new_figure(width_in: float, height_in: float) -> Figure:
 
 def temp_path_for(path: Path) -> Path:
     """A fresh temporary path beside ``path`` with the same suffix (writers infer the format)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    return Path(tmp)
+    return path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:8]}{path.suffix}")
 
 
 def save_figure(fig: Figure, path: Path, *, dpi: int = 120) -> Path:
@@ -29,7 +27,7 @@ def save_figure(fig: Figure, path: Path, *, dpi: int = 120) -> Path:
     path = Path(path)
     tmp = temp_path_for(path)
     try:
-        fig.savefig(tmp, dpi=dpi)
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", pad_inches=0.12)
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

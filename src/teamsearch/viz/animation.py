@@ -202,6 +202,8 @@ def save_animation(
 
     aspect = frame.height_m / frame.width_m
     fig = new_figure(6.4, max(3.2, min(8.0, 5.0 * aspect + 0.9)))
+    engine: Any = fig.get_layout_engine()
+    engine.set(w_pad=0.12, h_pad=0.08)  # room for the y label at the left edge
     ax = fig.add_subplot()
     base0 = map_rgb(spec.true_map, snaps[0].known if snaps else None)
     img = ax.imshow(base0, origin="lower", extent=frame.extent, interpolation="nearest")

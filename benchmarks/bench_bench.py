@@ -1,0 +1,232 @@
+"""Throughput of ``teamsearch bench`` and the README's planner comparison.
+
+Runs the real command (``python -m teamsearch bench ...``) in subprocesses, end to end (start-up,
+workers, results.csv, summary, plots), after an untimed warm-up that fills numba's on-disk cache:
+
+1. **Target**: 100 episodes of ``paper-13m-3r-v1``, hierarchical planner, 2 workers, ≤ 60 s.
+   Beside it, the same scenario on 1 worker (fewer episodes), as an episodes/s ratio.
+2. Episodes/s for each paper scenario (13 m with 1/2/3 robots, 25 m with 5, 35 m with 10).
+3. The comparison: ``paper-13m-3r-v1 --agents 1,2,3 --planners <all> --episodes K``, its table,
+   and whether a second robot more than halves the mean search time (the paper's claim).
+
+Outputs go to ``benchmarks/out/`` (git-ignored); the markdown report is printed and written to
+``benchmarks/out/bench_bench.md``.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench_bench.py [--episodes 100] [--compare-episodes 20]
+        [--skip-compare] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+OUT = REPO / "benchmarks" / "out" / "bench_bench"
+TARGET_S = 60.0
+
+
+def machine() -> list[str]:
+    """Lines describing the machine and the versions that matter."""
+    cpu = platform.processor() or "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return [
+        f"- platform: {platform.platform()}",
+        f"- CPU: {cpu}, {os.cpu_count()} cores visible"
+        + (f", load average {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""),
+        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
+    ]
+
+
+def bench(name: str, args: list[str], *, fresh: bool = True) -> tuple[float, dict[str, Any]]:
+    """Run ``teamsearch bench ARGS --out OUT/name``; return (wall seconds, summary.json)."""
+    out = OUT / name
+    if fresh and out.exists():
+        shutil.rmtree(out)
+    cmd = [sys.executable, "-m", "teamsearch", "bench", *args, "--out", str(out)]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.strip()[-2000:]}")
+    summary: dict[str, Any] = json.loads((out / "summary.json").read_text())
+    return wall, summary
+
+
+def episodes_in(summary: dict[str, Any]) -> int:
+    """Number of episodes a bench summary covers."""
+    return sum(int(g["episodes"]) for g in summary["groups"])
+
+
+def censored_means(csv: Path) -> dict[tuple[str, int], float]:
+    """Mean of ``time_to_find_s`` (found) or ``sim_time_s`` (not found) per planner and team."""
+    from teamsearch.experiments.results import ResultsTable
+
+    acc: dict[tuple[str, int], list[float]] = {}
+    for r in ResultsTable.open(csv).rows:
+        t = r["time_to_find_s"] if r["found"] else r["sim_time_s"]
+        acc.setdefault((str(r["planner"]), int(str(r["agents"]))), []).append(float(str(t)))
+    return {k: float(np.mean(v)) for k, v in acc.items()}
+
+
+def fmt(v: Any, spec: str = ".1f") -> str:
+    """A number for a table cell, ``-`` for None."""
+    return "-" if v is None else f"{v:{spec}}"
+
+
+def main() -> int:
+    """Run the benchmark and print its markdown report."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--compare-episodes", type=int, default=20)
+    ap.add_argument("--skip-compare", action="store_true")
+    args = ap.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    w = str(args.workers)
+    lines = ["## teamsearch bench (helper: cli)", "", *machine(), ""]
+
+    # warm-up: numba compiles into its on-disk cache once; not timed
+    bench("warmup", ["paper-13m-3r-v1", "--episodes", "2", "--workers", w, "--no-plots"])
+
+    common = ["paper-13m-3r-v1", "--planners", "hierarchical", "--seed", "1"]
+    wall2, s2 = bench("target", [*common, "--episodes", str(args.episodes), "--workers", w])
+    n1 = max(10, args.episodes // 5)
+    wall1, s1 = bench("serial", [*common, "--episodes", str(n1), "--workers", "1"])
+    rate2, rate1 = episodes_in(s2) / wall2, episodes_in(s1) / wall1
+    met = "met" if wall2 <= TARGET_S else "NOT met"
+    lines += [
+        f"### Target: {args.episodes} episodes of paper-13m-3r-v1 (hierarchical) on {w} workers",
+        "",
+        "| run | episodes | wall s | episodes/s |",
+        "|---|---|---|---|",
+        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} |",
+        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} |",
+        "",
+        f"Target ≤ {TARGET_S:.0f} s: **{met}** ({wall2:.1f} s, end to end including start-up,"
+        f" summary and plots). Speed-up {w} workers / 1 worker: **{rate2 / rate1:.2f}×**.",
+        "",
+    ]
+
+    lines += [
+        "### Episodes/s on the paper scenarios (hierarchical, " + w + " workers)",
+        "",
+        "| scenario | robots | episodes | wall s | episodes/s | found | mean time to find s |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for scenario, k in (
+        ("paper-13m-1r-v1", 10),
+        ("paper-13m-2r-v1", 10),
+        ("paper-13m-3r-v1", 10),
+        ("paper-25m-5r-v1", 6),
+        ("paper-35m-10r-v1", 4),
+    ):
+        wall, s = bench(
+            f"rate-{scenario}",
+            [scenario, "--episodes", str(k), "--workers", w, "--seed", "2", "--no-plots"],
+        )
+        g = s["groups"][0]
+        lines.append(
+            f"| {scenario} | {g['agents']} | {g['episodes']} | {wall:.1f} | "
+            f"{g['episodes'] / wall:.2f} | {g['found']}/{g['episodes']} | "
+            f"{fmt(g['time_to_find_s']['mean'])} |"
+        )
+    lines.append("")
+
+    if not args.skip_compare:
+        from teamsearch.planning.registry import available_planners
+
+        planners = ",".join(available_planners())
+        ke = str(args.compare_episodes)
+        wall, s = bench(
+            "compare",
+            [
+                "paper-13m-3r-v1",
+                "--agents",
+                "1,2,3",
+                "--planners",
+                planners,
+                "--episodes",
+                ke,
+                "--workers",
+                w,
+                "--seed",
+                "0",
+            ],
+        )
+        lines += [
+            f"### Planner comparison: paper-13m-3r-v1, 1–3 robots, {ke} paired episodes each "
+            f"({wall:.0f} s)",
+            "",
+            "Time to find over the episodes that found the target (Student t 95 % CI); "
+            "`found` is the success rate within the scenario's 300 s limit.",
+            "",
+            "| planner | robots | found | mean s [95 % CI] | median s | plan ms (median) |",
+            "|---|---|---|---|---|---|",
+        ]
+        by: dict[tuple[str, int], dict[str, Any]] = {}
+        for g in s["groups"]:
+            by[(g["planner"], int(g["agents"]))] = g
+            t = g["time_to_find_s"]
+            lines.append(
+                f"| {g['planner']} | {g['agents']} | {g['found']}/{g['episodes']} | "
+                f"{fmt(t['mean'])} [{fmt(t['ci_low'])}, {fmt(t['ci_high'])}] | "
+                f"{fmt(t['median'])} | {fmt(g['plan_ms']['median'])} |"
+            )
+        lines += [
+            "",
+            "Does adding a second robot more than halve the mean search time? "
+            "(ratio = mean with 2 robots / mean with 1; < 0.5 means yes)",
+            "",
+            "| planner | mean 1 robot s | mean 2 robots s | ratio 2/1 | more than halved? |"
+            " ratio 3/1 | censored 2/1 |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        censored = censored_means(OUT / "compare" / "results.csv")
+        for planner in available_planners():
+            m = [by.get((planner, n), {}).get("time_to_find_s", {}).get("mean") for n in (1, 2, 3)]
+            r2 = None if m[0] is None or m[1] is None else m[1] / m[0]
+            r3 = None if m[0] is None or m[2] is None else m[2] / m[0]
+            c = [censored.get((planner, n)) for n in (1, 2, 3)]
+            c2 = None if c[0] is None or c[1] is None else c[1] / c[0]
+            verdict = "-" if r2 is None else ("yes" if r2 < 0.5 else "no")
+            lines.append(
+                f"| {planner} | {fmt(m[0])} | {fmt(m[1])} | {fmt(r2, '.2f')} | {verdict} | "
+                f"{fmt(r3, '.2f')} | {fmt(c2, '.2f')} |"
+            )
+        lines += [
+            "",
+            "`censored 2/1`: the same ratio when an episode that did not find the target counts "
+            "with its full simulated time (a lower bound of its time to find), so failures of "
+            "the single robot are not left out.",
+            "",
+        ]
+        lines.append(f"Figures: {OUT / 'compare' / 'time_to_find.png'}")
+
+    text = "\n".join(lines) + "\n"
+    (OUT.parent / "bench_bench.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
