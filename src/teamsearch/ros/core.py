@@ -117,6 +117,7 @@ class _Track:
         self.last_pose_s: float | None = None
         self.live = False
         self.waypoints_xy: NDArray[np.float64] = np.zeros((0, 2))
+        self.progress_anchor: tuple[float, float, float] | None = None  # (t, x, y)
         self.goal_xy: tuple[float, float] | None = None
         self.detection: Detection | None = None
 
@@ -224,6 +225,11 @@ class SearchCore:
         track = self._tracks[robot]
         track.pose = pose
         track.last_pose_s = now_s
+        anchor = track.progress_anchor
+        if anchor is None or math.hypot(pose.x_m - anchor[1], pose.y_m - anchor[2]) >= (
+            self.params.stuck_distance_m
+        ):
+            track.progress_anchor = (now_s, pose.x_m, pose.y_m)
         if not track.live:
             track.live = True
             self._team_changed = True
@@ -348,8 +354,10 @@ class SearchCore:
 
         ``first-plan`` (a map and a pose, never planned), ``period`` (``replan_period_s``
         elapsed), ``goal-reached:<robot>`` (within ``goal_tolerance_m`` of its goal),
-        ``path-blocked:<robot>`` (a remaining waypoint lies on an occupied cell of the received
-        map), ``team-changed`` (a robot joined or was lost), ``map-reframed``.
+        ``path-blocked:<robot>`` (the rest of its path crosses an occupied cell of the received
+        map), ``stuck:<robot>`` (it has a goal but moved less than ``stuck_distance_m`` in
+        ``stuck_timeout_s`` since its last plan), ``team-changed`` (a robot joined or was
+        lost), ``map-reframed``.
         """
         if self._map is None or not self.live_robots():
             return ()
@@ -375,6 +383,11 @@ class SearchCore:
                 continue
             if path_blocked(track.waypoints_xy, (p.x_m, p.y_m), blocked, frame):
                 reasons.append(f"path-blocked:{track.params.name}")
+                continue
+            anchor = track.progress_anchor
+            since = max(anchor[0] if anchor else now_s, self._last_plan_s)
+            if now_s - since >= self.params.stuck_timeout_s:
+                reasons.append(f"stuck:{track.params.name}")
         return tuple(reasons)
 
     def mark_planned(self, now_s: float) -> None:
@@ -419,7 +432,7 @@ def plan_with_claims(
     For the hierarchical planner this is EXACTLY the in-process rule (Algorithm 1, line 8):
     each higher path is re-parameterised for its robot (samples every ``v·Δt`` up to ``v·h``)
     and its FOV union claimed in a :class:`~teamsearch.planning.information.ClaimLedger` by the
-    planner's own ``PlanContext.score`` + ``PlanContext.claim``, in rank order; then this
+    planner's own ``PlanContext.sample_cells`` / ``half_width``, in rank order; then this
     robot's candidates are scored against the ledger and the best taken. With the same view
     and the same leader paths, robot ``n`` gets the plan the in-process planner gives it.
 
@@ -428,6 +441,7 @@ def plan_with_claims(
     from teamsearch.planning.candidates import PlanContext, argmax_utility, plan_from_candidate
     from teamsearch.planning.hierarchical import HierarchicalPlanner
     from teamsearch.planning.information import ClaimLedger
+    from teamsearch.planning.reparam import reparameterize
 
     if not isinstance(planner, HierarchicalPlanner) or not planner.coordinate:
         return planner.plan(view, [robot], rng).for_robot(robot.name)
@@ -445,10 +459,11 @@ def plan_with_claims(
         # anyway, on a context built for this robot alone.
         ctx = PlanContext(view, planner.config, [robot])
     ledger = ClaimLedger(ctx.value)
+    cfg = planner.config
     for state, wp in sorted(states, key=lambda s: (s[0].spec.rank, s[0].spec.name)):
-        goal = view.frame.world_to_cell_unchecked(wp[-1:])[0]
-        candidate = ctx.score(state, "global", goal, None, wp, ledger)
-        ctx.claim(state, candidate, ledger)
+        # What PlanContext.score + PlanContext.claim do to a chosen candidate in-process.
+        samples = reparameterize(wp, state.spec.max_speed_mps, cfg.sample_dt_s, cfg.horizon_s)
+        ledger.claim(ctx.sample_cells(samples), ctx.half_width(state))
     cands = ctx.candidates(robot, ledger)
     best = argmax_utility(cands)
     return plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot))
@@ -493,22 +508,31 @@ def path_blocked(
     blocked: NDArray[np.bool_],
     frame: Frame,
 ) -> bool:
-    """Whether a waypoint after the one nearest the robot lies on a blocked cell.
+    """Whether the rest of a path, from the robot on, crosses a blocked cell.
+
+    The rest is the robot's position followed by the waypoints after the one nearest to it,
+    sampled every quarter cell along each segment; the robot's own cell does not count (it may
+    stand next to a wall just discovered).
 
     >>> f = Frame(0, 0, 1.0, 1, 4); b = np.array([[False, False, True, False]])
-    >>> path_blocked(np.array([[0.5, 0.5], [1.5, 0.5], [2.5, 0.5], [3.5, 0.5]]), (0.5, 0.5), b, f)
+    >>> path_blocked(np.array([[0.5, 0.5], [3.5, 0.5]]), (0.5, 0.5), b, f)  # crosses (0, 2)
     True
     >>> path_blocked(np.array([[2.5, 0.5], [3.5, 0.5]]), (3.4, 0.5), b, f)
     False
     """
+    from teamsearch.planning.reparam import densify
+
     if len(waypoints_xy) == 0:
         return False
     d = np.hypot(waypoints_xy[:, 0] - robot_xy[0], waypoints_xy[:, 1] - robot_xy[1])
     rest = waypoints_xy[int(np.argmin(d)) + 1 :]
     if len(rest) == 0:
         return False
-    cells, inside = frame.world_to_cell_masked(rest)
-    cells = cells[inside]
+    pts = densify(np.vstack([[robot_xy], rest]), 0.25 * frame.resolution_m)
+    cells, inside = frame.world_to_cell_masked(pts)
+    own = frame.world_to_cell_unchecked([robot_xy])[0]
+    keep = inside & ~((cells[:, 0] == own[0]) & (cells[:, 1] == own[1]))
+    cells = cells[keep]
     return bool(np.any(blocked[cells[:, 0], cells[:, 1]]))
 
 

@@ -184,6 +184,8 @@ class RosParams(_Strict):
         sense_period_s: fold the robots' fields of view into the maps this often (s).
         goal_tolerance_m: a robot within this distance of its goal has reached it (m).
         pose_timeout_s: a robot with no pose for this long is lost (s).
+        stuck_timeout_s / stuck_distance_m: a robot with a goal that moved less than
+            ``stuck_distance_m`` (m) in ``stuck_timeout_s`` (s) is stuck: replan.
         heartbeat_period_s: agents' heartbeat period (s).
         heartbeat_timeout_s: an agent silent for this long is treated as gone (s).
         plan_stale_s: a higher rank's plan older than this is ignored (s).
@@ -212,6 +214,8 @@ class RosParams(_Strict):
     sense_period_s: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     goal_tolerance_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     pose_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
+    stuck_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
+    stuck_distance_m: float = Field(default=0.1, gt=0, allow_inf_nan=False)
     heartbeat_period_s: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     heartbeat_timeout_s: float = Field(default=2.0, gt=0, allow_inf_nan=False)
     plan_stale_s: float = Field(default=10.0, gt=0, allow_inf_nan=False)

@@ -149,6 +149,7 @@ class SimNode:
         progress_every_s: float | None = None,
         out: TextIO | None = sys.stdout,
         wait_for_plans_s: float = 0.0,
+        map_period_s: float = 0.0,
     ) -> None:
         if not (math.isfinite(time_scale) and time_scale > 0):
             raise InputError("--time-scale", f"must be > 0, got {time_scale}")
@@ -161,12 +162,15 @@ class SimNode:
         if max_time_s is not None:
             spec = spec.with_overrides(max_time_s=float(max_time_s))
         self.spec = spec
+        # Replanning is the ROS planner's business: the simulator's own period replans would
+        # only re-send each controller its current path (and reset its tracking state).
+        world_spec = spec.with_overrides(replan_period_s=math.inf)
         self.time_scale = float(time_scale)
         self.out = out
         self.progress_every_s = progress_every_s
         self._next_progress_s = progress_every_s or math.inf
         self.relay = _RelayPlanner()
-        self.sim = Simulator(spec, self.relay, seed)
+        self.sim = Simulator(world_spec, self.relay, seed)
         self.relay.sim = self.sim
         self.node = make_node(SIM_NODE, use_sim_time=False, context=context)
         self.drops = RateLimitedLogger(self.node.get_logger(), period_s=self.params.warn_period_s)
@@ -209,6 +213,7 @@ class SimNode:
         self._wall0 = time.monotonic()
         self._sim_wall0 = self._wall0
         self.wait_for_plans_s = float(wait_for_plans_s)
+        self.map_period_s = float(map_period_s)
         self._started = self.wait_for_plans_s <= 0
         self.finished = False
         self.result_summary: dict[str, Any] | None = None
@@ -285,7 +290,7 @@ class SimNode:
         known_sum = int(np.count_nonzero(known.occupancy >= 0)) + int(
             np.count_nonzero(known.occupancy == 100)
         )
-        if known_sum != self._known_sum and t - self._last_map_pub_s >= 0.5 - 1e-9:
+        if known_sum != self._known_sum and t - self._last_map_pub_s >= self.map_period_s - 1e-9:
             self._map_pub.publish(occupancy_grid_from_map(known, frame_id=frame_id, t_s=t))
             self._known_sum = known_sum
             self._last_map_pub_s = t

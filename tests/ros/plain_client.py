@@ -1,0 +1,142 @@
+"""A plain rclpy client that uses NO teamsearch code: it plays the robots and the map server.
+
+Run by test_ros_nodes.py inside the private network namespace, against ``teamsearch ros serve``
+configured with two robots ``alpha`` (rank 1) and ``beta`` (rank 2). Phases (wall time):
+
+1. publish a 10 m x 10 m map (left half known free, right half unknown) and both poses until
+   both robots have received a Path and a goal (at most 40 s);
+2. "malformed": send each kind of bad message 5 times (map with a wrong data length, NaN pose,
+   pose in an unknown frame, detection from an unknown robot, detection in an unknown frame),
+   keep sending good poses;
+3. "after": good messages only, count the plans that still arrive;
+4. "beta-silent": stop beta's poses (the server should mark it lost), then "rejoin".
+
+Prints one JSON line with what it received.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from typing import Any
+
+
+def main() -> int:
+    """Run the phases and print the JSON report."""
+    import rclpy
+    from geometry_msgs.msg import PointStamped, PoseStamped
+    from nav_msgs.msg import OccupancyGrid, Path
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    rclpy.init()
+    node = rclpy.create_node("plain_client")
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    map_pub = node.create_publisher(OccupancyGrid, "map", latched)
+    pose_pubs = {r: node.create_publisher(PoseStamped, f"/{r}/pose", 10) for r in ("alpha", "beta")}
+    det_shared = node.create_publisher(PointStamped, "detections", 10)
+    det_alpha = node.create_publisher(PointStamped, "/alpha/detection", 10)
+    received: dict[str, list[dict[str, Any]]] = {}
+    phase = ["start"]
+
+    def keep(topic: str) -> Any:
+        def cb(msg: Any) -> None:
+            if isinstance(msg, Path):
+                poses = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
+                doc = {"frame_id": msg.header.frame_id, "poses": poses,
+                       "pose_frames": sorted({p.header.frame_id for p in msg.poses})}
+            elif isinstance(msg, PoseStamped):
+                q = msg.pose.orientation
+                doc = {"frame_id": msg.header.frame_id,
+                       "xy": [msg.pose.position.x, msg.pose.position.y],
+                       "q_norm": math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)}
+            else:
+                doc = {"frame_id": msg.header.frame_id, "width": msg.info.width,
+                       "height": msg.info.height, "n": len(msg.data),
+                       "min": min(msg.data), "max": max(msg.data)}
+            doc["phase"] = phase[0]
+            received.setdefault(topic, []).append(doc)
+        return cb
+
+    for r in ("alpha", "beta"):
+        node.create_subscription(Path, f"/{r}/plan", keep(f"/{r}/plan"), latched)
+        node.create_subscription(PoseStamped, f"/{r}/goal_pose", keep(f"/{r}/goal_pose"), latched)
+    node.create_subscription(OccupancyGrid, "entropy_map", keep("entropy_map"), latched)
+
+    def grid(n_data_delta: int = 0) -> OccupancyGrid:
+        g = OccupancyGrid()
+        g.header.frame_id = "map"
+        g.header.stamp = node.get_clock().now().to_msg()
+        g.info.resolution = 0.25
+        g.info.width = 40
+        g.info.height = 40
+        g.info.origin.orientation.w = 1.0
+        data = []
+        for _row in range(40):
+            data += [0] * 20 + [-1] * 20
+        g.data = data[: len(data) + n_data_delta] if n_data_delta < 0 else data
+        return g
+
+    def pose(x: float, y: float, frame: str = "map") -> PoseStamped:
+        p = PoseStamped()
+        p.header.frame_id = frame
+        p.header.stamp = node.get_clock().now().to_msg()
+        p.pose.position.x = x
+        p.pose.position.y = y
+        p.pose.orientation.w = 1.0
+        return p
+
+    def point(frame: str) -> PointStamped:
+        p = PointStamped()
+        p.header.frame_id = frame
+        p.header.stamp = node.get_clock().now().to_msg()
+        p.point.x = 1.0
+        return p
+
+    where = {"alpha": (1.0, 1.0), "beta": (1.0, 8.0)}
+
+    def spin_for(seconds: float, *, robots: tuple[str, ...] = ("alpha", "beta"),
+                 until: Any = None) -> None:
+        end = time.monotonic() + seconds
+        next_pose = 0.0
+        while time.monotonic() < end:
+            if time.monotonic() >= next_pose:
+                for r in robots:
+                    pose_pubs[r].publish(pose(*where[r]))
+                next_pose = time.monotonic() + 0.1
+            rclpy.spin_once(node, timeout_sec=0.02)
+            if until is not None and until():
+                return
+
+    map_pub.publish(grid())
+    t0 = time.monotonic()
+    spin_for(40.0, until=lambda: all(
+        received.get(f"/{r}/{leaf}") for r in ("alpha", "beta") for leaf in ("plan", "goal_pose")
+    ))
+    first_plans_s = time.monotonic() - t0
+    phase[0] = "malformed"
+    for _ in range(5):
+        map_pub.publish(grid(n_data_delta=-7))
+        bad = pose(float("nan"), 1.0)
+        pose_pubs["alpha"].publish(bad)
+        pose_pubs["beta"].publish(pose(1.0, 8.0, frame="odom"))
+        det_shared.publish(point("ghost/base_link"))
+        det_alpha.publish(point("camera_link"))
+        spin_for(0.3)
+    map_pub.publish(grid())  # the good map again, so the latched one is valid
+    phase[0] = "after"
+    spin_for(3.0)
+    phase[0] = "beta-silent"
+    spin_for(4.0, robots=("alpha",))
+    phase[0] = "rejoin"
+    spin_for(3.0)
+    print(json.dumps({"first_plans_s": first_plans_s, "received": received}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,53 @@
+"""Shared checks of the ROS tests: whether rclpy and a private network namespace are usable.
+
+When ``CI=true`` a missing piece is a FAILURE (the ROS tests must run in CI); elsewhere the
+tests are skipped with the reason.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import subprocess
+
+import pytest
+
+IN_CI = os.environ.get("CI") == "true"
+
+
+def _unavailable(reason: str) -> None:
+    if IN_CI:
+        pytest.fail(f"CI=true but {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
+def require_ros_messages() -> None:
+    """The ROS 2 Python message packages must import."""
+    for module in ("rclpy", "nav_msgs", "geometry_msgs", "std_msgs", "visualization_msgs"):
+        if importlib.util.find_spec(module) is None:
+            _unavailable(f"{module} is not installed (pip install 'teamsearch[ros]')")
+
+
+def netns_problem() -> str | None:
+    """Why a private network namespace with loopback cannot be made, or None if it can."""
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        return "needs `unshare` and `ip` (util-linux, iproute2)"
+    try:
+        proc = subprocess.run(
+            ["unshare", "-n", "ip", "link", "set", "lo", "up"],
+            capture_output=True, text=True, timeout=20,
+        )
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"`unshare -n` failed: {exc}"
+    if proc.returncode != 0:
+        return f"`unshare -n` failed (needs root or CAP_SYS_ADMIN): {proc.stderr.strip()}"
+    return None
+
+
+def require_netns() -> None:
+    """rclpy and a private network namespace must be available."""
+    require_ros_messages()
+    problem = netns_problem()
+    if problem is not None:
+        _unavailable(problem)

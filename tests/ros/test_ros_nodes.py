@@ -1,0 +1,255 @@
+"""The ROS nodes as real processes, in a private network namespace, on the PyPI rclpy wheels.
+
+Each test runs ``tests/ros/ros_harness.py`` under ``unshare -n``: the harness brings loopback
+up, confines DDS to localhost on a random domain id and starts every node as its own process
+(``python -m teamsearch.ros ...``, the same code path as ``teamsearch ros ...``). With
+``CI=true`` a missing namespace or wheel FAILS these tests; elsewhere they are skipped.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from ros_support import require_netns
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.xdist_group("ros")]
+
+REPO = Path(__file__).resolve().parents[2]
+HARNESS = REPO / "tests" / "ros" / "ros_harness.py"
+CLIENT = REPO / "tests" / "ros" / "plain_client.py"
+TS = [sys.executable, "-m", "teamsearch.ros"]
+SCENARIO = "paper-13m-3r-v1"
+TIME_SCALE = 5.0
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _netns() -> None:
+    require_netns()
+
+
+def _run(procs: list[dict[str, Any]], tmp_path: Path, *, timeout_s: float) -> dict[str, Any]:
+    domain = int(np.random.default_rng().integers(1, 200))
+    spec = {"domain_id": domain, "timeout_s": timeout_s, "procs": procs}
+    spec_path = tmp_path / "spec.json"
+    spec_path.write_text(json.dumps(spec))
+    out = subprocess.run(
+        ["unshare", "-n", sys.executable, str(HARNESS), str(spec_path)],
+        capture_output=True, text=True, timeout=timeout_s + 60, cwd=REPO,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    result: dict[str, Any] = json.loads(out.stdout.strip().splitlines()[-1])
+    return result
+
+
+def _json_lines(lines: list[str]) -> list[dict[str, Any]]:
+    docs = []
+    for line in lines:
+        if line.startswith("{"):
+            docs.append(json.loads(line))
+    return docs
+
+
+def _summary(proc: dict[str, Any]) -> dict[str, Any]:
+    found = [d for d in _json_lines(proc["stdout"]) if d.get("event") == "summary"]
+    assert found, f"no summary; stderr:\n{proc['stderr'][-3000:]}"
+    return found[-1]
+
+
+def _params_file(tmp_path: Path, **overrides: Any) -> Path:
+    from teamsearch.ros.params import write_params
+    from teamsearch.ros.simnode import params_from_scenario
+    from teamsearch.sim.scenarios import get_scenario
+
+    path = tmp_path / "params.yaml"
+    write_params(params_from_scenario(get_scenario(SCENARIO), **overrides), path)
+    return path
+
+
+def _sim(seed: int, params: Path, max_time_s: float) -> dict[str, Any]:
+    return {
+        "name": "sim", "wait": True,
+        "argv": [*TS, "sim", SCENARIO, "--seed", str(seed), "--params", str(params),
+                 "--time-scale", str(TIME_SCALE), "--max-time", str(max_time_s),
+                 "--progress-every", "2"],
+    }
+
+
+def _agent(name: str, rank: int, params: Path, **kill: Any) -> dict[str, Any]:
+    proc: dict[str, Any] = {
+        "name": name,
+        "argv": [*TS, "agent", "--name", name, "--rank", str(rank), "--params", str(params)],
+    }
+    if kill:
+        proc["kill"] = kill
+    return proc
+
+
+def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: Path) -> None:
+    from teamsearch.sim.scenarios import get_scenario
+    from teamsearch.sim.simulator import Simulator
+
+    seed = 12
+    # The search is chaotic (a 0.2 s delay can send a robot round another obstacle), so the
+    # ROS time is compared with the in-process time of the same seed AND with the in-process
+    # mean over three seeds: within 2x of the larger.
+    runs = [Simulator(get_scenario(SCENARIO), "hierarchical", s).run() for s in (seed, 1, 2)]
+    in_process = runs[0]
+    assert all(r.found and r.time_to_find_s is not None for r in runs)
+    typical_s = float(np.mean([r.time_to_find_s for r in runs]))
+    params = _params_file(tmp_path)
+    res = _run([_sim(seed, params, 150.0),
+                {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
+               tmp_path, timeout_s=120)
+    summary = _summary(res["procs"]["sim"])
+    plans = [d for d in _json_lines(res["procs"]["serve"]["stdout"]) if d.get("event") == "plan"]
+    print(f"time to find: ROS {summary['time_to_find_s']} s, in-process "
+          f"{in_process.time_to_find_s} s (seed {seed}), in-process mean {typical_s:.1f} s")
+    assert res["procs"]["sim"]["rc"] == 0
+    assert summary["found"] and summary["end_reason"] == "found"
+    assert in_process.time_to_find_s is not None
+    assert summary["time_to_find_s"] <= 2.0 * max(in_process.time_to_find_s, typical_s)
+    assert all(n > 0 for n in summary["paths_received"].values())
+    assert plans and plans[0]["reasons"] == ["first-plan"]
+    assert set(plans[0]["plans"]) == {"robot1", "robot2", "robot3"}
+    assert res["procs"]["serve"]["rc"] == 0  # still alive until the harness stopped it
+
+
+def _agent_events(res: dict[str, Any], name: str) -> list[dict[str, Any]]:
+    return _json_lines(res["procs"][name]["stdout"])
+
+
+def test_three_agents_find_the_target(tmp_path: Path) -> None:
+    params = _params_file(tmp_path)
+    res = _run([_sim(12, params, 150.0)] + [_agent(f"robot{k}", k, params) for k in (1, 2, 3)],
+               tmp_path, timeout_s=120)
+    summary = _summary(res["procs"]["sim"])
+    assert summary["found"], summary
+    for k in (1, 2, 3):
+        events = _agent_events(res, f"robot{k}")
+        plans = [e for e in events if e.get("event") == "plan"]
+        assert plans, res["procs"][f"robot{k}"]["stderr"][-2000:]
+        # each follower claims exactly its live higher ranks, as the in-process hierarchy does
+        assert plans[-1]["claimed"] == [f"robot{j}" for j in range(1, k)]
+        assert plans[-1]["position"] == k
+        sent = [e for e in events if e.get("event") == "summary"][0]
+        assert sent["bytes_sent"] == sent["bytes_plans"] + sent["bytes_heartbeats"] > 0
+
+
+def _progress(res: dict[str, Any]) -> list[dict[str, Any]]:
+    return [d for d in _json_lines(res["procs"]["sim"]["stdout"]) if d.get("event") == "progress"]
+
+
+def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
+    params = _params_file(tmp_path)
+    period = 2.0  # replan_period_s of the scenario
+    kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 10\.0,'}}
+    res = _run([_sim(15, params, 240.0), _agent("robot1", 1, params, **kill),
+                _agent("robot2", 2, params), _agent("robot3", 3, params)],
+               tmp_path, timeout_s=150)
+    assert res["procs"]["robot1"]["killed_at_wall_s"] is not None
+    assert res["procs"]["robot1"]["rc"] == -9
+    summary = _summary(res["procs"]["sim"])
+    assert summary["found"], summary
+    e2 = _agent_events(res, "robot2")
+    plans1 = [e for e in _agent_events(res, "robot1") if e.get("event") == "plan"]
+    last_leader_plan_s = max(e["t_s"] for e in plans1)
+    took_over = [e for e in e2 if e.get("event") == "position" and e["position"] == 1
+                 and e["t_s"] > last_leader_plan_s]
+    assert took_over, e2[-5:]
+    t_take = took_over[0]["t_s"]
+    assert t_take - last_leader_plan_s <= 2 * period
+    leader_plans = [e for e in e2 if e.get("event") == "plan" and e["t_s"] >= t_take]
+    assert leader_plans and leader_plans[0]["position"] == 1
+    assert leader_plans[0]["t_s"] - last_leader_plan_s <= 2 * period
+    assert leader_plans[0]["claimed"] == []
+    e3 = [e for e in _agent_events(res, "robot3") if e.get("event") == "plan"]
+    assert e3[-1]["position"] == 2 and e3[-1]["claimed"] == ["robot2"]
+
+
+def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
+    params = _params_file(tmp_path)
+    kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 8\.0,'}}
+    res = _run([_sim(15, params, 240.0), _agent("robot1", 1, params),
+                _agent("robot2", 2, params, **kill), _agent("robot3", 3, params)],
+               tmp_path, timeout_s=150)
+    assert res["procs"]["robot2"]["rc"] == -9
+    summary = _summary(res["procs"]["sim"])
+    assert summary["found"], summary
+    plans2 = [e for e in _agent_events(res, "robot2") if e.get("event") == "plan"]
+    t_kill = max(e["t_s"] for e in plans2)
+    e3 = [e for e in _agent_events(res, "robot3") if e.get("event") == "plan"]
+    after = [e for e in e3 if e["t_s"] > t_kill + 4.0]
+    assert after, "robot3 stopped planning"
+    assert all(e["position"] == 2 and e["claimed"] == ["robot1"] for e in after)
+    progress = _progress(res)
+    at_kill = max(p["coverage"] for p in progress if p["t_s"] <= t_kill + 0.5)
+    assert summary["final_coverage"] > at_kill  # the search goes on without robot2
+    # robot2's robot is no longer given plans, the others keep receiving theirs
+    last = progress[-1]["paths_received"]
+    before = [p for p in progress if p["t_s"] <= t_kill + 0.5][-1]["paths_received"]
+    assert last["robot2"] == before["robot2"] or last["robot2"] <= before["robot2"] + 1
+    assert last["robot1"] > before["robot1"] and last["robot3"] > before["robot3"]
+
+
+def _client_params(tmp_path: Path) -> Path:
+    doc = {"/**": {"ros__parameters": {
+        "robots": {
+            "alpha": {"rank": 1, "max_speed_mps": 0.5, "fov_half_width_m": 1.0},
+            "beta": {"rank": 2, "max_speed_mps": 0.5, "fov_half_width_m": 1.0},
+        },
+        "replan_period_s": 1.0, "pose_timeout_s": 1.5, "warn_period_s": 60.0,
+    }}}
+    path = tmp_path / "client.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_plain_rclpy_client_gets_paths_and_goals_and_bad_messages_are_dropped(
+    tmp_path: Path,
+) -> None:
+    params = _client_params(tmp_path)
+    res = _run([{"name": "client", "argv": [sys.executable, str(CLIENT)], "wait": True},
+                {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
+               tmp_path, timeout_s=90)
+    client = json.loads(res["procs"]["client"]["stdout"][-1])
+    got = client["received"]
+    for robot, start in (("alpha", (1.0, 1.0)), ("beta", (1.0, 8.0))):
+        plans = got[f"/{robot}/plan"]
+        first = plans[0]
+        assert first["frame_id"] == "map" and first["pose_frames"] == ["map"]
+        xy = np.array(first["poses"])
+        assert len(xy) >= 2 and np.all(np.isfinite(xy))
+        assert np.all((xy >= 0.0) & (xy <= 10.0))  # inside the 10 m map
+        assert np.hypot(*(xy[0] - start)) < 0.2  # starts at the robot
+        goal = got[f"/{robot}/goal_pose"][0]
+        assert goal["frame_id"] == "map" and abs(goal["q_norm"] - 1.0) < 1e-9
+        assert np.allclose(goal["xy"], xy[-1])  # the goal is the path's end
+    phases = {d["phase"] for d in got["/alpha/plan"]}
+    assert {"after", "beta-silent", "rejoin"} <= phases  # kept planning after the bad input
+    entropy = got["entropy_map"][-1]
+    assert (entropy["width"], entropy["height"], entropy["n"]) == (40, 40, 1600)
+    serve = res["procs"]["serve"]
+    assert serve["rc"] == 0
+    err = serve["stderr"]
+    expected = [
+        "dropped message on map: data: data has 1593 values, width x height = 1600",
+        "dropped message on /alpha/pose: pose.position: position (nan, 1.0, 0.0) is not finite",
+        "dropped message on /beta/pose: header.frame_id: frame_id 'odom' is not the global",
+        "dropped message on detections: header.frame_id: detection from unknown robot 'ghost'",
+        "dropped message on /alpha/detection: header.frame_id: unknown frame 'camera_link'",
+    ]
+    for line in expected:
+        assert err.count(line) == 1, (line, err[-3000:])  # 5 drops, ONE rate-limited warning
+    events = _json_lines(serve["stdout"])
+    lost = [e for e in events if e.get("event") == "lost"]
+    assert [e["robot"] for e in lost] == ["beta"]
+    after_lost = [e for e in events if e.get("event") == "plan" and e["t_s"] > lost[0]["t_s"]]
+    assert set(after_lost[0]["plans"]) == {"alpha"}  # beta's share goes to alpha
+    assert set(after_lost[-1]["plans"]) == {"alpha", "beta"}  # and it rejoins
