@@ -138,7 +138,7 @@ def test_three_agents_find_the_target(tmp_path: Path) -> None:
         # each follower claims exactly its live higher ranks, as the in-process hierarchy does
         assert plans[-1]["claimed"] == [f"robot{j}" for j in range(1, k)]
         assert plans[-1]["position"] == k
-        sent = [e for e in events if e.get("event") == "summary"][0]
+        sent = next(e for e in events if e.get("event") == "summary")
         assert sent["bytes_sent"] == sent["bytes_plans"] + sent["bytes_heartbeats"] > 0
 
 
