@@ -1,19 +1,21 @@
-"""numba kernels of :mod:`teamsearch.planning.paths`: A* and Dijkstra on flat grids.
+"""numba kernels of :mod:`teamsearch.planning.paths`: A*, jump point search and Dijkstra.
 
 Private: the public, validated API is in :mod:`teamsearch.planning.paths`. Every kernel works on
-C-order flattened ``[row, col]`` grids (cell ``v = row * cols + col``) and allocates its own
-outputs, so no argument is ever modified.
+C-order flattened ``[row, col]`` grids (cell ``v = row * cols + col``). The searches write into a
+caller's workspace (``g``, ``parent``, ``mark``, ``order``) validated by generation stamps, so it
+is never cleared and its pages stay mapped; they never write to the grids they search.
 
 Graph (the Moving AI rules): 8-connected moves, straight step 1, diagonal step √2, and no corner
 cutting: a diagonal step is legal only if both orthogonally adjacent cells are enterable. With a
 cost grid ``c`` the weight of the step ``u → v`` is ``|u v| · (c[u] + c[v]) / 2``.
 
-Priority queue: a binary min-heap of int64 rows ``(key, tie, cell)``, with lazy deletion
-(a cell may be pushed again when its tentative distance improves; stale entries are skipped when
-popped because the cell is already closed). A* breaks ``f`` ties toward the smaller heuristic
-(the deeper node), which keeps the open list small on open maps.
+Queues: :func:`search` (A*, and Dijkstra with huge multipliers) and :func:`search_jps` use a
+binary min-heap of int64 rows ``(key, tie, cell)`` with lazy deletion (a cell may be pushed again
+when its tentative distance improves; stale entries are skipped because the cell is closed).
+Keys are quantised (:data:`KEY_QUANTUM`) so equal distances tie exactly, and A* breaks ``f``
+ties toward the smaller heuristic (the deeper node). :func:`dijkstra_buckets` uses a ring of
+unit-width buckets instead.
 """
-
 from __future__ import annotations
 
 from typing import Any
