@@ -225,3 +225,16 @@ def test_coarse_search_grid_gives_collision_free_paths_on_the_fine_map() -> None
         assert p.information_gain_bits == pytest.approx(
             information_gain(c.sample_cells, h, view.entropy_bits, claimed))
         claimed |= fov_mask(c.sample_cells, h, view.frame.shape)
+
+
+def test_occlusion_aware_planning_keeps_the_corridor_split() -> None:
+    view = _two_corridors()
+    robots = [_robot("leader", 1, 1.5, 5.5, fov=2.0), _robot("follower", 2, 1.5, 5.5, fov=2.0)]
+    cfg = PlannerConfig(occlusion=True)
+    plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
+    lead, foll = plan.for_robot("leader"), plan.for_robot("follower")
+    assert lead.goal_xy is not None and foll.goal_xy is not None
+    assert _corridor(lead.goal_xy[1]) != _corridor(foll.goal_xy[1])
+    optimistic = HierarchicalPlanner().plan(view, robots, RNG).for_robot("leader")
+    # walls hide part of every square: the occlusion-aware IG is never larger
+    assert lead.information_gain_bits <= optimistic.information_gain_bits + 1e-9

@@ -26,7 +26,8 @@ def _case(draw: st.DrawFn) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     k = draw(st.integers(0, 6))
     rows = draw(st.lists(st.integers(0, shape[0] - 1), min_size=k, max_size=k))
     cols = draw(st.lists(st.integers(0, shape[1] - 1), min_size=k, max_size=k))
-    return value, claimed, np.array([rows, cols]).T.reshape(-1, 2), draw(st.integers(0, 4))
+    cells = np.array([rows, cols], dtype=np.int64).T.reshape(-1, 2)
+    return value, claimed, cells, draw(st.integers(0, 4))
 
 
 def _reference(value: np.ndarray, claimed: np.ndarray, cells: np.ndarray, h: int) -> float:
@@ -78,3 +79,34 @@ def test_ledger_matches_recomputation_after_claims(a: tuple, b: tuple) -> None:
 def test_ledger_rejects_negative_values() -> None:
     with pytest.raises(ValueError, match="≥ 0"):
         ClaimLedger(-np.ones((2, 2)))
+
+
+def test_occlusion_hides_cells_behind_known_walls() -> None:
+    value = np.ones((5, 7))
+    wall = np.zeros((5, 7), dtype=bool)
+    wall[:, 3] = True
+    # from (2, 1) with h = 3 the square spans cols 0-4: col 4 lies behind the wall, and the
+    # wall's end cells (0, 3) and (4, 3) are reached only through a grid corner beside a wall
+    # cell, which the sensor's ray test treats as blocked: 25 - 5 - 2 cells
+    plain = information_gain([[2, 1]], 3, value)
+    seen = information_gain([[2, 1]], 3, value, occupied_mask=wall)
+    assert plain == 25.0 and seen == 18.0
+    claimed = np.zeros((5, 7), dtype=bool)
+    claimed[0, :] = True  # removes (0, 0), (0, 1), (0, 2)
+    assert information_gain([[2, 1]], 3, value, claimed, occupied_mask=wall) == 15.0
+
+
+@given(_case(), st.data())
+def test_occlusion_never_adds_and_ledger_agrees(case: tuple, data: st.DataObject) -> None:
+    value, claimed, cells, h = case
+    occ = data.draw(arrays(np.bool_, value.shape))
+    occ[cells[:, 0], cells[:, 1]] = False  # samples stand on free cells
+    seen = information_gain(cells, h, value, claimed, occupied_mask=occ)
+    assert -1e-12 <= seen <= information_gain(cells, h, value, claimed) + 1e-9
+    led = ClaimLedger(value, occupied=occ)
+    led.claim(cells[:1], h)
+    # a claimed sample sees nothing new from the same spot; others agree with the function
+    assert led.gain(cells[:1], h) == pytest.approx(0.0, abs=1e-12)
+    got = led.gains(cells, np.array([0, len(cells)]), h)[0]
+    assert got == pytest.approx(
+        information_gain(cells, h, value, led.claimed, occupied_mask=occ), abs=1e-9)

@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from teamsearch.planning.candidates import PlanContext, plan_from_candidate
 from teamsearch.planning.decomposition import DecompCell
-from teamsearch.planning.information import ClaimLedger
 from teamsearch.planning.types import (
     Candidate,
     CandidateKind,
@@ -82,7 +81,7 @@ class _FrontierPlanner:
     ) -> TeamPlan:
         """One frontier per robot (see the module docstring)."""
         ctx = PlanContext(view, self.config, robots)
-        ledger = ClaimLedger(ctx.value)  # never claimed: these baselines ignore IG overlap
+        ledger = ctx.new_ledger()  # never claimed: these baselines ignore IG overlap
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
             goals, kinds = _frontier_goals(ctx, robot)
@@ -126,7 +125,7 @@ class CoordinatedFrontierPlanner(_FrontierPlanner):
     ) -> TeamPlan:
         """Greedy assignment in rank order with utility discounting."""
         ctx = PlanContext(view, self.config, robots)
-        ledger = ClaimLedger(ctx.value)
+        ledger = ctx.new_ledger()
         del rng
         res = view.frame.resolution_m
         taken: list[tuple[NDArray[np.float64], float]] = []  # (goal cell, range in cells)
@@ -208,7 +207,7 @@ class LawnmowerPlanner:
         """Robots in rank order take the next reachable cell in sweep order."""
         del rng
         ctx = PlanContext(view, self.config, robots)
-        ledger = ClaimLedger(ctx.value)
+        ledger = ctx.new_ledger()
         cells = ctx.decomposition.cells
         taken: set[int] = set()
         plans: list[RobotPlan] = []

@@ -266,6 +266,11 @@ class PlanContext:
         self.frontier = frontier_mask(view.known, adjacency=config.frontier_adjacency)
         self.any_frontier = bool(self.frontier.any())
 
+    def new_ledger(self) -> ClaimLedger:
+        """An empty :class:`ClaimLedger` on the objective's value grid (occlusion-aware when
+        ``config.occlusion``)."""
+        return ClaimLedger(self.value, self._occupied if self.config.occlusion else None)
+
     def frontier_tile_cells(self, robot: RobotState) -> int:
         """Frontier split tile, cells: ``frontier_tile_m``, else the robot's FOV side."""
         tile_m = self.config.frontier_tile_m

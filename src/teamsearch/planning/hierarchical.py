@@ -22,7 +22,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from teamsearch.planning.candidates import PlanContext, argmax_utility, plan_from_candidate
-from teamsearch.planning.information import ClaimLedger
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotPlan, RobotState, TeamPlan
 
 __all__ = ["HierarchicalPlanner"]
@@ -65,7 +64,7 @@ class HierarchicalPlanner:
         """
         del rng
         ctx = PlanContext(view, self.config, robots)
-        ledger = ClaimLedger(ctx.value)
+        ledger = ctx.new_ledger()
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
             cands = ctx.candidates(robot, ledger)

@@ -11,8 +11,13 @@ paths and v_j the per-cell value:
   times the detection probability (the expected probability of detecting the target).
 
 Each cell counts once even when several samples see it (the union, not the sum the paper's
-approximation writes, which double counts overlapping squares). The FOV is the sensor's square
-WITHOUT occlusion: planning is optimistic about what walls hide, as in the paper.
+approximation writes, which double counts overlapping squares). By default the FOV is the
+sensor's square WITHOUT occlusion: planning is optimistic about what walls hide, as in the paper.
+
+Occlusion (optional, ``PlannerConfig.occlusion``): a cell of a square then counts only if the
+segment between the centres of the sample's cell and of it crosses no known-occupied cell (the
+ray test of :mod:`teamsearch.sensing.raycast`, so an obstacle is seen and what lies behind it is
+not); it is evaluated by painting a stamp grid, O(K·(2h+1)²·h).
 
 The square of half-width h cells around cell (r, c) is rows r−h..r+h × cols c−h..c+h clipped to
 the grid, with h = ⌊fov_half_width_m / resolution_m⌋ (cells whose centre is within the half-width).
@@ -29,6 +34,8 @@ import math
 import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from teamsearch.sensing.raycast import _ray_clear  # the sensor's own ray test, for consistency
 
 __all__ = ["ClaimLedger", "fov_half_width_cells", "fov_mask", "information_gain"]
 
@@ -145,6 +152,48 @@ def _claim(
             prefix[r, c + 1] = acc
 
 
+@nb.njit(cache=True)
+def _visible_union(
+    occupied: NDArray[np.bool_], rs: NDArray[np.int64], cs: NDArray[np.int64], h: int,
+    stamp: NDArray[np.int64], mark: int, value: NDArray[np.float64],
+    claimed: NDArray[np.bool_], paint: bool,
+) -> float:
+    """Σ value over the cells of the squares visible from their sample (each once), skipping
+    claimed cells; with ``paint`` the visible cells are marked claimed instead."""
+    rows, cols = occupied.shape
+    total = 0.0
+    for i in range(rs.size):
+        r0, c0 = rs[i], cs[i]
+        for r in range(max(0, r0 - h), min(rows, r0 + h + 1)):
+            for c in range(max(0, c0 - h), min(cols, c0 + h + 1)):
+                if stamp[r, c] == mark:
+                    continue
+                if (r != r0 or c != c0) and not _ray_clear(
+                        occupied, c0 + 0.5, r0 + 0.5, r0, c0, r, c, c + 0.5, r + 0.5):
+                    continue
+                stamp[r, c] = mark
+                if paint:
+                    claimed[r, c] = True
+                elif not claimed[r, c]:
+                    total += value[r, c]
+    return total
+
+
+@nb.njit(cache=True)
+def _visible_gains_batch(
+    occupied: NDArray[np.bool_], cells: NDArray[np.int64], offsets: NDArray[np.int64], h: int,
+    stamp: NDArray[np.int64], mark0: int, value: NDArray[np.float64],
+    claimed: NDArray[np.bool_],
+) -> NDArray[np.float64]:
+    n = offsets.size - 1
+    out = np.zeros(n)
+    for k in range(n):
+        a, b = offsets[k], offsets[k + 1]
+        out[k] = _visible_union(occupied, cells[a:b, 0].copy(), cells[a:b, 1].copy(), h, stamp,
+                                mark0 + k, value, claimed, False)
+    return out
+
+
 def fov_mask(
     samples_cells: ArrayLike, half_width_cells: int, shape: tuple[int, int]
 ) -> NDArray[np.bool_]:
@@ -166,8 +215,13 @@ def information_gain(
     half_width_cells: int,
     value_grid: NDArray[np.float64],
     claimed_mask: NDArray[np.bool_] | None = None,
+    occupied_mask: NDArray[np.bool_] | None = None,
 ) -> float:
     """IG(s): the value summed over the union of FOV squares, skipping claimed cells.
+
+    With ``occupied_mask`` (the known obstacles) a cell of a square counts only if the segment
+    from the sample's cell centre to its centre crosses no occupied cell before it (an obstacle
+    is seen, what lies behind it is not): the occlusion-aware, less optimistic variant.
 
     Args:
         samples_cells: ``(K, 2)`` ``[row, col]`` of the path samples.
@@ -195,6 +249,13 @@ def information_gain(
     if claimed.shape != value.shape:
         raise ValueError(f"claimed_mask shape {claimed.shape} != value shape {value.shape}")
     rs, cs = _as_cells(samples_cells)
+    if occupied_mask is not None:
+        occ = np.ascontiguousarray(occupied_mask, dtype=bool)
+        if occ.shape != value.shape:
+            raise ValueError(f"occupied_mask shape {occ.shape} != value shape {value.shape}")
+        stamp = np.zeros(value.shape, dtype=np.int64)
+        return float(_visible_union(occ, rs, cs, int(half_width_cells), stamp, 1, value,
+                                    claimed, False))
     return float(_union_gain(_row_prefix(value, claimed), rs, cs, int(half_width_cells)))
 
 
@@ -202,29 +263,53 @@ class ClaimLedger:
     """The cells claimed so far during one team plan, with fast IG queries.
 
     Holds the row prefix sums of the value grid with claimed cells zeroed; :meth:`claim` adds a
-    chosen path's FOV union and rebuilds only the rows it touches. Used inside one planning call;
-    the value grid is copied, never modified.
+    chosen path's FOV union and rebuilds only the rows it touches. With ``occupied`` (known
+    obstacles) the FOV is clipped by line of sight instead (see :func:`information_gain`),
+    evaluated by painting a stamp grid. Used inside one planning call; the value grid is
+    copied, never modified.
 
     >>> led = ClaimLedger(np.ones((4, 4)))
     >>> led.gain([[1, 1]], 1)
     9.0
     >>> led.claim([[1, 1]], 1); led.gain([[1, 2]], 1)
     3.0
+    >>> wall = np.zeros((4, 4), bool); wall[:, 2] = True
+    >>> ClaimLedger(np.ones((4, 4)), occupied=wall).gain([[1, 1]], 2)  # cols 0-1 + wall (1, 2)
+    9.0
     """
 
-    def __init__(self, value_grid: NDArray[np.float64]) -> None:
+    def __init__(
+        self, value_grid: NDArray[np.float64], occupied: NDArray[np.bool_] | None = None
+    ) -> None:
         self.value = np.array(value_grid, dtype=np.float64, copy=True, order="C")
         if self.value.ndim != 2:
             raise ValueError("value_grid must be 2-D")
         if self.value.size and (not np.all(np.isfinite(self.value)) or self.value.min() < 0):
             raise ValueError("value_grid must be finite and ≥ 0")
         self.claimed = np.zeros(self.value.shape, dtype=bool)
-        self._prefix = _row_prefix(self.value, self.claimed)
+        self.occupied = None if occupied is None else np.ascontiguousarray(occupied, dtype=bool)
+        if self.occupied is not None:
+            if self.occupied.shape != self.value.shape:
+                raise ValueError(f"occupied shape {self.occupied.shape} != value shape "
+                                 f"{self.value.shape}")
+            self._stamp = np.zeros(self.value.shape, dtype=np.int64)
+            self._mark = 0
+        else:
+            self._prefix = _row_prefix(self.value, self.claimed)
+
+    def _marks(self, n: int) -> int:
+        first = self._mark + 1
+        self._mark += n
+        return first
 
     def gain(self, samples_cells: ArrayLike, half_width_cells: int) -> float:
         """IG of the samples given the cells claimed so far."""
         rs, cs = _as_cells(samples_cells)
-        return float(_union_gain(self._prefix, rs, cs, int(half_width_cells)))
+        h = int(half_width_cells)
+        if self.occupied is not None:
+            return float(_visible_union(self.occupied, rs, cs, h, self._stamp, self._marks(1),
+                                        self.value, self.claimed, False))
+        return float(_union_gain(self._prefix, rs, cs, h))
 
     def gains(
         self, cells: NDArray[np.int64], offsets: NDArray[np.int64], half_width_cells: int
@@ -233,9 +318,19 @@ class ClaimLedger:
         ``cells[offsets[k]:offsets[k+1]]``."""
         c = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 2)
         o = np.ascontiguousarray(offsets, dtype=np.int64)
-        return _gains_batch(self._prefix, c, o, int(half_width_cells))
+        h = int(half_width_cells)
+        if self.occupied is not None:
+            return _visible_gains_batch(self.occupied, c, o, h, self._stamp,
+                                        self._marks(max(o.size - 1, 0)), self.value,
+                                        self.claimed)
+        return _gains_batch(self._prefix, c, o, h)
 
     def claim(self, samples_cells: ArrayLike, half_width_cells: int) -> None:
         """Add the FOV union of the samples to the claimed cells."""
         rs, cs = _as_cells(samples_cells)
-        _claim(self._prefix, self.claimed, self.value, rs, cs, int(half_width_cells))
+        h = int(half_width_cells)
+        if self.occupied is not None:
+            _visible_union(self.occupied, rs, cs, h, self._stamp, self._marks(1), self.value,
+                           self.claimed, True)
+            return
+        _claim(self._prefix, self.claimed, self.value, rs, cs, h)

@@ -242,6 +242,8 @@ class PlannerConfig:
             if any fine cell is blocked, so coarse paths stay collision-free); IG is always
             evaluated on the full-resolution grid.
         search_downsample: force this coarsening factor instead (1 = exact search).
+        occlusion: clip each FOV square by line of sight through the known obstacles when
+            computing IG (slower; default off, the paper's optimistic square).
         search_radius_factor: each robot's search first stops at a path cost of
             factor · v_max · h metres (the horizon is all IG can use; farther goals only cost
             more); only when no goal lies within it is the whole map searched (> 0).
@@ -268,6 +270,7 @@ class PlannerConfig:
     max_search_cells: int = 65_536
     search_downsample: int | None = None
     search_radius_factor: float = 1.5
+    occlusion: bool = False
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
