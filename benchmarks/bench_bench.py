@@ -77,6 +77,13 @@ def episodes_in(summary: dict[str, Any]) -> int:
     return sum(int(g["episodes"]) for g in summary["groups"])
 
 
+def episode_seconds(csv: Path) -> float:
+    """Sum of the episodes' own wall times (``wall_s``) in a results table, s."""
+    from teamsearch.experiments.results import ResultsTable
+
+    return float(sum(float(str(r["wall_s"])) for r in ResultsTable.open(csv).rows))
+
+
 def censored_means(csv: Path) -> dict[tuple[str, int], float]:
     """Mean of ``time_to_find_s`` (found) or ``sim_time_s`` (not found) per planner and team."""
     from teamsearch.experiments.results import ResultsTable
@@ -100,6 +107,7 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--compare-episodes", type=int, default=20)
     ap.add_argument("--skip-compare", action="store_true")
+    ap.add_argument("--skip-rates", action="store_true", help="no per-scenario episodes/s")
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     w = str(args.workers)
@@ -113,44 +121,51 @@ def main() -> int:
     n1 = max(10, args.episodes // 5)
     wall1, s1 = bench("serial", [*common, "--episodes", str(n1), "--workers", "1"])
     rate2, rate1 = episodes_in(s2) / wall2, episodes_in(s1) / wall1
+    work2 = episode_seconds(OUT / "target" / "results.csv")
+    work1 = episode_seconds(OUT / "serial" / "results.csv")
     met = "met" if wall2 <= TARGET_S else "NOT met"
     lines += [
         f"### Target: {args.episodes} episodes of paper-13m-3r-v1 (hierarchical) on {w} workers",
         "",
-        "| run | episodes | wall s | episodes/s |",
-        "|---|---|---|---|",
-        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} |",
-        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} |",
+        "| run | episodes | wall s | episodes/s | Σ episode wall s (in the workers) |",
+        "|---|---|---|---|---|",
+        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} | {work2:.1f} |",
+        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} | {work1:.1f} |",
+        "",
+        f"Driver overhead (start-up, pool, results, summary, plots): about "
+        f"{wall1 - work1:.1f} s serial; with {w} workers the ideal is Σ/{w} + overhead = "
+        f"{work2 / args.workers + wall1 - work1:.1f} s.",
         "",
         f"Target ≤ {TARGET_S:.0f} s: **{met}** ({wall2:.1f} s, end to end including start-up,"
         f" summary and plots). Speed-up {w} workers / 1 worker: **{rate2 / rate1:.2f}×**.",
         "",
     ]
 
-    lines += [
-        "### Episodes/s on the paper scenarios (hierarchical, " + w + " workers)",
-        "",
-        "| scenario | robots | episodes | wall s | episodes/s | found | mean time to find s |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for scenario, k in (
-        ("paper-13m-1r-v1", 10),
-        ("paper-13m-2r-v1", 10),
-        ("paper-13m-3r-v1", 10),
-        ("paper-25m-5r-v1", 6),
-        ("paper-35m-10r-v1", 4),
-    ):
-        wall, s = bench(
-            f"rate-{scenario}",
-            [scenario, "--episodes", str(k), "--workers", w, "--seed", "2", "--no-plots"],
-        )
-        g = s["groups"][0]
-        lines.append(
-            f"| {scenario} | {g['agents']} | {g['episodes']} | {wall:.1f} | "
-            f"{g['episodes'] / wall:.2f} | {g['found']}/{g['episodes']} | "
-            f"{fmt(g['time_to_find_s']['mean'])} |"
-        )
-    lines.append("")
+    if not args.skip_rates:
+        lines += [
+            "### Episodes/s on the paper scenarios (hierarchical, " + w + " workers)",
+            "",
+            "| scenario | robots | episodes | wall s | episodes/s | found | mean time to find s |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for scenario, k in (
+            ("paper-13m-1r-v1", 10),
+            ("paper-13m-2r-v1", 10),
+            ("paper-13m-3r-v1", 10),
+            ("paper-25m-5r-v1", 6),
+            ("paper-35m-10r-v1", 4),
+        ):
+            wall, s = bench(
+                f"rate-{scenario}",
+                [scenario, "--episodes", str(k), "--workers", w, "--seed", "2", "--no-plots"],
+            )
+            g = s["groups"][0]
+            lines.append(
+                f"| {scenario} | {g['agents']} | {g['episodes']} | {wall:.1f} | "
+                f"{g['episodes'] / wall:.2f} | {g['found']}/{g['episodes']} | "
+                f"{fmt(g['time_to_find_s']['mean'])} |"
+            )
+        lines.append("")
 
     if not args.skip_compare:
         from teamsearch.planning.registry import available_planners
@@ -178,7 +193,7 @@ def main() -> int:
             f"({wall:.0f} s)",
             "",
             "Time to find over the episodes that found the target (Student t 95 % CI); "
-            "`found` is the success rate within the scenario's 300 s limit.",
+            "`found` is the success rate within the scenario's time limit.",
             "",
             "| planner | robots | found | mean s [95 % CI] | median s | plan ms (median) |",
             "|---|---|---|---|---|---|",

@@ -17,6 +17,9 @@ from teamsearch.cli import main
 from teamsearch.experiments.bench import WALL_CLOCK_COLUMNS
 from teamsearch.experiments.results import ResultsTable
 
+# one xdist worker runs this module, so the serial reference is computed once
+pytestmark = pytest.mark.xdist_group("cli-bench")
+
 BENCH = [
     "bench",
     "paper-13m-2r-v1",

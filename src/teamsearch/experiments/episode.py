@@ -66,9 +66,7 @@ def with_max_time(spec: ScenarioSpec, max_time_s: float) -> ScenarioSpec:
     """``spec`` with another simulated time limit (source ``--max-time`` when invalid)."""
     if not max_time_s > 0:
         raise InputError("--max-time", f"must be > 0 simulated seconds, got {max_time_s}")
-    resolved = dict(spec.resolved)
-    resolved["max_time_s"] = float(max_time_s)
-    return replace(spec, max_time_s=float(max_time_s), resolved=resolved)
+    return spec.with_overrides(max_time_s=float(max_time_s))
 
 
 @functools.lru_cache(maxsize=32)

@@ -102,8 +102,10 @@ def plot_time_to_find(groups: Sequence[Group], path: Path) -> Path:
 def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
     """Coverage efficiency ``T_lb / T_95`` per planner, grouped by team size.
 
-    One panel per scenario; bars are means, error bars the 95 % t interval; 1.0 is the
-    physical limit of a team with no overlap and no turning.
+    One panel per scenario; bars are means over the episodes that observed 95 % of the free
+    area (``n`` above each bar; a one-time search often ends at the find before that), error
+    bars the 95 % t interval; 1.0 is the physical limit of a team with no overlap and no
+    turning.
 
     Args:
         groups: per ``(scenario, planner, agents)`` statistics.
@@ -120,7 +122,7 @@ def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
     for ax, scenario in zip(axes, scenarios):
         sizes = sorted({int(g["agents"]) for g in groups if g["scenario"] == scenario})
         for p_i, planner in enumerate(planners):
-            xs, ys, errs = [], [], []
+            xs, ys, errs, counts = [], [], [], []
             for s_i, n in enumerate(sizes):
                 g = next(
                     (
@@ -137,6 +139,7 @@ def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
                 xs.append(s_i + (p_i - (len(planners) - 1) / 2) * width)
                 ys.append(float(g["coverage_efficiency"]["mean"]))
                 errs.append(_yerr(g["coverage_efficiency"]))
+                counts.append(int(g["coverage_efficiency"].get("n") or 0))
             if xs:
                 ax.bar(
                     xs,
@@ -148,6 +151,8 @@ def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
                     capsize=2,
                     ecolor="0.3",
                 )
+                for x, y, c in zip(xs, ys, counts):  # episodes that reached T_95
+                    ax.text(x, min(y, 0.97) + 0.02, f"n={c}", ha="center", fontsize=6)
         ax.set_xticks(range(len(sizes)), [f"{n} robot{'s' if n > 1 else ''}" for n in sizes])
         ax.set_title(str(scenario))
         ax.set_ylabel("coverage efficiency T_lb / T_95 (1 = ideal)")
@@ -158,5 +163,5 @@ def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
         fig.legend(
             handles, labels, loc="outside lower center", ncols=min(len(labels), 4), fontsize=8
         )
-    fig.suptitle("Coverage efficiency (mean, 95 % CI)")
+    fig.suptitle("Coverage efficiency (mean, 95 % CI; n = episodes that reached 95 % coverage)")
     return save_figure(fig, path)
