@@ -454,3 +454,28 @@ def test_huge_multipliers_use_the_heap_and_stay_exact(levels, data) -> None:
     start = (data.draw(st.integers(0, 6)), data.draw(st.integers(0, 8)))
     field = distance_field_from(passable, start, cost=cost)
     np.testing.assert_allclose(field, reference_distances(passable, start, cost), rtol=1e-12)
+
+
+def test_threads_do_not_share_search_buffers() -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(11)
+    grid = rng.random((60, 70)) > 0.3
+    free = np.argwhere(grid)
+    pairs = [tuple(map(tuple, free[rng.choice(len(free), 2, replace=False)])) for _ in range(40)]
+
+    def lengths(cost: np.ndarray | None) -> list[float]:
+        out = []
+        for s, g in pairs:
+            p = shortest_path(grid, s, g, cost=cost)
+            tree = shortest_path_tree(grid, s, goals=[g], cost=cost)
+            out.append(math.inf if p is None else p.length)
+            out.append(float(tree.distance_at([g])[0]))
+        return out
+
+    expected = lengths(None)
+    ones = np.ones(grid.shape)
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(lengths, [None, ones, None, ones]))
+    for r in results:
+        np.testing.assert_allclose(r, expected, atol=1e-9)
