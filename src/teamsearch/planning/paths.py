@@ -421,9 +421,9 @@ def shortest_paths_from(
 ) -> tuple[GridPath | None, ...]:
     """Shortest paths from one start to many goals with ONE Dijkstra frontier.
 
-    Equivalent to ``[shortest_path(passable, start, g, cost=cost) for g in goals]`` in lengths
-    and costs (paths of equal cost may differ), but the search runs once and stops when every
-    goal is settled or the frontier passes ``max_length``.
+    Equivalent to ``[shortest_path(passable, start, g, cost=cost) for g in goals]`` in path costs
+    (lengths, without a cost grid; of several equally cheap paths either may be returned), but the
+    search runs once and stops when every goal is settled or the frontier passes ``max_length``.
 
     Args:
         passable: ``(rows, cols)`` bool grid of the cells a robot may enter.
