@@ -198,6 +198,22 @@ def main(argv: list[str] | None = None) -> int:
         cpu = float(np.median(cpu_of[name]))
         print(f"| {name} | {cpu * 1e3:.2f} | {cpu / base:.2f} |")
 
+    print("\noptions on case B, CPU median (same run):")
+    print("| option | CPU median ms | ratio |")
+    print("|---|---|---|")
+    variants = {
+        "default (exact search, square FOV)": PlannerConfig(),
+        "occlusion=True (FOV clipped by known walls)": PlannerConfig(occlusion=True),
+        "search_downsample=2 (coarse search)": PlannerConfig(search_downsample=2),
+        "search_radius_factor=3 (wider search)": PlannerConfig(search_radius_factor=3.0),
+    }
+    ref = None
+    for label, cfg in variants.items():
+        p = make_planner("hierarchical", cfg)
+        _, _, cpu = timeit(lambda p=p: p.plan(view, robots, rng), max(3, n // 2))
+        ref = cpu if ref is None else ref
+        print(f"| {label} | {cpu * 1e3:.2f} | {cpu / ref:.2f} |")
+
     print("\ngrowth with robots (200x200, 0.25 m):")
     print("| robots | CPU median ms | ms per robot |")
     print("|---|---|---|")
