@@ -6,6 +6,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from scipy import ndimage
 
 from teamsearch.geometry import Frame
 from teamsearch.maps.grid import OccupancyMap
@@ -60,5 +61,8 @@ def test_clusters_are_frontier_cells_with_goal_on_cluster(occ: np.ndarray, k: in
         assert not np.any(seen[c.cells[:, 0], c.cells[:, 1]])
         seen[c.cells[:, 0], c.cells[:, 1]] = True
         assert tuple(c.goal_cell) in {tuple(x) for x in c.cells.tolist()}
-    # every dropped frontier cell belongs to a small component
-    assert np.all(seen <= front)
+    # exactly the 8-connected frontier components of at least k cells are kept
+    labels, n = ndimage.label(front, structure=np.ones((3, 3), dtype=bool))
+    sizes = np.bincount(labels.ravel(), minlength=n + 1)
+    big = front & (sizes[labels] >= k)
+    assert np.array_equal(seen, big)
