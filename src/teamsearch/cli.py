@@ -257,6 +257,23 @@ def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
                 _fmt(summary.get("coverage_efficiency"), ".2f", " (T_lb / T_95, 1 = ideal)"),
             ],
             ["collisions", str(summary.get("collisions", "-"))],
+            *(
+                [
+                    ["detections", str(summary.get("detections", "-"))],
+                    [
+                        "target in view",
+                        _fmt(
+                            100 * (summary.get("fraction_in_view") or 0.0), ".0f", " % of the time"
+                        ),
+                    ],
+                    [
+                        "mean time between detections",
+                        _fmt(summary.get("mean_time_between_detections_s"), ".1f", " s"),
+                    ],
+                ]
+                if summary.get("mode") == "continuous"
+                else []
+            ),
             [
                 "plan time",
                 f"median {_fmt(plan.get('median'), '.1f')} ms, "
@@ -341,7 +358,7 @@ def _bench_backend(args: argparse.Namespace) -> Any:
 
         return DaskBackend(args.scheduler, workers=args.workers)
     if args.workers > 1:
-        return ProcessBackend(args.workers)
+        return ProcessBackend(args.workers, preload=("teamsearch.experiments.episode",))
     return SerialBackend()
 
 

@@ -35,6 +35,10 @@ BENCH = [
     "5",
 ]
 TOTAL = 2 * 2 * 3
+# interrupted runs need enough episodes left after the first rows to be caught mid-run
+LONG = [*BENCH[:5], "hierarchical,nearest-frontier,coordinated-frontier", *BENCH[6:]]
+LONG[LONG.index("--episodes") + 1] = "8"
+LONG_TOTAL = 2 * 3 * 8
 
 
 def _rows(out: Path) -> list[dict[str, Any]]:
@@ -46,6 +50,13 @@ def _rows(out: Path) -> list[dict[str, Any]]:
 def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("bench") / "serial"
     assert main([*BENCH, "--out", str(out)]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference_long(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("bench") / "serial-long"
+    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
     return out
 
 
@@ -85,7 +96,7 @@ def test_two_workers_and_dask_give_the_serial_rows(reference: Path, tmp_path: Pa
 
 def _start(out: Path) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
-        [sys.executable, "-m", "teamsearch", *BENCH, "--out", str(out), "--no-plots"],
+        [sys.executable, "-m", "teamsearch", *LONG, "--out", str(out), "--no-plots"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
@@ -98,11 +109,11 @@ def _wait_for_rows(proc: subprocess.Popen[bytes], csv: Path, n: int) -> None:
             return
         if proc.poll() is not None:
             pytest.fail(f"bench ended before {n} rows: {proc.stderr.read() if proc.stderr else ''}")
-        time.sleep(0.02)
+        time.sleep(0.005)
     pytest.fail("bench made no progress")
 
 
-def test_resume_after_kill_9(reference: Path, tmp_path: Path) -> None:
+def test_resume_after_kill_9(reference_long: Path, tmp_path: Path) -> None:
     out = tmp_path / "killed"
     proc = _start(out)
     _wait_for_rows(proc, out / "results.csv", 2)
@@ -111,13 +122,13 @@ def test_resume_after_kill_9(reference: Path, tmp_path: Path) -> None:
     if proc.stderr:
         proc.stderr.close()
     kept = len(ResultsTable.open(out / "results.csv").rows)
-    assert 2 <= kept < TOTAL, "the bench must have been interrupted mid-run"
+    assert 2 <= kept < LONG_TOTAL, "the bench must have been interrupted mid-run"
     assert not (out / "summary.json").exists()
-    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
-    assert _rows(out) == _rows(reference)
+    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference_long)
 
 
-def test_ctrl_c_exits_130_and_resumes(reference: Path, tmp_path: Path) -> None:
+def test_ctrl_c_exits_130_and_resumes(reference_long: Path, tmp_path: Path) -> None:
     out = tmp_path / "interrupted"
     proc = _start(out)
     _wait_for_rows(proc, out / "results.csv", 1)
@@ -128,8 +139,8 @@ def test_ctrl_c_exits_130_and_resumes(reference: Path, tmp_path: Path) -> None:
     csv = (out / "results.csv").read_text()
     assert csv.endswith("\n")  # no torn line after a Ctrl-C
     assert not [p for p in os.listdir(out) if p.startswith(".")]
-    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
-    assert _rows(out) == _rows(reference)
+    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference_long)
 
 
 def test_other_settings_in_the_same_out_are_refused(

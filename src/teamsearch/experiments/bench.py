@@ -229,9 +229,11 @@ class ProcessBackend:
 
     Args:
         workers: number of worker processes (> 0).
+        preload: modules the ``forkserver`` imports once before forking the workers, so that
+            each worker starts with them imported (e.g. ``teamsearch.experiments.episode``).
     """
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, *, preload: Sequence[str] = ()) -> None:
         import multiprocessing
         import sys
         from concurrent.futures import ProcessPoolExecutor
@@ -239,9 +241,12 @@ class ProcessBackend:
         if workers <= 0:
             raise InputError("--workers", f"must be > 0, got {workers}")
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+        context = multiprocessing.get_context(method)
+        if method == "forkserver" and preload:
+            context.set_forkserver_preload(list(preload))
         self._pool = ProcessPoolExecutor(
             max_workers=workers,
-            mp_context=multiprocessing.get_context(method),
+            mp_context=context,
             initializer=_ignore_sigint,
         )
 
@@ -280,7 +285,9 @@ def summarize_rows(
     found the target: mean, median, std and the Student t ``confidence`` interval of the mean);
     ``coverage_efficiency`` and ``time_to_95_coverage_s`` (over the episodes where they are
     defined); ``plan_ms`` (median of the episodes' median plan times, and the max of their p95
-    and max); ``collisions`` (total). Groups come in first-seen order.
+    and max); ``collisions`` (total); ``fraction_in_view`` and ``detections`` (for a continuous
+    search: the share of the time the target was in some robot's view, and the detection
+    events). Groups come in first-seen order.
 
     >>> rows = [{"scenario": "s", "planner": "p", "agents": 1, "episode": k, "found": f,
     ...          "time_to_find_s": t} for k, (f, t) in enumerate([(True, 2.0), (False, None)])]
@@ -325,6 +332,10 @@ def summarize_rows(
                     "max": max(mx) if mx else None,
                 },
                 "collisions": int(sum(int(r.get("collisions") or 0) for r in rs)),
+                "fraction_in_view": summarize(
+                    col("fraction_in_view"), confidence=confidence
+                ).to_dict(),
+                "detections": summarize(col("detections"), confidence=confidence).to_dict(),
             }
         )
     return out

@@ -19,7 +19,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats as _scipy_stats
+from scipy.special import stdtrit  # the Student t quantile; scipy.stats costs ~1 s to import
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,7 @@ def summarize(values: Iterable[float | None], *, confidence: float = 0.95) -> Sa
     if n < 2:
         return SampleSummary(1, mean, median, None, None, None, confidence)
     std = float(np.std(x, ddof=1))
-    t = float(_scipy_stats.t.ppf(0.5 + confidence / 2.0, df=n - 1))
+    t = float(stdtrit(n - 1, 0.5 + confidence / 2.0))
     half = t * std / math.sqrt(n)
     return SampleSummary(n, mean, median, std, mean - half, mean + half, confidence)
 

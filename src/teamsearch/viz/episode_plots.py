@@ -97,8 +97,17 @@ def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> 
         label = f"{name} ({length:.1f} m)" if length is not None else name
         handles.append(Line2D([], [], color=color, linewidth=1.8, label=label))
     txy = hist.target_xy
-    if len(txy) and np.ptp(txy, axis=0).max() > 1e-6:
+    moving = bool(len(txy) and np.ptp(txy, axis=0).max() > 1e-6)
+    if moving:
         ax.plot(txy[:, 0], txy[:, 1], color=TARGET_COLOR, linestyle="--", linewidth=1.0)
+        ax.plot(
+            *txy[0],
+            marker="o",
+            markersize=7,
+            markerfacecolor="none",
+            markeredgecolor=TARGET_COLOR,
+            markeredgewidth=1.5,
+        )
     if len(txy):
         ax.plot(
             *txy[-1],
@@ -127,10 +136,14 @@ def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> 
             markeredgecolor="black",
             linestyle="none",
             markersize=12,
-            label="target",
+            label="target (at the end)",
         ),
         Patch(facecolor=OCCUPIED_RGB, label="obstacle"),
     ]
+    if moving:
+        handles.insert(
+            -1, Line2D([], [], color=TARGET_COLOR, linestyle="--", label="target path (○ start)")
+        )
     if known is not None:
         handles.append(Patch(facecolor=UNSEEN_RGB, edgecolor="0.6", label="never observed"))
     fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False)
