@@ -56,6 +56,17 @@ def _history(result: EpisodeResult) -> Any:
     return result.history
 
 
+def _path_start(ax: Any, xy: NDArray[np.float64], color: str, size: float, width: float) -> None:
+    ax.plot(
+        *xy,
+        marker="o",
+        markersize=size,
+        markerfacecolor="none",
+        markeredgecolor=color,
+        markeredgewidth=width,
+    )
+
+
 def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> Path:
     """The map with every robot's path, start (○) and end (×) marks, and the target.
 
@@ -84,14 +95,7 @@ def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> 
         xy = hist.poses[:, i, :2]
         color = robot_color(i)
         ax.plot(xy[:, 0], xy[:, 1], color=color, linewidth=1.8)
-        ax.plot(
-            *xy[0],
-            marker="o",
-            markersize=9,
-            markerfacecolor="none",
-            markeredgecolor=color,
-            markeredgewidth=2,
-        )
+        _path_start(ax, xy[0], color, 9.0, 2.0)
         ax.plot(*xy[-1], marker="x", markersize=9, color=color, markeredgewidth=2.5)
         length = result.path_length_m.get(name)
         label = f"{name} ({length:.1f} m)" if length is not None else name
@@ -100,14 +104,7 @@ def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> 
     moving = bool(len(txy) and np.ptp(txy, axis=0).max() > 1e-6)
     if moving:
         ax.plot(txy[:, 0], txy[:, 1], color=TARGET_COLOR, linestyle="--", linewidth=1.0)
-        ax.plot(
-            *txy[0],
-            marker="o",
-            markersize=7,
-            markerfacecolor="none",
-            markeredgecolor=TARGET_COLOR,
-            markeredgewidth=1.5,
-        )
+        _path_start(ax, txy[0], TARGET_COLOR, 7.0, 1.5)
     if len(txy):
         ax.plot(
             *txy[-1],
