@@ -86,10 +86,10 @@ def step_cost_ms(spec: ScenarioSpec, steps: int, planner: str = "nearest-frontie
     sim = Simulator(spec, planner, 0)
     times: list[float] = []
     for k in range(steps + 10):
-        if sim.done:
-            sim.reset(seed=sim.seed + 1)  # untimed: the target was found, start another
         if any(_idle(r) for r in sim.robots):
             sim.replan("bench")  # untimed: keeps every robot driving
+        while sim.done:  # untimed: found, or nothing left to explore; start another
+            sim.reset(seed=sim.seed + 1)
         t0 = time.perf_counter()
         sim.step(replan=False)
         if k >= 10:  # warm-up: JIT and caches
@@ -191,21 +191,31 @@ def _ci(values: list[float]) -> tuple[float, float, float]:
     return mean, mean - half, mean + half
 
 
-PLANNER_SET: dict[str, float] = {}
+PLANNER_SET: dict[str, Any] = {}
 """PlannerConfig overrides for section (d), from ``--planner-set key=value``."""
 
 
 def section_search_time(quick: bool) -> list[str]:
+    """Section (d) with the scenarios' planner config, then with the planner's default
+    travel cost (1 bit/s) for comparison (unless ``--planner-set`` asks for something else)."""
+    if PLANNER_SET:
+        return _search_time(quick, dict(PLANNER_SET))
+    return [*_search_time(quick, {}), *_search_time(quick, {"travel_cost_weight": 1.0})]
+
+
+def _search_time(quick: bool, overrides: dict[str, Any]) -> list[str]:
     seeds = 5 if quick else 20
     results: dict[int, list[Any]] = {}
     max_t = {}
     for n in (1, 2, 3):
         spec = get_scenario(f"paper-13m-{n}r-v1")
-        if PLANNER_SET:
-            spec = spec.with_overrides(planner=dataclasses.replace(spec.planner, **PLANNER_SET))
+        if overrides:
+            spec = spec.with_overrides(planner=dataclasses.replace(spec.planner, **overrides))
         max_t[n] = spec.max_time_s
         results[n] = [run_episode(spec, "hierarchical", s) for s in range(seeds)]
-    tuned = f", planner overrides {PLANNER_SET}" if PLANNER_SET else ", default planner config"
+    tuned = (f", planner overrides {overrides}" if overrides else
+             f", the scenarios' planner config: travel_cost_weight "
+             f"{get_scenario('paper-13m-1r-v1').planner.travel_cost_weight:g}")
     lines = [f"### (d) Search time on the 13 m scenario, 1 vs 2 vs 3 robots ({seeds} paired "
              f"seeds, hierarchical{tuned})", "",
              "Unfound episodes count at the time limit (a lower bound on their time).", "",

@@ -514,6 +514,12 @@ def dwa_step(
     v_lo, v_hi, w_lo, w_hi = dynamic_window(state, c)
     others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
     other_r = c.robot_radius_m if others_radius_m is None else float(others_radius_m)
+    if len(others):
+        # robots beyond the rollout's reach plus the scored clearance cannot matter
+        reach = (max(abs(v_lo), abs(v_hi)) * c.rollout_time_s + other_r + c.robot_radius_m
+                 + c.safety_margin_m + c.clearance_cap_m)
+        near = np.hypot(others[:, 0] - state.x_m, others[:, 1] - state.y_m) <= reach
+        others = np.ascontiguousarray(others[near])
     f = clearance.frame
     v, w, score, n_ok, moving = _dwa_select(
         float(state.x_m), float(state.y_m), float(state.theta_rad), v_lo, v_hi, w_lo, w_hi,

@@ -113,7 +113,8 @@ class History:
 
     Attributes:
         agents: robot names, in rank order (the columns of ``poses``).
-        times_s: ``(T,)`` times of the recorded steps, s.
+        times_s: ``(T,)`` times of the recorded steps, s (every step; past
+            :data:`teamsearch.sim.simulator.MAX_HISTORY_STEPS` records, every 2nd, 4th, …).
         poses: ``(T, N, 3)`` ``[x_m, y_m, theta_rad]`` of each robot.
         target_xy: ``(T, 2)`` true target position.
         in_view: ``(T,)`` True when the target lay in some robot's observed cells.

@@ -66,6 +66,9 @@ __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_e
 
 ControllerFactory = Callable[[AgentSpec, ScenarioSpec], Controller]
 
+MAX_HISTORY_STEPS = 50_000
+"""Most per-step records a :class:`History` keeps; beyond it every other one is dropped."""
+
 
 # ============================================================================ placement
 @dataclass(frozen=True)
@@ -407,8 +410,12 @@ class Simulator:
         self._h_snaps: list[Snapshot] = []
         self._snap_stride = self._snapshot_every
         self._wall0 = time.perf_counter()
+        self._pose_stride = 1
         self._sense_and_fuse()
         self._record_step()
+        if self.found and spec.mode == "one-time":
+            self.end_reason = "found"  # in view from the start: nothing to plan
+            return StepInfo(0.0, True, self.false_alarms, 0, False, True)
         self._replan(("start",))
         return StepInfo(0.0, self._detect_prev, self.false_alarms, 0, True, self.done)
 
@@ -668,11 +675,6 @@ class Simulator:
             self._coverage_curve.append((self.time_s, self.coverage))
         if not self._record:
             return
-        self._h_times.append(self.time_s)
-        self._h_poses.append(np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad]
-                                       for r in self.robots]))
-        self._h_target.append(self._target.xy.copy())
-        self._h_view.append(self._in_view_prev)
         if self.steps % self._snap_stride == 0:
             self._h_snaps.append(Snapshot(self.time_s, np.array(
                 self.grid_map.to_occupancy_map().occupancy),
@@ -680,6 +682,18 @@ class Simulator:
             if len(self._h_snaps) >= self._max_snapshots:
                 self._h_snaps = self._h_snaps[::2]
                 self._snap_stride *= 2
+        if self.steps % self._pose_stride:
+            return
+        if len(self._h_times) >= MAX_HISTORY_STEPS:
+            # memory bound: keep every other recorded step, before and from now on
+            for name in ("_h_times", "_h_poses", "_h_target", "_h_view"):
+                setattr(self, name, getattr(self, name)[::2])
+            self._pose_stride *= 2
+        self._h_times.append(self.time_s)
+        self._h_poses.append(np.array([[r.state.x_m, r.state.y_m, r.state.theta_rad]
+                                       for r in self.robots]))
+        self._h_target.append(self._target.xy.copy())
+        self._h_view.append(self._in_view_prev)
 
     # ------------------------------------------------------------------ result
     def result(self) -> EpisodeResult:
