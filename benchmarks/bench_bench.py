@@ -84,15 +84,24 @@ def episode_seconds(csv: Path) -> float:
     return float(sum(float(str(r["wall_s"])) for r in ResultsTable.open(csv).rows))
 
 
-def censored_means(csv: Path) -> dict[tuple[str, int], float]:
-    """Mean of ``time_to_find_s`` (found) or ``sim_time_s`` (not found) per planner and team."""
+def censored_times(csv: Path) -> dict[tuple[str, int], np.ndarray]:
+    """``time_to_find_s`` (found) or ``sim_time_s`` (not found) per planner and team size."""
     from teamsearch.experiments.results import ResultsTable
 
     acc: dict[tuple[str, int], list[float]] = {}
     for r in ResultsTable.open(csv).rows:
         t = r["time_to_find_s"] if r["found"] else r["sim_time_s"]
         acc.setdefault((str(r["planner"]), int(str(r["agents"]))), []).append(float(str(t)))
-    return {k: float(np.mean(v)) for k, v in acc.items()}
+    return {k: np.asarray(v) for k, v in acc.items()}
+
+
+def ratio_ci(a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
+    """95 % percentile-bootstrap interval of mean(b) / mean(a) (2000 resamples of each)."""
+    ia = rng.integers(0, len(a), size=(2000, len(a)))
+    ib = rng.integers(0, len(b), size=(2000, len(b)))
+    r = b[ib].mean(axis=1) / a[ia].mean(axis=1)
+    lo, hi = np.percentile(r, [2.5, 97.5])
+    return float(lo), float(hi)
 
 
 def fmt(v: Any, spec: str = ".1f") -> str:
@@ -213,26 +222,34 @@ def main() -> int:
             "(ratio = mean with 2 robots / mean with 1; < 0.5 means yes)",
             "",
             "| planner | mean 1 robot s | mean 2 robots s | ratio 2/1 | more than halved? |"
-            " ratio 3/1 | censored 2/1 |",
+            " ratio 3/1 | censored 2/1 [95 % bootstrap CI] |",
             "|---|---|---|---|---|---|---|",
         ]
-        censored = censored_means(OUT / "compare" / "results.csv")
+        censored = censored_times(OUT / "compare" / "results.csv")
+        rng = np.random.default_rng(np.random.SeedSequence(2024))
         for planner in available_planners():
             m = [by.get((planner, n), {}).get("time_to_find_s", {}).get("mean") for n in (1, 2, 3)]
             r2 = None if m[0] is None or m[1] is None else m[1] / m[0]
             r3 = None if m[0] is None or m[2] is None else m[2] / m[0]
-            c = [censored.get((planner, n)) for n in (1, 2, 3)]
-            c2 = None if c[0] is None or c[1] is None else c[1] / c[0]
+            c = [censored.get((planner, n)) for n in (1, 2)]
+            c2 = ci = None
+            if c[0] is not None and c[1] is not None:
+                c2 = float(c[1].mean() / c[0].mean())
+                ci = ratio_ci(c[0], c[1], rng)
             verdict = "-" if r2 is None else ("yes" if r2 < 0.5 else "no")
             lines.append(
                 f"| {planner} | {fmt(m[0])} | {fmt(m[1])} | {fmt(r2, '.2f')} | {verdict} | "
-                f"{fmt(r3, '.2f')} | {fmt(c2, '.2f')} |"
+                f"{fmt(r3, '.2f')} | {fmt(c2, '.2f')} "
+                f"{'' if ci is None else f'[{ci[0]:.2f}, {ci[1]:.2f}]'} |"
             )
         lines += [
             "",
             "`censored 2/1`: the same ratio when an episode that did not find the target counts "
             "with its full simulated time (a lower bound of its time to find), so failures of "
-            "the single robot are not left out.",
+            "the single robot are not left out; its interval is a percentile bootstrap "
+            "(seeded). Team sizes share episode seeds, but the target start depends on where "
+            "the robots start (it is drawn outside their initial views), so the comparison "
+            "across team sizes is not paired.",
             "",
         ]
         lines.append(f"Figures: {OUT / 'compare' / 'time_to_find.png'}")
