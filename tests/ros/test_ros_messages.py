@@ -13,7 +13,7 @@ from ros_support import require_ros_messages
 
 require_ros_messages()
 
-from geometry_msgs.msg import PointStamped  # noqa: E402
+from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped  # noqa: E402
 from nav_msgs.msg import OccupancyGrid  # noqa: E402
 from std_msgs.msg import Header  # noqa: E402
 
@@ -35,6 +35,7 @@ from teamsearch.ros.messages import (  # noqa: E402
     point_stamped_msg,
     pose_from_odometry,
     pose_from_pose_stamped,
+    pose_from_pose_with_covariance,
     pose_stamped_msg,
     quaternion_from_yaw,
     s_to_stamp,
@@ -173,6 +174,14 @@ def test_pose_validation() -> None:
                         t_s=1.0)
     p = pose_from_odometry(odom, topic="/r1/odom", global_frame="map")
     assert (p.x_m, p.y_m) == (2.0, 3.0) and p.theta_rad == pytest.approx(-1.0)
+    amcl = PoseWithCovarianceStamped()
+    amcl.header.frame_id = "map"
+    amcl.pose.pose = pose_stamped_msg(-4.0, 5.0, 2.0, frame_id="map", t_s=0.0).pose
+    p = pose_from_pose_with_covariance(amcl, topic="/r1/amcl_pose", global_frame="map")
+    assert (p.x_m, p.y_m) == (-4.0, 5.0) and p.theta_rad == pytest.approx(2.0)
+    amcl.pose.pose.orientation.z = float("inf")
+    with pytest.raises(InputError, match="orientation is not finite"):
+        pose_from_pose_with_covariance(amcl, topic="/r1/amcl_pose", global_frame="map")
 
 
 def test_path_round_trip_and_validation() -> None:

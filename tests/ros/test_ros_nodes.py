@@ -27,6 +27,24 @@ CLIENT = REPO / "tests" / "ros" / "plain_client.py"
 TS = [sys.executable, "-m", "teamsearch.ros"]
 SCENARIO = "paper-13m-3r-v1"
 TIME_SCALE = 5.0
+# The decentralised tests need a search long enough to kill an agent in the middle of it: the
+# paper's area with the team in one corner and the target in the opposite one (30 s in-process).
+CORNER_SCENARIO = """\
+id: ros-corner-13m-3r
+description: "paper 13 m area; the team starts in one corner, the target is in the opposite one"
+world: {builtin: paper-13m}
+agents:
+  - {name: robot1, rank: 1, start_xy_m: [0.6, 0.6], start_theta_rad: 0.0}
+  - {name: robot2, rank: 2, start_xy_m: [1.4, 0.6], start_theta_rad: 0.0}
+  - {name: robot3, rank: 3, start_xy_m: [0.6, 1.4], start_theta_rad: 0.0}
+agent_defaults: {max_speed_mps: 1.0, fov_half_width_m: 2.0, range_m: 3.0}
+target: {motion: static, start_xy_m: [12.3, 12.3]}
+mode: one-time
+max_time_s: 300
+dt_s: 0.2
+replan_period_s: 2.0
+planner: {travel_cost_weight: 30}
+"""
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -62,20 +80,33 @@ def _summary(proc: dict[str, Any]) -> dict[str, Any]:
     return found[-1]
 
 
-def _params_file(tmp_path: Path, **overrides: Any) -> Path:
+def _corner_scenario(tmp_path: Path) -> str:
+    path = tmp_path / "corner.yaml"
+    path.write_text(CORNER_SCENARIO)
+    return str(path)
+
+
+def _params_file(
+    tmp_path: Path, pose_types: dict[str, str] | None = None, scenario: str = SCENARIO
+) -> Path:
+    from teamsearch.ros.cli import load_scenario_ref
     from teamsearch.ros.params import write_params
     from teamsearch.ros.simnode import params_from_scenario
-    from teamsearch.sim.scenarios import get_scenario
 
+    params = params_from_scenario(load_scenario_ref(scenario))
+    robots = {
+        name: r.model_copy(update={"pose_type": (pose_types or {}).get(name, r.pose_type)})
+        for name, r in params.robots.items()
+    }
     path = tmp_path / "params.yaml"
-    write_params(params_from_scenario(get_scenario(SCENARIO), **overrides), path)
+    write_params(params.model_copy(update={"robots": robots}), path)
     return path
 
 
-def _sim(seed: int, params: Path, max_time_s: float) -> dict[str, Any]:
+def _sim(seed: int, params: Path, max_time_s: float, scenario: str = SCENARIO) -> dict[str, Any]:
     return {
         "name": "sim", "wait": True,
-        "argv": [*TS, "sim", SCENARIO, "--seed", str(seed), "--params", str(params),
+        "argv": [*TS, "sim", scenario, "--seed", str(seed), "--params", str(params),
                  "--time-scale", str(TIME_SCALE), "--max-time", str(max_time_s),
                  "--progress-every", "2"],
     }
@@ -103,7 +134,10 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
     in_process = runs[0]
     assert all(r.found and r.time_to_find_s is not None for r in runs)
     typical_s = float(np.mean([r.time_to_find_s for r in runs]))
-    params = _params_file(tmp_path)
+    # every pose message type the server takes, over real DDS
+    params = _params_file(
+        tmp_path, {"robot2": "Odometry", "robot3": "PoseWithCovarianceStamped"}
+    )
     res = _run([_sim(seed, params, 150.0),
                 {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
                tmp_path, timeout_s=120)
@@ -126,9 +160,10 @@ def _agent_events(res: dict[str, Any], name: str) -> list[dict[str, Any]]:
 
 
 def test_three_agents_find_the_target(tmp_path: Path) -> None:
-    params = _params_file(tmp_path)
-    res = _run([_sim(12, params, 150.0)] + [_agent(f"robot{k}", k, params) for k in (1, 2, 3)],
-               tmp_path, timeout_s=120)
+    scenario = _corner_scenario(tmp_path)
+    params = _params_file(tmp_path, scenario=scenario)
+    res = _run([_sim(0, params, 200.0, scenario)]
+               + [_agent(f"robot{k}", k, params) for k in (1, 2, 3)], tmp_path, timeout_s=120)
     summary = _summary(res["procs"]["sim"])
     assert summary["found"], summary
     for k in (1, 2, 3):
@@ -147,10 +182,11 @@ def _progress(res: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
-    params = _params_file(tmp_path)
+    scenario = _corner_scenario(tmp_path)
+    params = _params_file(tmp_path, scenario=scenario)
     period = 2.0  # replan_period_s of the scenario
     kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 10\.0,'}}
-    res = _run([_sim(15, params, 240.0), _agent("robot1", 1, params, **kill),
+    res = _run([_sim(0, params, 240.0, scenario), _agent("robot1", 1, params, **kill),
                 _agent("robot2", 2, params), _agent("robot3", 3, params)],
                tmp_path, timeout_s=150)
     assert res["procs"]["robot1"]["killed_at_wall_s"] is not None
@@ -164,19 +200,25 @@ def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
                  and e["t_s"] > last_leader_plan_s]
     assert took_over, e2[-5:]
     t_take = took_over[0]["t_s"]
-    assert t_take - last_leader_plan_s <= 2 * period
+    # the leader's last heartbeat robot2 heard: when it died, to a heartbeat period
+    t_dead = took_over[0]["last_heard_s"]["robot1"]
+    print(f"leader's last plan at {last_leader_plan_s} s, last heartbeat {t_dead} s, robot2 "
+          f"leader at {t_take} s, target found at {summary['time_to_find_s']} s")
+    assert last_leader_plan_s <= t_dead < t_take
+    assert t_take - t_dead <= 2 * period
     leader_plans = [e for e in e2 if e.get("event") == "plan" and e["t_s"] >= t_take]
     assert leader_plans and leader_plans[0]["position"] == 1
-    assert leader_plans[0]["t_s"] - last_leader_plan_s <= 2 * period
+    assert leader_plans[0]["t_s"] - t_dead <= 2 * period
     assert leader_plans[0]["claimed"] == []
     e3 = [e for e in _agent_events(res, "robot3") if e.get("event") == "plan"]
     assert e3[-1]["position"] == 2 and e3[-1]["claimed"] == ["robot2"]
 
 
 def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
-    params = _params_file(tmp_path)
+    scenario = _corner_scenario(tmp_path)
+    params = _params_file(tmp_path, scenario=scenario)
     kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 8\.0,'}}
-    res = _run([_sim(15, params, 240.0), _agent("robot1", 1, params),
+    res = _run([_sim(0, params, 240.0, scenario), _agent("robot1", 1, params),
                 _agent("robot2", 2, params, **kill), _agent("robot3", 3, params)],
                tmp_path, timeout_s=150)
     assert res["procs"]["robot2"]["rc"] == -9
@@ -189,6 +231,7 @@ def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
     assert after, "robot3 stopped planning"
     assert all(e["position"] == 2 and e["claimed"] == ["robot1"] for e in after)
     progress = _progress(res)
+    print(f"robot2's last plan at {t_kill} s, target found at {summary['time_to_find_s']} s")
     at_kill = max(p["coverage"] for p in progress if p["t_s"] <= t_kill + 0.5)
     assert summary["final_coverage"] > at_kill  # the search goes on without robot2
     # robot2's robot is no longer given plans, the others keep receiving theirs

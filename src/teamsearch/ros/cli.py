@@ -21,6 +21,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -141,7 +142,8 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
     return ros
 
 
-def _load_scenario(name: str) -> Any:
+def load_scenario_ref(name: str) -> Any:
+    """A registered scenario id or a scenario YAML path, as a ``ScenarioSpec``."""
     from teamsearch.sim.config import load_scenario
     from teamsearch.sim.scenarios import get_scenario, list_scenarios
 
@@ -179,7 +181,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
     """``ros sim``: 0 when the target was found, 1 otherwise."""
     from teamsearch.ros.simnode import run_sim
 
-    spec = _load_scenario(args.scenario)
+    spec = load_scenario_ref(args.scenario)
     params = None if args.params is None else load_params(args.params, node_names=(SIM_NODE,))
     return run_sim(
         spec,
@@ -197,7 +199,7 @@ def cmd_params(args: argparse.Namespace) -> int:
     from teamsearch.ros.params import dump_params, write_params
     from teamsearch.ros.simnode import params_from_scenario
 
-    params = params_from_scenario(_load_scenario(args.scenario))
+    params = params_from_scenario(load_scenario_ref(args.scenario))
     if args.out is None:
         sys.stdout.write(dump_params(params))
     else:
@@ -252,7 +254,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from teamsearch.ros.params import write_params
     from teamsearch.ros.simnode import params_from_scenario
 
-    spec = _load_scenario(args.scenario)
+    spec = load_scenario_ref(args.scenario)
     params = params_from_scenario(spec)
     env = dict(os.environ)
     if not args.network:
@@ -285,6 +287,21 @@ def cmd_demo(args: argparse.Namespace) -> int:
                 "the target to be found...\n"
             )
             sim = procs["sim"]
+            planners = [p for n, p in procs.items() if n != "sim"]
+            gave_up: list[str] = []
+
+            def watch() -> None:
+                # If every planning process has died there is nobody to send plans: stop.
+                while sim.poll() is None:
+                    if all(p.poll() is not None for p in planners):
+                        gave_up.extend(
+                            f"{n} (exit {p.returncode})" for n, p in procs.items() if n != "sim"
+                        )
+                        sim.terminate()
+                        return
+                    time.sleep(0.2)
+
+            threading.Thread(target=watch, daemon=True).start()
             summary: dict[str, Any] | None = None
             assert sim.stdout is not None
             for line in sim.stdout:
@@ -306,6 +323,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
                     p.wait(timeout=max(0.1, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
                     p.kill()
+    if gave_up:
+        raise InputError("ros demo", f"the planning processes died: {', '.join(gave_up)}")
     if summary is None:
         raise InputError("ros demo", f"the sim ended (exit {rc}) without a summary")
     return 0 if summary.get("found") else 1

@@ -19,7 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, PointStamped, Pose, PoseStamped, Quaternion
+from geometry_msgs.msg import (
+    Point,
+    PointStamped,
+    Pose,
+    PoseStamped,
+    PoseWithCovarianceStamped,
+    Quaternion,
+)
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from numpy.typing import ArrayLike, NDArray
 from std_msgs.msg import ColorRGBA, Header
@@ -294,6 +301,15 @@ def pose_from_odometry(msg: Odometry, *, topic: str, global_frame: str) -> Pose2
     (Odometry in an ``odom`` frame needs a map→odom transform; publish the localised pose, or
     set ``global_frame`` to the odometry frame if it is drift-free, e.g. in simulation.)
     """
+    _check_frame(topic, msg.header.frame_id, global_frame)
+    return _pose2d(topic, msg.pose.pose, stamp_to_s(msg.header.stamp), "pose.pose")
+
+
+def pose_from_pose_with_covariance(
+    msg: PoseWithCovarianceStamped, *, topic: str, global_frame: str
+) -> Pose2D:
+    """A :class:`Pose2D` from a ``geometry_msgs/PoseWithCovarianceStamped`` (Nav2 AMCL's
+    ``amcl_pose``); the covariance is not used."""
     _check_frame(topic, msg.header.frame_id, global_frame)
     return _pose2d(topic, msg.pose.pose, stamp_to_s(msg.header.stamp), "pose.pose")
 

@@ -76,7 +76,8 @@ class RobotParams(_Strict):
         radius_m: footprint radius, for obstacle inflation (m).
         detection_probability: P(detect | target in view).
         false_alarm_probability: P(detect | target not in view).
-        pose_type: ``PoseStamped`` (on ``/<name>/pose``) or ``Odometry`` (on ``/<name>/odom``).
+        pose_type: ``PoseStamped`` (on ``/<name>/pose``), ``Odometry`` (on ``/<name>/odom``) or
+            ``PoseWithCovarianceStamped`` (on ``/<name>/amcl_pose``, what Nav2's AMCL publishes).
         pose_topic: override of the pose topic.
         base_frame: the robot's body frame; detections may be given in it.
     """
@@ -89,7 +90,7 @@ class RobotParams(_Strict):
     radius_m: float = Field(default=0.2, ge=0, allow_inf_nan=False)
     detection_probability: float = Field(default=1.0, gt=0, le=1)
     false_alarm_probability: float = Field(default=0.0, ge=0, lt=1)
-    pose_type: Literal["PoseStamped", "Odometry"] = "PoseStamped"
+    pose_type: Literal["PoseStamped", "Odometry", "PoseWithCovarianceStamped"] = "PoseStamped"
     pose_topic: str | None = None
     base_frame: str | None = None
 
@@ -106,7 +107,8 @@ class RobotParams(_Strict):
         """``pose_topic`` or the default for ``pose_type``."""
         if self.pose_topic:
             return self.pose_topic
-        return self._topic("pose" if self.pose_type == "PoseStamped" else "odom")
+        leaf = {"PoseStamped": "pose", "Odometry": "odom", "PoseWithCovarianceStamped": "amcl_pose"}
+        return self._topic(leaf[self.pose_type])
 
     @property
     def plan_topic(self) -> str:

@@ -2,14 +2,15 @@
 
 Subscribes (``<r>`` = each configured robot):
 
-=========================  ==============================  ================================
-topic                      type                            QoS
-=========================  ==============================  ================================
-``map``                    nav_msgs/OccupancyGrid          reliable, transient-local
-``/<r>/pose`` or ``odom``  PoseStamped or nav_msgs/Odometry ``qos.sensor_reliability``
-``/<r>/detection``         geometry_msgs/PointStamped      ``qos.sensor_reliability``
-``detections``             geometry_msgs/PointStamped      (frame ``<r>/base_link``)
-=========================  ==============================  ================================
+==========================  ====================================  ==========================
+topic                       type                                  QoS
+==========================  ====================================  ==========================
+``map``                     nav_msgs/OccupancyGrid                reliable, transient-local
+``/<r>/pose`` (``odom``,    PoseStamped (Odometry,                ``qos.sensor_reliability``
+``amcl_pose``)              PoseWithCovarianceStamped)
+``/<r>/detection``          geometry_msgs/PointStamped            ``qos.sensor_reliability``
+``detections``              geometry_msgs/PointStamped            (frame ``<r>/base_link``)
+==========================  ====================================  ==========================
 
 Publishes ``/<r>/plan`` (nav_msgs/Path) and ``/<r>/goal_pose`` (geometry_msgs/PoseStamped, the
 topic Nav2's bt_navigator follows; sent only when the goal changes) for each live robot,
@@ -30,7 +31,7 @@ from collections.abc import Callable
 from typing import Any, TextIO
 
 import numpy as np
-from geometry_msgs.msg import PointStamped, PoseStamped
+from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.context import Context
 from rclpy.node import Node
@@ -51,6 +52,7 @@ from teamsearch.ros.messages import (
     path_msg,
     pose_from_odometry,
     pose_from_pose_stamped,
+    pose_from_pose_with_covariance,
     pose_stamped_msg,
 )
 from teamsearch.ros.params import SERVER_NODE, RobotParams, RosParams
@@ -76,6 +78,14 @@ def map_limits(params: RosParams) -> MapLimits:
         min_resolution_m=params.min_map_resolution_m,
         max_resolution_m=params.max_map_resolution_m,
     )
+
+
+_POSE_TYPES: dict[str, tuple[Any, Callable[..., Pose2D]]] = {
+    "PoseStamped": (PoseStamped, pose_from_pose_stamped),
+    "Odometry": (Odometry, pose_from_odometry),
+    "PoseWithCovarianceStamped": (PoseWithCovarianceStamped, pose_from_pose_with_covariance),
+}
+"""Pose message class and converter of each ``pose_type``."""
 
 
 class MessageIntake:
@@ -109,14 +119,8 @@ class MessageIntake:
         )
         for robot in params.ranked():
             topic = robot.resolved_pose_topic
-            if robot.pose_type == "Odometry":
-                node.create_subscription(
-                    Odometry, topic, self._pose_cb(robot, topic, odometry=True), sensor
-                )
-            else:
-                node.create_subscription(
-                    PoseStamped, topic, self._pose_cb(robot, topic, odometry=False), sensor
-                )
+            msg_type, _ = _POSE_TYPES[robot.pose_type]
+            node.create_subscription(msg_type, topic, self._pose_cb(robot, topic), sensor)
             node.create_subscription(
                 PointStamped,
                 robot.detection_topic,
@@ -151,17 +155,12 @@ class MessageIntake:
             self.first_map_s = time.monotonic()
         self.on_event("map", "")
 
-    def _pose_cb(self, robot: RobotParams, topic: str, *, odometry: bool) -> Callable[[Any], None]:
+    def _pose_cb(self, robot: RobotParams, topic: str) -> Callable[[Any], None]:
+        _, convert = _POSE_TYPES[robot.pose_type]
+
         def cb(msg: Any) -> None:
             try:
-                if odometry:
-                    pose = pose_from_odometry(
-                        msg, topic=topic, global_frame=self.params.global_frame
-                    )
-                else:
-                    pose = pose_from_pose_stamped(
-                        msg, topic=topic, global_frame=self.params.global_frame
-                    )
+                pose = convert(msg, topic=topic, global_frame=self.params.global_frame)
             except InputError as err:
                 self.drops.drop(topic, f"{err.key}: {err.reason}" if err.key else err.reason)
                 return

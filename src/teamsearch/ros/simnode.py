@@ -8,7 +8,7 @@ paths from ROS instead of from its own planner:
   controller) and ``/<r>/goal_pose`` (geometry_msgs/PoseStamped; a straight path to it, for a
   Nav2-style client that sends only goals);
 * publishes ``map`` (the FUSED known map, nav_msgs/OccupancyGrid, transient-local) when it
-  changes, ``/<r>/pose`` (PoseStamped) or ``/<r>/odom`` (Odometry) every step,
+  changes, each robot's pose (its ``pose_type`` on its pose topic) every step,
   ``/<r>/detection`` (PointStamped in the global frame) when the robot's detector fires, and
   ``/clock`` (rosgraph_msgs/Clock) so the other nodes can run on simulated time;
 * with ``wait_for_plans_s > 0`` holds the clock at 0 until every robot has received a path
@@ -32,7 +32,12 @@ from collections.abc import Sequence
 from typing import Any, TextIO
 
 import numpy as np
-from geometry_msgs.msg import PointStamped, PoseStamped
+from geometry_msgs.msg import (
+    PointStamped,
+    PoseStamped,
+    PoseWithCovariance,
+    PoseWithCovarianceStamped,
+)
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from numpy.typing import NDArray
 from rclpy.context import Context
@@ -134,7 +139,6 @@ class SimNode:
         time_scale: simulated seconds per wall second.
         max_time_s: end of the episode (default: the scenario's).
         context: the rclpy context.
-        pose_type: ``PoseStamped`` or ``Odometry`` for every robot (default: each robot's).
     """
 
     def __init__(
@@ -185,7 +189,11 @@ class SimNode:
         for agent in spec.agents:
             rp = self.params.robots[agent.name]
             self._robots[agent.name] = rp
-            msg_type = Odometry if rp.pose_type == "Odometry" else PoseStamped
+            msg_type = {
+                "Odometry": Odometry,
+                "PoseStamped": PoseStamped,
+                "PoseWithCovarianceStamped": PoseWithCovarianceStamped,
+            }[rp.pose_type]
             self._pose_pubs[agent.name] = self.node.create_publisher(
                 msg_type, rp.resolved_pose_topic, stream_qos(qos.pose_depth)
             )
@@ -281,6 +289,10 @@ class SimNode:
                 )
             else:
                 msg = pose_stamped_msg(s.x_m, s.y_m, s.theta_rad, frame_id=frame_id, t_s=t)
+                if rp.pose_type == "PoseWithCovarianceStamped":
+                    msg = PoseWithCovarianceStamped(
+                        header=msg.header, pose=PoseWithCovariance(pose=msg.pose)
+                    )
             self._pose_pubs[robot.name].publish(msg)
         for obs in self.sim.last_observations:
             if obs.detected and obs.detection_xy is not None:
