@@ -108,6 +108,15 @@ def _name_list(text: str) -> tuple[str, ...]:
 
 
 # ------------------------------------------------------------------ the parser
+def _add_video(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--video",
+        choices=("gif", "mp4"),
+        default="gif",
+        help="animation format: gif (default, Pillow) or mp4 (needs ffmpeg on PATH)",
+    )
+
+
 def _add_max_time(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-time",
@@ -133,7 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--out", type=Path, default=Path("runs/demo"), help="output folder")
     d.add_argument("--seed", type=_seed, default=0, help="episode seed (default 0)")
     d.add_argument("--planner", default="hierarchical", help="planner (default hierarchical)")
-    d.add_argument("--no-animation", action="store_true", help="skip animation.gif")
+    d.add_argument("--no-animation", action="store_true", help="skip the animation")
+    _add_video(d)
     d.set_defaults(handler=_cmd_demo)
 
     r = sub.add_parser("run", help="one episode: summary.json, figures and animation")
@@ -146,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_max_time(r)
     r.add_argument("--no-animation", action="store_true", help="skip the animation")
+    _add_video(r)
     r.set_defaults(handler=_cmd_run)
 
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
@@ -294,11 +305,17 @@ def _run_one(
     out_dir: Path,
     max_time_s: float | None,
     animation: bool,
+    video: str,
     stdout: TextIO,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
     _check_planner(planner, "--planner")
+    if animation and video == "mp4":
+        from teamsearch.viz.animation import ffmpeg_available
+
+        if not ffmpeg_available():
+            raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
     spec = resolve_scenario(ref, agents, max_time_s)
     _make_dir(out_dir)
     result = run_recorded(spec, planner, seed)
@@ -312,7 +329,7 @@ def _run_one(
     written.append(plot_trajectories(spec, result, out_dir / "trajectories.png"))
     written.append(plot_curves(summary, out_dir / "curves.png"))
     if animation:
-        written.append(save_animation(spec, result, out_dir / "animation.gif"))
+        written.append(save_animation(spec, result, out_dir / f"animation.{video}"))
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     _print_episode(spec, summary, stdout)
     stdout.write("\nwrote " + ", ".join(str(p) for p in written) + "\n")
@@ -329,6 +346,7 @@ def _cmd_demo(args: argparse.Namespace, stdout: TextIO) -> int:
         out_dir=args.out,
         max_time_s=None,
         animation=not args.no_animation,
+        video=args.video,
         stdout=stdout,
     )
 
@@ -346,6 +364,7 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         out_dir=out,
         max_time_s=args.max_time,
         animation=not args.no_animation,
+        video=args.video,
         stdout=stdout,
     )
 

@@ -102,3 +102,18 @@ def test_demo_prints_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str
     s = _summary(out)
     assert s["scenario"] == "demo-3r-v1" and set(s) >= REQUIRED
     assert (out / "trajectories.png").exists() and (out / "curves.png").exists()
+
+
+def test_mp4_needs_ffmpeg(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from teamsearch.viz.animation import ffmpeg_available
+
+    out = tmp_path / "mp4"
+    argv = ["run", "paper-13m-1r-v1", "--max-time", "2", "--video", "mp4", "--out", str(out)]
+    if ffmpeg_available():
+        assert main(argv) == 0
+        assert (out / "animation.mp4").stat().st_size > 0
+    else:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "ffmpeg" in err[0]
+        assert not out.exists()

@@ -201,7 +201,10 @@ def save_animation(
     steps = frame_steps(len(hist.times_s), max_frames)
 
     aspect = frame.height_m / frame.width_m
-    fig = new_figure(6.4, max(3.2, min(8.0, 5.0 * aspect + 0.9)))
+    # even pixel sizes: H.264 needs them, and FFMpegWriter would otherwise resize the figure
+    width_in = 2 * round(6.4 * dpi / 2) / dpi
+    height_in = 2 * round(max(3.2, min(8.0, 5.0 * aspect + 0.9)) * dpi / 2) / dpi
+    fig = new_figure(width_in, height_in)
     engine: Any = fig.get_layout_engine()
     engine.set(w_pad=0.12, h_pad=0.08)  # room for the y label at the left edge
     ax = fig.add_subplot()
