@@ -170,3 +170,29 @@ def test_scenario_from_a_real_ros_map() -> None:
     # unknown cells became walls; the free cells are those of the map (README: 4455 free)
     assert int(spec.true_map.free_mask.sum()) == 4455
     assert not np.any(spec.true_map.unknown_mask)
+
+
+def test_resolve_scenario_accepts_ids_files_and_bare_maps(tmp_path: Path) -> None:
+    from teamsearch.sim import resolve_scenario
+
+    assert resolve_scenario("demo-3r-v1").id == "demo-3r-v1"
+    scen = _write(tmp_path, {"world": ROOM, "resolution_m": 0.1, "agents_count": 2})
+    assert len(resolve_scenario(str(scen)).agents) == 2
+    world = tmp_path / "world.yaml"  # a scenario-world YAML (no `world:` key): a bare map
+    world.write_text(yaml.safe_dump({**TWO_ROOMS, "resolution_m": 0.1}), encoding="utf-8")
+    spec = resolve_scenario(str(world), agents=4)
+    assert len(spec.agents) == 4 and all(a.start_xy_m is None for a in spec.agents)
+    with pytest.raises(InputError, match="neither a registered scenario"):
+        resolve_scenario("no-such-thing-v1")
+    with pytest.raises(InputError) as info:
+        resolve_scenario("demo-3r-v1", agents=5)
+    assert info.value.key == "--agents"
+
+
+def test_prior_sets_the_beliefs_support(tmp_path: Path) -> None:
+    base = {"world": TWO_ROOMS, "resolution_m": 0.1, "agents_count": 1}
+    everywhere = load_scenario(_write(tmp_path, {**base, "prior": "unknown"}, "a.yaml"))
+    free = load_scenario(_write(tmp_path, {**base, "prior": "free-and-unknown"}, "b.yaml"))
+    assert everywhere.search_mask.all()
+    np.testing.assert_array_equal(free.search_mask, ~free.true_map.occupied_mask)
+    assert int((~free.search_mask).sum()) == 2 * 40  # the wall: 2 columns × 40 rows
