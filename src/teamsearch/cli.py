@@ -147,7 +147,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(handler=_cmd_demo)
 
     r = sub.add_parser("run", help="one episode: summary.json, figures and animation")
-    r.add_argument("scenario", metavar="SCENARIO|MAP|FILE.yaml")
+    r.add_argument(
+        "scenario",
+        metavar="SCENARIO|MAP|FILE.yaml",
+        help="a registered scenario id, a scenario YAML file, or any map file (default robots)",
+    )
     r.add_argument("--agents", type=_positive_int, help="team size (default: the scenario's)")
     r.add_argument("--planner", default="hierarchical", help="planner (default hierarchical)")
     r.add_argument("--seed", type=_seed, default=0, help="episode seed (default 0)")
@@ -160,7 +164,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(handler=_cmd_run)
 
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
-    b.add_argument("scenarios", nargs="+", metavar="SCENARIO|MAP")
+    b.add_argument(
+        "scenarios",
+        nargs="+",
+        metavar="SCENARIO|MAP",
+        help="registered scenario ids (see `teamsearch scenarios`), scenario YAML files or maps",
+    )
     b.add_argument(
         "--agents",
         type=_int_list,
@@ -173,11 +182,17 @@ def build_parser() -> argparse.ArgumentParser:
         default=("hierarchical",),
         help="comma-separated planner names (default hierarchical)",
     )
-    b.add_argument("--episodes", type=_positive_int, default=10, help="episodes per combination")
+    b.add_argument(
+        "--episodes", type=_positive_int, default=10, help="episodes per combination (default 10)"
+    )
     b.add_argument("--seed", type=_seed, default=0, help="bench seed (default 0)")
-    b.add_argument("--out", type=Path, default=Path("runs/bench"), help="output folder")
+    b.add_argument(
+        "--out", type=Path, default=Path("runs/bench"), help="output folder (default runs/bench)"
+    )
     _add_max_time(b)
-    b.add_argument("--workers", type=_positive_int, default=1, help="worker processes")
+    b.add_argument(
+        "--workers", type=_positive_int, default=1, help="local worker processes (default 1)"
+    )
     b.add_argument(
         "--scheduler",
         type=_scheduler,
@@ -194,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.set_defaults(handler=_cmd_planners)
 
     ros = sub.add_parser(
-        "ros", help="ROS 2 nodes: serve | agent | sim (needs rclpy)", add_help=False
+        "ros", help="ROS 2 nodes: serve | agent | sim | demo | params (needs rclpy)", add_help=False
     )
     ros.add_argument("ros_args", nargs=argparse.REMAINDER)
     ros.set_defaults(handler=_cmd_ros)
