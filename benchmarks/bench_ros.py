@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -31,7 +30,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
@@ -43,22 +41,13 @@ DISCOVERY_TARGET_S = 2.0
 
 
 def machine_lines() -> list[str]:
-    """Platform, CPU model, core count and library versions."""
-    cpu = platform.processor() or "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    """Platform, CPU model, core count and library versions (bench_sim's), plus ROS."""
     from importlib.metadata import version
 
+    from bench_sim import machine_lines as base_lines
+
     return [
-        f"- platform: {platform.platform()}",
-        f"- CPU: {cpu}, {os.cpu_count()} cores (load average at start {load:.1f})",
-        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
+        *base_lines(),
         f"- rclpy {version('ros-rclpy')} (PyPI wheels), rmw_fastrtps_cpp "
         f"{version('ros-rmw-fastrtps-cpp')}, DDS confined to loopback",
     ]
@@ -307,12 +296,37 @@ def report() -> str:
               "| scenario | robots | map cells | Path mean / p95 B | heartbeat B × per cycle | "
               "agent per cycle B | full OccupancyGrid B | map + entropy grid B | "
               "full map / agent |", "|---|---|---|---|---|---|---|---|---|"]
-    for s in (bytes_per_cycle("paper-13m-3r-v1"), bytes_per_cycle("paper-35m-10r-v1")):
+    sizes = [bytes_per_cycle("paper-13m-3r-v1"), bytes_per_cycle("paper-35m-10r-v1")]
+    for s in sizes:
         lines.append(
             f"| {s['scenario']} | {s['robots']} | {s['cells']} | {s['path_mean']:.0f} / "
             f"{s['path_p95']:.0f} | {s['heartbeat']} × {s['hb_per_cycle']:g} | "
             f"{s['per_cycle']:.0f} | {s['full_map']} | {s['full_map_and_entropy']} | "
             f"{s['full_map'] / s['per_cycle']:.0f}x |")
+    lines += [
+        "",
+        "Targets: a pose update is answered with new plans for every robot within a fraction "
+        "of the replanning period — p95 ≤ 250 ms for 3 robots and ≤ 1 s for 10 (the scenarios "
+        "replan every 2 s); a node finds its peers within 2 s. Latency is dominated by the "
+        "planner itself (see bench_planner); the adapter adds the 20 ms event-loop tick at "
+        "most, message conversion and DDS. The cold start includes the interpreter, imports, "
+        "loading numba's cache and one warm-up plan, so it is paid before the first cycle, "
+        "not in it (and `ros sim` holds its clock until every robot has a first path).",
+        "",
+        "The late-join case is Fast DDS's participant discovery: a new participant announces "
+        "itself at once, but an established one answers on its next periodic announcement, so a "
+        "robot (re)joining a running team can wait up to about 3 s. It is the middleware's "
+        "default, not teamsearch's; a shorter announcement period (a Fast DDS XML profile) or a "
+        "discovery server shortens it. The agents' heartbeat timeout (2 s) and the server's "
+        "pose timeout (3 s) are not affected: they concern peers already discovered.",
+        "",
+        "Bytes: an agent sends its Path (≈ 70 B per waypoint: a stamped pose each) and 4 "
+        "heartbeats per cycle; the fused OccupancyGrid grows with the area (1 B per cell), and "
+        "sending the entropy map too (a second grid) doubles it. On the 35 m area sharing the map "
+        f"every cycle would cost {sizes[-1]['full_map'] / sizes[-1]['per_cycle']:.0f}x "
+        f"({sizes[-1]['full_map_and_entropy'] / sizes[-1]['per_cycle']:.0f}x with the entropy "
+        "grid) what the leader–follower scheme sends.",
+    ]
     return "\n".join(lines) + "\n"
 
 
