@@ -682,6 +682,8 @@ class DWAController:
         backup_speed_mps: back-up speed (> 0; driven backwards), m/s.
         progress_window_steps: window of the no-progress watchdog, steps.
         min_progress_m: displacement that counts as progress within the window, m.
+        others_radius_m: disc radius of the other robots (default: this robot's); give their
+            radius plus how far they may move in one period, since they are treated as still.
     """
 
     def __init__(
@@ -697,6 +699,7 @@ class DWAController:
         backup_speed_mps: float = 0.15,
         progress_window_steps: int = 60,
         min_progress_m: float = 0.2,
+        others_radius_m: float | None = None,
     ) -> None:
         if lookahead_m <= 0 or goal_tolerance_m <= 0 or backup_speed_mps <= 0:
             raise ValueError("lookahead_m, goal_tolerance_m and backup_speed_mps must be > 0")
@@ -713,6 +716,7 @@ class DWAController:
         self.backup_speed_mps = float(backup_speed_mps)
         self.progress_window_steps = int(progress_window_steps)
         self.min_progress_m = float(min_progress_m)
+        self.others_radius_m = others_radius_m
         self._waypoints = np.zeros((0, 2))
         self._index = 0
         self._mode: Mode = "idle"
@@ -723,6 +727,11 @@ class DWAController:
         self._since_anchor = 0
         self.recoveries = 0
         """Number of recovery manoeuvres started since construction."""
+
+    @property
+    def _other_r(self) -> float:
+        r = self.others_radius_m
+        return self.config.robot_radius_m if r is None else float(r)
 
     @property
     def mode(self) -> Mode:
@@ -794,7 +803,7 @@ class DWAController:
         clear = clearance.at(pts)
         if len(others):
             d = np.hypot(pts[:, None, 0] - others[None, :, 0], pts[:, None, 1] - others[None, :, 1])
-            clear = np.minimum(clear, d.min(axis=1) - c.robot_radius_m)
+            clear = np.minimum(clear, d.min(axis=1) - self._other_r)
         return bool(np.all(clear >= c.robot_radius_m + c.safety_margin_m))
 
     def _start_recovery(
@@ -840,7 +849,7 @@ class DWAController:
             self._mode_steps += 1
             h = self._escape_heading
             goal = (state.x_m + math.cos(h), state.y_m + math.sin(h))
-            cmd = dwa_step(state, goal, clearance, c, others)
+            cmd = dwa_step(state, goal, clearance, c, others, others_radius_m=self._other_r)
             if cmd.stuck:
                 self._enter("backup")
             elif self._mode_steps > self.escape_steps:
@@ -854,7 +863,7 @@ class DWAController:
             clear_behind = float(clearance.at([[behind.x_m, behind.y_m]])[0])
             if len(others):
                 d = np.hypot(others[:, 0] - behind.x_m, others[:, 1] - behind.y_m)
-                clear_behind = min(clear_behind, float(d.min()) - c.robot_radius_m)
+                clear_behind = min(clear_behind, float(d.min()) - self._other_r)
             if self._mode_steps > self.backup_steps or clear_behind < c.robot_radius_m:
                 self._enter("track")
             else:
@@ -863,7 +872,7 @@ class DWAController:
                 v = max(-self.backup_speed_mps, min(state.v_mps, 0.0) - c.max_accel_mps2 * c.dt_s)
                 return ControlCommand(min(v, v_hi), min(max(0.0, w_lo), w_hi), "backup", False,
                                       False, self._index)
-        cmd = dwa_step(state, target, clearance, c, others)
+        cmd = dwa_step(state, target, clearance, c, others, others_radius_m=self._other_r)
         self._stuck_count = self._stuck_count + 1 if cmd.stuck else 0
         if self._stuck_count >= self.stuck_steps or no_progress:
             self._start_recovery(state, target, clearance, others)

@@ -262,7 +262,10 @@ def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
                                           / agent.max_speed_mps)),
     )
     res = spec.true_map.frame.resolution_m
+    # The others are rolled out as still discs: grow them by how far they can move in a step.
+    others_r = max(a.radius_m + a.max_speed_mps * spec.dt_s for a in spec.agents)
     return DWAController(cfg, lookahead_m=max(c.lookahead_m, 2 * res),
+                         others_radius_m=others_r,
                          goal_tolerance_m=max(c.goal_tolerance_m, res),
                          stuck_steps=max(3, round(1.0 / spec.dt_s)),
                          rotate_steps=max(5, round(3.0 / spec.dt_s)),
