@@ -113,7 +113,7 @@ def test_continuous_search_runs_to_the_time_limit_with_decay() -> None:
     assert moved > 0.5  # 0.3 m/s for 40 s, reflecting off walls
     ent = res.entropy_curve[:, 1]
     assert np.any(np.diff(ent) > 0)  # certainty decays back toward unknown
-    assert res.collisions == 0
+    assert res.collisions == 0 and res.robot_contacts == 0
 
 
 class _Blind:
