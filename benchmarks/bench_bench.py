@@ -77,11 +77,19 @@ def episodes_in(summary: dict[str, Any]) -> int:
     return sum(int(g["episodes"]) for g in summary["groups"])
 
 
-def episode_seconds(csv: Path) -> float:
-    """Sum of the episodes' own wall times (``wall_s``) in a results table, s."""
+SLOW_EPISODE_S = 5.0
+"""An episode slower than this on the 13 m scenario is a numba compile in a fresh worker
+(the on-disk cache is invalidated whenever a kernel's source file changes)."""
+
+
+def episode_seconds(csv: Path) -> tuple[float, int, float]:
+    """Σ of the episodes' own wall times (``wall_s``), the number slower than
+    :data:`SLOW_EPISODE_S`, and the Σ without those, s."""
     from teamsearch.experiments.results import ResultsTable
 
-    return float(sum(float(str(r["wall_s"])) for r in ResultsTable.open(csv).rows))
+    w = [float(str(r["wall_s"])) for r in ResultsTable.open(csv).rows]
+    fast = [x for x in w if x <= SLOW_EPISODE_S]
+    return float(sum(w)), len(w) - len(fast), float(sum(fast))
 
 
 def censored_times(csv: Path) -> dict[tuple[str, int], np.ndarray]:
@@ -130,20 +138,22 @@ def main() -> int:
     n1 = max(10, args.episodes // 5)
     wall1, s1 = bench("serial", [*common, "--episodes", str(n1), "--workers", "1"])
     rate2, rate1 = episodes_in(s2) / wall2, episodes_in(s1) / wall1
-    work2 = episode_seconds(OUT / "target" / "results.csv")
-    work1 = episode_seconds(OUT / "serial" / "results.csv")
+    work2, slow2, fast2 = episode_seconds(OUT / "target" / "results.csv")
+    work1, slow1, _ = episode_seconds(OUT / "serial" / "results.csv")
     met = "met" if wall2 <= TARGET_S else "NOT met"
     lines += [
         f"### Target: {args.episodes} episodes of paper-13m-3r-v1 (hierarchical) on {w} workers",
         "",
-        "| run | episodes | wall s | episodes/s | Σ episode wall s (in the workers) |",
-        "|---|---|---|---|---|",
-        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} | {work2:.1f} |",
-        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} | {work1:.1f} |",
+        "| run | episodes | wall s | episodes/s | Σ episode wall s (in the workers) |"
+        f" episodes > {SLOW_EPISODE_S:.0f} s (JIT) |",
+        "|---|---|---|---|---|---|",
+        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} | {work2:.1f} | {slow2} |",
+        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} | {work1:.1f} | {slow1} |",
         "",
         f"Driver overhead (start-up, pool, results, summary, plots): about "
         f"{wall1 - work1:.1f} s serial; with {w} workers the ideal is Σ/{w} + overhead = "
-        f"{work2 / args.workers + wall1 - work1:.1f} s.",
+        f"{work2 / args.workers + wall1 - work1:.1f} s, or "
+        f"{fast2 / args.workers + wall1 - work1:.1f} s without the JIT-compiling episodes.",
         "",
         f"Target ≤ {TARGET_S:.0f} s: **{met}** ({wall2:.1f} s, end to end including start-up,"
         f" summary and plots). Speed-up {w} workers / 1 worker: **{rate2 / rate1:.2f}×**.",
@@ -238,7 +248,7 @@ def main() -> int:
                 ci = ratio_ci(c[0], c[1], rng)
             verdict = "-" if r2 is None else ("yes" if r2 < 0.5 else "no")
             lines.append(
-                f"| {planner} | {fmt(m[0])} | {fmt(m[1])} | {fmt(r2, '.2f')} | {verdict} | "
+                f"| {planner} | {fmt(m[0])} | {fmt(m[1])} | {fmt(r2, '.3f')} | {verdict} | "
                 f"{fmt(r3, '.2f')} | {fmt(c2, '.2f')} "
                 f"{'' if ci is None else f'[{ci[0]:.2f}, {ci[1]:.2f}]'} |"
             )
