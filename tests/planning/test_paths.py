@@ -19,6 +19,9 @@ from teamsearch.planning.paths import (
     SQRT2,
     GridPath,
     distance_field_from,
+    inflated_mask,
+    prepare_grid,
+    search_prepared,
     shortest_path,
     shortest_path_tree,
     shortest_paths_from,
@@ -216,6 +219,51 @@ def test_max_length_settles_exactly_the_near_cells(grid, data) -> None:
     near = full <= bound
     np.testing.assert_array_equal(part[near], full[near])
     assert np.all(np.isinf(part[~near]))
+
+
+@settings(max_examples=150)
+@given(grids(with_cost=True), st.data())
+def test_search_prepared_equals_reference_and_the_public_tree(grid, data) -> None:
+    passable, cost = grid
+    assert cost is not None
+    rows, cols = passable.shape
+    cell = st.tuples(st.integers(0, rows - 1), st.integers(0, cols - 1))
+    start = data.draw(cell)
+    goals = np.array(data.draw(st.lists(cell, min_size=1, max_size=4)), dtype=np.int64)
+    bound = data.draw(st.sampled_from([math.inf, 0.0, 2.5, 6.0]))
+    prepared = prepare_grid(passable, cost)
+    flat_goals = goals[:, 0] * cols + goals[:, 1]
+    ws = search_prepared(prepared, start[0] * cols + start[1], flat_goals, bound)
+    if not _enterable(passable, cost, start):
+        assert ws is None
+        return
+    assert ws is not None
+    settled = np.flatnonzero(ws.mark[: rows * cols] == ws.closed)
+    dist = ws.g[settled].copy()
+    ref = reference_distances(passable, start, cost).reshape(-1)
+    np.testing.assert_allclose(dist, ref[settled], atol=1e-7, rtol=0)
+    assert np.all(dist <= bound)
+    tree = shortest_path_tree(passable, start, goals=goals, cost=cost, max_length=bound,
+                              start_escape=False)
+    assert sorted(tree.settled.tolist()) == settled.tolist()
+    np.testing.assert_array_equal(ws.parent[tree.settled], tree.settled_parent)
+
+
+@settings(max_examples=200)
+@given(arrays(np.bool_, st.tuples(st.integers(1, 14), st.integers(1, 14))),
+       st.sampled_from([1.0, 0.25, 0.1, 0.05, 1 / 3]), st.floats(0.0, 1.5))
+def test_inflated_mask_equals_brute_force_distance_test(occupied, resolution_m, radius_m) -> None:
+    mask = inflated_mask(occupied, resolution_m, radius_m)
+    rows, cols = occupied.shape
+    occ = np.argwhere(occupied)
+    cells = np.argwhere(np.ones((rows, cols), dtype=bool))
+    if occ.size == 0:
+        assert not mask.any()
+        return
+    d2 = ((cells[:, None, :] - occ[None, :, :]) ** 2).sum(axis=2).astype(np.float64)
+    nearest_m = np.sqrt(d2.min(axis=1)) * resolution_m
+    expected = (nearest_m < radius_m + 0.5 * resolution_m).reshape(rows, cols)
+    np.testing.assert_array_equal(mask, expected)
 
 
 # --------------------------------------------------------------------------- exact cases

@@ -635,13 +635,17 @@ def dijkstra_buckets(
     open_ = 2 * gen
     closed = open_ + 1
     remaining = _mark_goals(goals, goal_mark, gen)
-    n_buckets = int(max_step) + 2
+    # a power-of-two ring (indexed by a mask) of at least ⌊max_step⌋ + 2 buckets: every entry
+    # waits in its own bucket's list, so the order of settling does not depend on the size
+    n_buckets = 1
+    while n_buckets < int(max_step) + 2:
+        n_buckets *= 2
+    ring = n_buckets - 1
     head = np.full(n_buckets, -1, dtype=np.int64)
     capacity = 1024
     e_cell = np.empty(capacity, dtype=np.int64)
     e_next = np.empty(capacity, dtype=np.int64)
     free = -1
-    used = 0
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
 
@@ -657,7 +661,7 @@ def dijkstra_buckets(
     b = 0
     last_bucket = np.inf if max_cost == np.inf else np.floor(max_cost)
     while pending > 0 and b <= last_bucket:
-        slot = b % n_buckets
+        slot = b & ring
         e = head[slot]
         head[slot] = -1
         while e >= 0:
@@ -667,11 +671,11 @@ def dijkstra_buckets(
             free = e
             pending -= 1
             e = nxt
-            if mark[u] == closed or np.floor(g[u]) != b:
-                continue  # stale: settled already, or improved into an earlier bucket
+            if mark[u] == closed:
+                continue  # stale: settled already
             gu = g[u]
-            if gu > max_cost:
-                continue
+            if np.floor(gu) != b or gu > max_cost:
+                continue  # stale: improved into an earlier bucket; or beyond the bound
             mark[u] = closed
             order[n_closed] = u
             n_closed += 1
@@ -680,11 +684,19 @@ def dijkstra_buckets(
                 remaining -= 1
                 if remaining == 0:
                     return n_closed
+            cu = cost[u] if use_cost else 1.0
             for j in range(_moves(enterable, rows, cols, u, move_v, move_len)):
                 v = move_v[j]
-                gv = _relax(g, parent, mark, cost, use_cost, u, v, move_len[j], gen)
-                if gv < 0:
+                mv = mark[v]
+                if mv == closed:
                     continue
+                # the weight of _relax, the same floating-point operations
+                gv = gu + (move_len[j] * 0.5 * (cu + cost[v]) if use_cost else move_len[j])
+                if mv == open_ and gv >= g[v]:
+                    continue
+                g[v] = gv
+                parent[v] = u
+                mark[v] = open_
                 if free >= 0:
                     slot_e = free
                     free = e_next[free]
@@ -698,7 +710,7 @@ def dijkstra_buckets(
                         e_cell, e_next = grown_c, grown_n
                     slot_e = used
                     used += 1
-                vb = int(np.floor(gv)) % n_buckets
+                vb = int(np.floor(gv)) & ring
                 e_cell[slot_e] = v
                 e_next[slot_e] = head[vb]
                 head[vb] = slot_e
@@ -749,3 +761,42 @@ def trace(
         v = p
         i -= 1
     return cells, diagonal
+
+
+# --------------------------------------------------------------------------- inflation
+@njit(cache=True)
+def inflate_by_rows(
+    occupied: NDArray[np.bool_], half_widths: NDArray[np.int64], out: NDArray[np.bool_]
+) -> None:
+    """Set ``out[r, c]`` where an occupied cell lies in row ``r + k − T`` within
+    ``half_widths[k]`` columns of ``c`` (``T = (len(half_widths) − 1) / 2``; a negative half
+    width: none in that row): the dilation of ``occupied`` by a disc given as row half widths.
+
+    Per row, the column distance to the nearest occupied cell is found in two passes, so the
+    work is O(rows · cols · (2T + 1)) whatever the disc's area.
+    """
+    rows, cols = occupied.shape
+    t = (half_widths.size - 1) // 2
+    far = 1 << 40  # farther than any half width: a row without occupied cells
+    d1 = np.empty((rows, cols), dtype=np.int64)
+    for r in range(rows):
+        last = -far
+        for c in range(cols):
+            if occupied[r, c]:
+                last = c
+            d1[r, c] = c - last
+        last = far
+        for c in range(cols - 1, -1, -1):
+            if occupied[r, c]:
+                last = c
+            if last - c < d1[r, c]:
+                d1[r, c] = last - c
+    for r in range(rows):
+        for k in range(half_widths.size):
+            rr = r + k - t
+            w = half_widths[k]
+            if rr < 0 or rr >= rows or w < 0:
+                continue
+            for c in range(cols):
+                if d1[rr, c] <= w:
+                    out[r, c] = True

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -35,7 +36,9 @@ from teamsearch.planning.decomposition import Decomposition, vertical_cell_decom
 from teamsearch.planning.frontiers import FrontierCluster, frontier_clusters, frontier_mask
 from teamsearch.planning.information import ClaimLedger, fov_half_width_cells
 from teamsearch.planning.paths import (
-    SearchTree,
+    PreparedGrid,
+    prepare_grid,
+    search_prepared,
     shortest_path_tree,
     traversal_cost,
 )
@@ -82,6 +85,7 @@ class SearchGrid:
         passable: bool grid on ``frame`` (not occupied, inside the map).
         cost: cost multipliers on ``frame`` (``inf`` = blocked by inflation or policy).
         enterable_fine: full-resolution cells of finite cost (where goals may lie).
+        prepared: ``passable`` and ``cost`` flattened and checked once for the searches.
     """
 
     frame: Frame
@@ -89,6 +93,7 @@ class SearchGrid:
     passable: NDArray[np.bool_]
     cost: NDArray[np.float64]
     enterable_fine: NDArray[np.bool_]
+    prepared: PreparedGrid
 
 
 def _blocks(a: NDArray[np.generic], f: int, fill: float | bool) -> NDArray[np.generic]:
@@ -150,8 +155,20 @@ class PathBatch:
 
 
 @nb.njit(cache=True)
+def _settled_distance(
+    g: NDArray[np.float64], mark: NDArray[np.int32], closed: int, cells: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """``g`` of the flat cells settled in a workspace search (``mark == closed``), else inf."""
+    out = np.full(cells.size, np.inf)
+    for k in range(cells.size):
+        if mark[cells[k]] == closed:
+            out[k] = g[cells[k]]
+    return out
+
+
+@nb.njit(cache=True)
 def _trace_and_sample(
-    parent: NDArray[np.int64], cols_s: int, start: int, goals_s: NDArray[np.int64],
+    parent: NDArray[np.signedinteger[Any]], cols_s: int, start: int, goals_s: NDArray[np.int64],
     reached: NDArray[np.bool_], goals_fine: NDArray[np.int64], rx: float, ry: float,
     ox: float, oy: float, res_s: float, res_f: float, add_fine_goal: bool, rows_f: int,
     cols_f: int, ds_m: float, reach_m: float,
@@ -314,13 +331,12 @@ class PlanContext:
             passable = known.passable(unknown_is_free=True)
             enterable = passable & np.isfinite(cost)
             f = self.factor
-            if f == 1:
-                grid = SearchGrid(self.frame, 1, passable, cost, enterable)
-            else:
-                frame = self.frame.with_shape(-(-self.frame.rows // f), -(-self.frame.cols // f),
-                                              resolution_m=self.frame.resolution_m * f)
-                grid = SearchGrid(frame, f, _coarse_passable(passable, f),
-                                  _coarse_cost(cost, f), enterable)
+            frame = self.frame
+            if f > 1:
+                frame = frame.with_shape(-(-frame.rows // f), -(-frame.cols // f),
+                                         resolution_m=frame.resolution_m * f)
+                passable, cost = _coarse_passable(passable, f), _coarse_cost(cost, f)
+            grid = SearchGrid(frame, f, passable, cost, enterable, prepare_grid(passable, cost))
             self._grids[key] = grid
         return self._grids[key]
 
@@ -371,18 +387,23 @@ class PlanContext:
         kinds += ["local"] * li.size
         return goals.astype(np.int64), kinds
 
-    def search(self, robot: RobotState, goals: NDArray[np.int64]) -> SearchTree:
+    def search(
+        self, robot: RobotState, goals: NDArray[np.int64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.signedinteger[Any]]]:
         """One Dijkstra from the robot towards the goals (full-resolution cells) on its search
         grid, bounded by ``search_radius_factor · v_max · h``; widened to the whole map when no
-        goal lies within the bound."""
+        goal lies within the bound.
+
+        Returns:
+            ``(distance, parent)``: the search cost of each goal's search-grid cell (``inf``
+            where not settled), and a flat parent array of the search grid that is valid along
+            the shortest paths to the settled goals (the start is its own parent). ``parent``
+            may be a view of this thread's search workspace: use it before the next search.
+        """
         grid = self.grid(self.inflation_m(robot))
         f = grid.factor
         sr, sc = self.starts[robot.spec.name]
         start = (sr // f, sc // f)
-        passable = grid.passable
-        if not passable[start]:  # a coarse start block that also holds an obstacle
-            passable = passable.copy()
-            passable[start] = True
         gs = goals // f
         spec = robot.spec
         bound = (self.config.search_radius_factor * spec.max_speed_mps * self.config.horizon_s
@@ -390,28 +411,47 @@ class PlanContext:
         # a goal farther than the bound in a straight line cannot be settled within it: leave
         # it out, so that the search stops as soon as every goal in range is settled
         near = np.hypot(gs[:, 0] - start[0], gs[:, 1] - start[1]) <= bound
+        cols_s = grid.frame.cols
+        gflat = gs[:, 0] * cols_s + gs[:, 1]
+        start_flat = start[0] * cols_s + start[1]
+        if grid.prepared.enterable[start_flat]:
+            # the lean path: the grid was checked once, results are read from the workspace
+            for sub, limit in ((gflat[near], bound), (gflat, math.inf)):
+                if sub.size == 0:
+                    continue
+                ws = search_prepared(grid.prepared, start_flat, sub, limit)
+                assert ws is not None
+                dist = _settled_distance(ws.g, ws.mark, ws.closed, gflat)
+                if limit == math.inf or np.any(np.isfinite(dist)):
+                    return dist, ws.parent
+        passable = grid.passable
+        if not passable[start]:  # a coarse start block that also holds an obstacle
+            passable = passable.copy()
+            passable[start] = True
         if np.any(near):
             tree = shortest_path_tree(passable, start, goals=gs[near], cost=grid.cost,
                                       max_length=bound)
-            if np.any(np.isfinite(tree.distance[gs[:, 0], gs[:, 1]])):
-                return tree
-        return shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
+            dist = tree.distance_at(gs)
+            if np.any(np.isfinite(dist)):
+                return dist, tree.parent.reshape(-1)
+        tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
+        return tree.distance_at(gs), tree.parent.reshape(-1)
 
     def geometry(self, robot: RobotState, goals: NDArray[np.int64]) -> PathBatch:
         """Search, then trace, re-parameterise and locate the samples of every goal's path."""
         goals = np.ascontiguousarray(goals, dtype=np.int64).reshape(-1, 2)
         grid = self.grid(self.inflation_m(robot))
-        tree = self.search(robot, goals)
+        dist, parent = self.search(robot, goals)
         f = grid.factor
         gs = goals // f
-        dist = tree.distance[gs[:, 0], gs[:, 1]]
         # a fine goal whose own cell is blocked for this robot is not reachable
         reached = np.isfinite(dist) & grid.enterable_fine[goals[:, 0], goals[:, 1]]
         cols_s = grid.frame.cols
         spec, cfg, fr = robot.spec, self.config, self.frame
-        start = tree.start[0] * cols_s + tree.start[1]
+        sr, sc = self.starts[robot.spec.name]
+        start = (sr // f) * cols_s + sc // f
         out = _trace_and_sample(
-            tree.parent.reshape(-1), cols_s, start, gs[:, 0] * cols_s + gs[:, 1], reached,
+            parent, cols_s, start, gs[:, 0] * cols_s + gs[:, 1], reached,
             goals, robot.x_m, robot.y_m, fr.origin_x_m, fr.origin_y_m,
             grid.frame.resolution_m, fr.resolution_m, f > 1, fr.rows, fr.cols,
             spec.max_speed_mps * cfg.sample_dt_s, spec.max_speed_mps * cfg.horizon_s,

@@ -525,10 +525,48 @@ def traversal_cost(
     cost = np.ones(known.shape, dtype=np.float64)
     cost[known.unknown_mask] = unknown_cost
     if occupied.any():
-        res = known.frame.resolution_m
-        clearance_m = ndimage.distance_transform_edt(~occupied) * res
-        cost[clearance_m < inflation_radius_m + 0.5 * res] = np.inf
+        cost[inflated_mask(occupied, known.frame.resolution_m, inflation_radius_m)] = np.inf
     return cost
+
+
+_MAX_DISC_ROWS = 33
+"""Above this many disc rows the inflation uses scipy's distance transform instead."""
+
+
+def inflated_mask(
+    occupied: NDArray[np.bool_], resolution_m: float, inflation_radius_m: float
+) -> NDArray[np.bool_]:
+    """Cells whose centre is closer than ``inflation_radius_m + resolution_m / 2`` to an
+    occupied cell's centre (the blocked cells of :func:`traversal_cost`).
+
+    Exactly ``edt(~occupied) · res < r + res / 2`` with ``edt`` the Euclidean distance
+    transform in cells (scipy's): for a small disc it is evaluated as a dilation by the disc
+    ``{(dr, dc) : √(dr² + dc²) · res < r + res / 2}`` (the same floating-point test, so the
+    same cells), row by row in O(cells · disc rows); for a large one by the transform itself.
+
+    >>> occ = np.zeros((3, 5), bool); occ[1, 2] = True
+    >>> inflated_mask(occ, 1.0, 0.6).astype(int).tolist()   # √2 ≥ 0.6 + 0.5: no diagonals
+    [[0, 0, 1, 0, 0], [0, 1, 1, 1, 0], [0, 0, 1, 0, 0]]
+    """
+    occ = np.ascontiguousarray(occupied, dtype=bool)
+    if not occ.any():  # (scipy's transform has no background to measure from)
+        return np.zeros(occ.shape, dtype=bool)
+    res = float(resolution_m)
+    limit = inflation_radius_m + 0.5 * res
+    t = 0
+    while np.sqrt(float((t + 1) * (t + 1))) * res < limit:
+        t += 1
+        if 2 * t + 1 > _MAX_DISC_ROWS:
+            return np.asarray(ndimage.distance_transform_edt(~occ) * res < limit, dtype=bool)
+    dr = np.abs(np.arange(-t, t + 1, dtype=np.int64))
+    dc = np.arange(t + 1, dtype=np.int64)
+    inside = np.sqrt((dr * dr).astype(np.float64)[:, None]
+                     + (dc * dc).astype(np.float64)[None, :]) * res < limit
+    # the test is monotone in |dc|: the half width is the number of True entries minus one
+    half_widths = inside.sum(axis=1).astype(np.int64) - 1
+    out = np.zeros(occ.shape, dtype=bool)
+    _kernels.inflate_by_rows(occ, half_widths, out)
+    return out
 
 
 # --------------------------------------------------------------------------- helpers
@@ -612,6 +650,116 @@ class _Workspace(threading.local):
 _WORKSPACE = _Workspace()
 
 
+def _run_search(
+    enterable: NDArray[np.bool_], cost: NDArray[np.float64], use_cost: bool, rows: int,
+    cols: int, start_flat: int, goal: int, goals: NDArray[np.int64], max_cost: float,
+    max_step: float,
+) -> int:
+    """Search into the thread's workspace (a fresh generation ``ws.gen``): Dijkstra with unit
+    buckets when ``goal < 0`` and ``max_step`` is small, else the heap search; returns the
+    number of settled cells, listed first in ``ws.order``."""
+    ws = _WORKSPACE
+    gen = ws.next_generation(rows * cols, goals.size > 0)
+    if goal < 0 and max_step <= _MAX_BUCKETS:
+        return int(_kernels.dijkstra_buckets(
+            enterable, cost, use_cost, rows, cols, start_flat, goals, max_cost, max_step, ws.g,
+            ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
+        ))
+    return int(_kernels.search(
+        enterable, cost, use_cost, rows, cols, start_flat, goal, goals, max_cost, ws.g,
+        ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
+    ))
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedGrid:
+    """A passable + cost grid validated and flattened ONCE for many searches (internal).
+
+    For trusted callers that search the same grid from many starts (the team planner: one
+    search per robot): :func:`prepare_grid` does the O(rows · cols) checks and flattening of
+    :func:`shortest_path_tree` once, and :func:`search_prepared` then costs only the search.
+
+    Attributes:
+        rows: grid rows.
+        cols: grid columns.
+        passable: ``(rows · cols,)`` bool, read-only.
+        cost: ``(rows · cols,)`` float multipliers (each ≥ 1 or ``inf``), read-only.
+        enterable: ``passable & isfinite(cost)``, read-only.
+        max_step: √2 × the largest multiplier of an enterable cell (≥ √2).
+    """
+
+    rows: int
+    cols: int
+    passable: NDArray[np.bool_]
+    cost: NDArray[np.float64]
+    enterable: NDArray[np.bool_]
+    max_step: float
+
+
+def prepare_grid(passable: ArrayLike, cost: ArrayLike) -> PreparedGrid:
+    """Validate and flatten a search grid for :func:`search_prepared` (copies; read-only).
+
+    Raises:
+        ValueError: as :func:`shortest_path_tree` for a bad ``passable`` or ``cost``.
+
+    >>> g = prepare_grid(np.ones((2, 3), bool), np.array([[1.0, 2.0, np.inf]] * 2))
+    >>> g.enterable.tolist(), round(g.max_step, 6)
+    ([True, True, False, True, True, False], 2.828427)
+    """
+    p = np.array(passable, dtype=np.bool_, order="C", copy=True)
+    if p.ndim != 2 or p.size == 0:
+        raise ValueError(f"passable must be a non-empty 2-D grid, got shape {p.shape}")
+    c = np.array(cost, dtype=np.float64, order="C", copy=True)
+    if c.shape != p.shape:
+        raise ValueError(f"cost shape {c.shape} != passable shape {p.shape}")
+    if not bool(np.all(c >= 1.0)):  # also rejects NaN
+        raise ValueError("cost multipliers must be >= 1 (inf = blocked), without NaN")
+    flat_p, flat_c = p.reshape(-1), c.reshape(-1)
+    enterable = flat_p & np.isfinite(flat_c)
+    top = float(np.max(flat_c, where=enterable, initial=1.0))
+    for a in (flat_p, flat_c, enterable):
+        _readonly(a)
+    return PreparedGrid(int(p.shape[0]), int(p.shape[1]), flat_p, flat_c, enterable,
+                        SQRT2 * top)
+
+
+@dataclass(frozen=True, eq=False)
+class WorkspaceResult:
+    """The result of :func:`search_prepared`: VIEWS of this thread's search workspace, valid
+    only until the next search in the thread (internal; read, never keep or write).
+
+    A flat cell ``v`` was settled iff ``mark[v] == closed``; then ``g[v]`` is its distance and
+    ``parent[v]`` its predecessor (the start is its own).
+    """
+
+    g: NDArray[np.float64]
+    parent: NDArray[np.int32]
+    mark: NDArray[np.int32]
+    closed: int
+    n_settled: int
+
+
+def search_prepared(
+    grid: PreparedGrid, start_flat: int, goals_flat: NDArray[np.int64], max_length: float
+) -> WorkspaceResult | None:
+    """:func:`shortest_path_tree` on a :class:`PreparedGrid` for a trusted caller, without
+    argument checks or copies of the result.
+
+    ``start_flat`` must be on the grid and ``goals_flat`` (int64 flat indices, on the grid)
+    non-empty; ``max_length`` ≥ 0 (``inf`` for none). The same search, so the same settled
+    cells, distances and parents as :func:`shortest_path_tree` with ``goals`` and
+    ``max_length``. Returns ``None`` (nothing searched) when the start is not enterable, i.e.
+    not passable or inside a cost band: the caller then uses :func:`shortest_path_tree`, which
+    handles the start escape.
+    """
+    if not grid.enterable[start_flat]:
+        return None
+    n = _run_search(grid.enterable, grid.cost, True, grid.rows, grid.cols, start_flat, -1,
+                    goals_flat, max_length, grid.max_step)
+    ws = _WORKSPACE
+    return WorkspaceResult(ws.g, ws.parent, ws.mark, 2 * ws.gen + 1, n)
+
+
 @dataclass(frozen=True)
 class _Grid:
     """Validated, flattened search input. ``start_flat`` is -1 when the start is blocked."""
@@ -631,18 +779,9 @@ class _Grid:
     def run(self, goal: int, goals: NDArray[np.int64], max_cost: float) -> int:
         """Search into the thread's workspace (generation ``ws.gen``); returns the number of
         settled cells, listed first in ``ws.order``."""
-        ws = _WORKSPACE
-        gen = ws.next_generation(self.rows * self.cols, goals.size > 0)
         max_step = self.max_step() if goal < 0 else math.inf
-        if max_step <= _MAX_BUCKETS:
-            return int(_kernels.dijkstra_buckets(
-                self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
-                goals, max_cost, max_step, ws.g, ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
-            ))
-        return int(_kernels.search(
-            self.enterable, self.cost, self.use_cost, self.rows, self.cols, self.start_flat,
-            goal, goals, max_cost, ws.g, ws.parent, ws.mark, ws.goal_mark, gen, ws.order,
-        ))
+        return _run_search(self.enterable, self.cost, self.use_cost, self.rows, self.cols,
+                           self.start_flat, goal, goals, max_cost, max_step)
 
     def max_step(self) -> float:
         """An upper bound on one step's weight: √2 × the largest multiplier of an enterable
