@@ -117,3 +117,18 @@ def test_mp4_needs_ffmpeg(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and "ffmpeg" in err[0]
         assert not out.exists()
+
+
+def test_scenarios_and_planners_list_the_registries(capsys: pytest.CaptureFixture[str]) -> None:
+    from teamsearch.planning.registry import available_planners
+    from teamsearch.sim.scenarios import list_scenarios
+
+    assert main(["scenarios"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[:4] == ["id", "map", "agents", "mode"]
+    listed = {line.split()[0] for line in lines[2:]}
+    assert listed == set(list_scenarios())
+    row = next(line for line in lines if line.startswith("paper-13m-3r-v1 "))
+    assert " 3 " in row and "one-time" in row and "13x13 m" in row
+    assert main(["planners"]) == 0
+    assert capsys.readouterr().out.split() == list(available_planners())
