@@ -86,6 +86,7 @@ def test_run_task_row_and_recording_do_not_change_the_episode() -> None:
     plain = run_episode(spec, "nearest-frontier", task.seed).to_summary()
     recorded = run_recorded(spec, "nearest-frontier", task.seed)
     assert recorded.history is not None and len(recorded.history.snapshots) >= 2
+    assert recorded.history.snapshots[-1].time_s == pytest.approx(recorded.sim_time_s)
     rec = recorded.to_summary()
     for s in (plain, rec):
         s.pop("wall_s")

@@ -22,11 +22,13 @@ from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
+
 from teamsearch.errors import InputError
 from teamsearch.experiments.bench import BenchTask
 from teamsearch.experiments.results import Row, flatten_summary
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
-from teamsearch.sim.metrics import EpisodeResult
+from teamsearch.sim.metrics import EpisodeResult, Snapshot
 from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
 from teamsearch.sim.simulator import Simulator, run_episode
 
@@ -111,7 +113,7 @@ SNAPSHOT_BUDGET_BYTES = 200_000_000
 def run_recorded(spec: ScenarioSpec, planner: str, seed: int) -> EpisodeResult:
     """One episode with its history, snapshotting the team's knowledge every
     :data:`SNAPSHOT_PERIOD_S` simulated seconds, at most :data:`SNAPSHOT_BUDGET_BYTES` of them
-    (the simulator thins older snapshots when the cap is reached).
+    (the simulator thins older snapshots when the cap is reached), plus one of the final state.
 
     The summary equals that of :func:`teamsearch.sim.simulator.run_episode` with the same
     arguments: recording does not change the episode.
@@ -126,7 +128,17 @@ def run_recorded(spec: ScenarioSpec, planner: str, seed: int) -> EpisodeResult:
         snapshot_every_steps=max(1, round(SNAPSHOT_PERIOD_S / spec.dt_s)),
         max_snapshots=cap,
     )
-    return sim.run()
+    result = sim.run()
+    hist = result.history
+    if hist is not None and (not hist.snapshots or hist.snapshots[-1].time_s < sim.time_s):
+        # the last periodic snapshot may predate the end: add the final knowledge
+        final = Snapshot(
+            sim.time_s,
+            np.array(sim.grid_map.to_occupancy_map().occupancy),
+            np.asarray(sim.belief.probabilities, dtype=np.float32).copy(),
+        )
+        result = replace(result, history=replace(hist, snapshots=(*hist.snapshots, final)))
+    return result
 
 
 def team_size(ref: str) -> int:

@@ -2,8 +2,8 @@
 
 The trajectory figure follows the paper's (Kim, Gupta & Sentis, Fig. "n-agent search"): the
 world, each robot's path in its own colour (:func:`~teamsearch.viz.palette.robot_color` by
-rank), a ○ at its start and a × at its end, and the target. Areas the team never observed are
-shaded, so the figure also shows what the search covered.
+rank), a ○ at its start and a × at its end, and the target. Cells still unknown to the team at
+the end are shaded, so the figure also shows what the search covered.
 """
 
 from __future__ import annotations
@@ -142,7 +142,9 @@ def plot_trajectories(spec: ScenarioSpec, result: EpisodeResult, path: Path) -> 
             -1, Line2D([], [], color=TARGET_COLOR, linestyle="--", label="target path (○ start)")
         )
     if known is not None:
-        handles.append(Patch(facecolor=UNSEEN_RGB, edgecolor="0.6", label="never observed"))
+        handles.append(
+            Patch(facecolor=UNSEEN_RGB, edgecolor="0.6", label="still unknown to the team")
+        )
     fig.legend(handles=handles, loc="outside right upper", fontsize=8, frameon=False)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
