@@ -699,24 +699,29 @@ class Simulator:
         self._h_view.append(self._in_view_prev)
 
     # ------------------------------------------------------------------ result
+    @property
+    def history(self) -> History | None:
+        """What has been recorded so far (None unless ``record_history``)."""
+        if not self._record:
+            return None
+        return History(
+            agents=tuple(r.name for r in self.robots),
+            times_s=np.array(self._h_times),
+            poses=np.array(self._h_poses).reshape(-1, len(self.robots), 3),
+            target_xy=np.array(self._h_target).reshape(-1, 2),
+            in_view=np.array(self._h_view, dtype=bool),
+            plans=tuple(self._h_plans),
+            snapshots=tuple(self._h_snaps),
+            fov_half_width_m=tuple(r.spec.fov_half_width_m for r in self.robots),
+        )
+
     def result(self) -> EpisodeResult:
         """The :class:`EpisodeResult` of the episode so far."""
         if not self._coverage_curve or self._coverage_curve[-1][0] != self.time_s:
             self._entropy_curve.append((self.time_s, self.grid_map.total_entropy_bits()))
             self._coverage_curve.append((self.time_s, self.coverage))
         gaps = np.diff(self._detection_times)
-        history = None
-        if self._record:
-            history = History(
-                agents=tuple(r.name for r in self.robots),
-                times_s=np.array(self._h_times),
-                poses=np.array(self._h_poses).reshape(-1, len(self.robots), 3),
-                target_xy=np.array(self._h_target).reshape(-1, 2),
-                in_view=np.array(self._h_view, dtype=bool),
-                plans=tuple(self._h_plans),
-                snapshots=tuple(self._h_snaps),
-                fov_half_width_m=tuple(r.spec.fov_half_width_m for r in self.robots),
-            )
+        history = self.history
         recoveries = sum(int(getattr(r.controller, "recoveries", 0)) for r in self.robots)
         return EpisodeResult(
             scenario=self.spec.id,
