@@ -196,3 +196,12 @@ def test_prior_sets_the_beliefs_support(tmp_path: Path) -> None:
     assert everywhere.search_mask.all()
     np.testing.assert_array_equal(free.search_mask, ~free.true_map.occupied_mask)
     assert int((~free.search_mask).sum()) == 2 * 40  # the wall: 2 columns × 40 rows
+
+
+def test_resolution_of_a_map_file_must_be_a_whole_multiple(tmp_path: Path) -> None:
+    spec = load_scenario(_write(tmp_path, {"world": {"builtin": "paper-13m"}, "agents_count": 1,
+                                           "resolution_m": 0.5}))
+    assert spec.true_map.frame.resolution_m == pytest.approx(0.5)
+    err = _error(tmp_path, {"world": {"builtin": "paper-13m"}, "agents_count": 1,
+                            "resolution_m": 0.1})
+    assert err.key == "resolution_m" and "whole multiple" in err.reason

@@ -493,12 +493,12 @@ def _load_world(model: WorldModel, resolution_m: float | None, base: Path, sourc
         m = ops.crop_to_known(m, margin_cells=1)
     if resolution_m is not None and ref.kind != "inline":
         factor = resolution_m / m.frame.resolution_m
-        if factor > 1.0 + 1e-9:
-            k = round(factor)
-            if abs(k - factor) > 1e-6:
-                raise InputError(source, f"must be an integer multiple of the map's "
-                                 f"{m.frame.resolution_m} m", key="resolution_m")
-            m = ops.downsample(m, k)
+        k = round(factor)
+        if k < 1 or abs(k - factor) > 1e-6:
+            raise InputError(source, f"must be a whole multiple (>= 1) of the map's "
+                             f"{m.frame.resolution_m} m cells, got {resolution_m}",
+                             key="resolution_m")
+        m = ops.downsample(m, k)
     if model.unknown_as_occupied:
         m = ops.unknown_as_occupied(m)
     return m, ref
