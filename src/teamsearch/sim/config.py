@@ -16,6 +16,44 @@ fits in, every start and the target must be in one connected free region.
 
 Defaults of a robot (used by ``agents_count`` and for keys an agent leaves out) follow the
 paper's simulations: 1 m/s, a 2 m field-of-view half-width, 3 m range, 0.2 m radius.
+
+Every key, with its default (units in the names; ``random`` = drawn from the run's seed among
+reachable free cells)::
+
+    id: my-search-v1             # default: the file name
+    description: ""
+    world:                       # exactly one of builtin | map | data_map | boundary
+      builtin: paper-13m         # paper-13m, paper-25m, paper-35m, apartment-20x10
+      map: maps/lab.yaml         # ROS map YAML, Moving AI .map, image, world YAML; relative
+                                 #   to this file
+      data_map: rosmaps/lse_arena/lse_arena.yaml   # relative to ../shared/data
+      boundary: {x_min_m: 0, y_min_m: 0, x_max_m: 13, y_max_m: 13}
+      obstacles: [{x_min_m: 4, y_min_m: 0, x_max_m: 4.5, y_max_m: 6}]
+      unknown_as_occupied: true  # unknown cells of the map are walls of the true world
+      crop_to_known: true        # drop unknown padding around a SLAM map
+    resolution_m: null           # cell side: inline worlds (default 0.1), images, Moving AI
+                                 #   cells; a whole multiple of a map file's to downsample it
+    agents:                      # or `agents_count: N` (+ `agent_defaults: {...}`)
+      - {name: robot1, rank: 1, start_xy_m: random, start_theta_rad: random,
+         max_speed_mps: 1.0, max_yaw_rate_rps: 1.5, max_accel_mps2: 1.0,
+         max_yaw_accel_rps2: 3.0, radius_m: 0.2, fov_half_width_m: 2.0, range_m: 3.0,
+         detection_probability: 0.95, false_alarm_probability: 0.0}
+    target: {motion: static, start_xy_m: random, speed_mps: 0.3, heading_rad: random,
+             min_start_distance_m: null}   # motion: static | constant-velocity |
+                                           #   random-waypoints; random starts out of view
+    belief_motion: null          # the robots' ASSUMED model: {model: static |
+                                 #   constant-velocity | random-walk, sigma_m, vx_mps, vy_mps,
+                                 #   speed_sigma_mps}; default static (random walk if moving)
+    prior: free-and-unknown      # or unknown (uniform over every cell)
+    mode: one-time               # or continuous
+    max_time_s: 300
+    dt_s: 0.1
+    replan_period_s: 2.0
+    decay_half_life_s: null      # continuous only; default 30
+    planner: {}                  # PlannerConfig fields: objective, horizon_s, ...
+    control: {predict_time_s: 1.5, v_samples: 7, omega_samples: 15, heading_weight: 0.4,
+              clearance_weight: 0.2, speed_weight: 0.2, progress_weight: 0.6,
+              safety_margin_m: 0.05, lookahead_m: 1.0, goal_tolerance_m: 0.3}
 """
 
 from __future__ import annotations
