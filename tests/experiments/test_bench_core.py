@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -289,3 +290,23 @@ def test_an_unreachable_scheduler_is_an_input_error() -> None:
         DaskBackend("tcp://127.0.0.1:9", timeout_s=1.0)
     with pytest.raises(InputError, match="--scheduler"):
         DaskBackend("not-an-address")
+
+
+def test_an_existing_scheduler_by_address(tmp_path: Path) -> None:
+    import distributed
+
+    from teamsearch.experiments.distributed import DaskBackend
+
+    run_bench(SETTINGS, tmp_path / "serial", runner=fake_runner)
+    with distributed.LocalCluster(
+        n_workers=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        backend = DaskBackend(cluster.scheduler_address)
+        try:
+            run_bench(SETTINGS, tmp_path / "remote", runner=fake_runner, backend=backend)
+        finally:
+            backend.close()
+    assert _rows(tmp_path / "remote") == _rows(tmp_path / "serial")
+    # the in-process workers did not take Ctrl-C away from this process
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

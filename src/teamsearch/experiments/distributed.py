@@ -25,8 +25,10 @@ LOCAL = "local"
 def _worker_init() -> None:
     # Ctrl-C goes to the client process, which closes the cluster; workers do not print tracebacks.
     import signal
+    import threading
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if threading.current_thread() is threading.main_thread():  # not for in-process workers
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class DaskBackend:
