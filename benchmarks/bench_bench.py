@@ -189,7 +189,7 @@ def main() -> int:
     if not args.skip_compare:
         from teamsearch.planning.registry import available_planners
 
-        planners = ",".join(available_planners())
+        planners = "all"
         ke = str(args.compare_episodes)
         wall, s = bench(
             "compare",

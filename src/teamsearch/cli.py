@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--planners",
         type=_name_list,
         default=("hierarchical",),
-        help="comma-separated planner names (default hierarchical)",
+        help="comma-separated planner names, or 'all' (default hierarchical)",
     )
     b.add_argument(
         "--episodes", type=_positive_int, default=10, help="episodes per combination (default 10)"
@@ -402,11 +402,16 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     from teamsearch.experiments.bench import BenchSettings, run_bench
     from teamsearch.experiments.episode import resolve_scenario, run_task, team_size
 
-    for name in args.planners:
+    planners = tuple(args.planners)
+    if planners == ("all",):
+        from teamsearch.planning.registry import available_planners
+
+        planners = available_planners()
+    for name in planners:
         _check_planner(name, "--planners")
     settings = BenchSettings(
         scenarios=tuple(args.scenarios),
-        planners=tuple(args.planners),
+        planners=planners,
         agents=args.agents,
         episodes=args.episodes,
         seed=args.seed,

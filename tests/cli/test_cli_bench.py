@@ -151,3 +151,11 @@ def test_other_settings_in_the_same_out_are_refused(
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "other settings" in err[0] and "episodes" in err[0]
+
+
+def test_planners_all_runs_every_registered_planner(tmp_path: Path) -> None:
+    from teamsearch.planning.registry import available_planners
+
+    argv = ["bench", "paper-13m-1r-v1", "--planners", "all", "--episodes", "1", "--max-time", "1"]
+    assert main([*argv, "--out", str(tmp_path / "all"), "--no-plots"]) == 0
+    assert [r["planner"] for r in _rows(tmp_path / "all")] == list(available_planners())
