@@ -226,3 +226,17 @@ def test_search_ends_exhausted_when_no_robot_has_anything_left_to_do() -> None:
     # P_d = 0.001: this seed never detects it; after three empty team plans the search stops
     assert not res.found
     assert res.end_reason == "exhausted" and res.replans == 3 and res.sim_time_s == 4.0
+
+
+def test_a_plugged_in_pure_pursuit_controller_finds_the_target() -> None:
+    from teamsearch.control import DWAConfig, PurePursuitController
+
+    def pure_pursuit(agent: AgentSpec, spec: ScenarioSpec) -> PurePursuitController:
+        return PurePursuitController(DWAConfig(
+            max_speed_mps=agent.max_speed_mps, max_yaw_rate_rps=agent.max_yaw_rate_rps,
+            max_accel_mps2=agent.max_accel_mps2, max_yaw_accel_rps2=agent.max_yaw_accel_rps2,
+            dt_s=spec.dt_s, robot_radius_m=agent.radius_m))
+
+    spec = get_scenario("paper-13m-3r-v1")
+    res = Simulator(spec, "hierarchical", 0, controller_factory=pure_pursuit).run()
+    assert res.found and res.collisions == 0

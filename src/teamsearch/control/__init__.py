@@ -12,6 +12,7 @@ from teamsearch.control.dwa import (
     dynamic_window,
     unicycle_step,
 )
+from teamsearch.control.pure_pursuit import PurePursuitController
 
 __all__ = [
     "ClearanceField",
@@ -20,6 +21,7 @@ __all__ = [
     "DWACommand",
     "DWAConfig",
     "DWAController",
+    "PurePursuitController",
     "UnicycleState",
     "dwa_step",
     "dynamic_window",

@@ -588,6 +588,29 @@ def _dwa_select(
 
 
 # ---------------------------------------------------------------------------------- controller
+def ray_clearance(
+    x_m: float, y_m: float, heading_rad: float, distances_m: NDArray[np.float64],
+    clearance: ClearanceField, others_xy: NDArray[np.float64], others_radius_m: float,
+) -> NDArray[np.float64]:
+    """Clearance (m) at the points ``distances_m`` ahead along ``heading_rad``: to the known
+    obstacles and to the other robots' discs of radius ``others_radius_m``.
+
+    >>> from teamsearch.geometry import Frame
+    >>> f = Frame(0.0, 0.0, 0.1, 20, 20)
+    >>> field = ClearanceField.from_occupied(f, np.zeros(f.shape, bool))
+    >>> ray_clearance(0.5, 1.0, 0.0, np.array([0.0, 0.5]), field, np.array([[1.5, 1.0]]), 0.2)
+    array([0.5, 0.3])
+    """
+    pts = np.c_[x_m + distances_m * math.cos(heading_rad),
+                y_m + distances_m * math.sin(heading_rad)]
+    clear = clearance.at(pts)
+    others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
+    if len(others):
+        d = np.hypot(pts[:, None, 0] - others[None, :, 0], pts[:, None, 1] - others[None, :, 1])
+        clear = np.minimum(clear, d.min(axis=1) - others_radius_m)
+    return clear
+
+
 def _densify(path_xy: NDArray[np.float64], spacing_m: float) -> NDArray[np.float64]:
     """The polyline resampled so consecutive points are at most ``spacing_m`` apart.
 
@@ -798,12 +821,8 @@ class DWAController:
         others: NDArray[np.float64],
     ) -> bool:
         c = self.config
-        s = np.linspace(0.05, 0.5, 10)
-        pts = np.c_[state.x_m + s * math.cos(heading), state.y_m + s * math.sin(heading)]
-        clear = clearance.at(pts)
-        if len(others):
-            d = np.hypot(pts[:, None, 0] - others[None, :, 0], pts[:, None, 1] - others[None, :, 1])
-            clear = np.minimum(clear, d.min(axis=1) - self._other_r)
+        clear = ray_clearance(state.x_m, state.y_m, heading, np.linspace(0.05, 0.5, 10),
+                              clearance, others, self._other_r)
         return bool(np.all(clear >= c.robot_radius_m + c.safety_margin_m))
 
     def _start_recovery(
