@@ -29,6 +29,16 @@ class InputError(TeamsearchError):
         where = f"{self.source}: {key}" if key else self.source
         super().__init__(f"{where}: {reason}")
 
+    def __reduce__(self) -> tuple[object, ...]:
+        # picklable with its keyword argument, so it crosses process pools and Dask intact
+        return (_rebuild_input_error, (type(self), self.source, self.reason, self.key))
+
+
+def _rebuild_input_error(
+    cls: type[InputError], source: str, reason: str, key: str | None
+) -> InputError:
+    return cls(source, reason, key=key)
+
 
 class OutOfBoundsError(TeamsearchError, ValueError):
     """A world point or a cell lies outside a :class:`~teamsearch.geometry.Frame`."""

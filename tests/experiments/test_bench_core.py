@@ -48,6 +48,13 @@ def fake_runner(task: BenchTask) -> Mapping[str, Any]:
     }
 
 
+def failing_runner(task: BenchTask) -> Mapping[str, Any]:
+    """An episode whose input turns out bad inside the worker."""
+    if task.episode == 1:
+        raise InputError(task.scenario, "broken on the worker", key="world")
+    return fake_runner(task)
+
+
 SETTINGS = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=3, seed=11)
 
 
@@ -310,3 +317,16 @@ def test_an_existing_scheduler_by_address(tmp_path: Path) -> None:
     assert _rows(tmp_path / "remote") == _rows(tmp_path / "serial")
     # the in-process workers did not take Ctrl-C away from this process
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_an_input_error_in_a_worker_reaches_the_caller_intact(tmp_path: Path) -> None:
+    pool = ProcessBackend(2)
+    try:
+        with pytest.raises(InputError) as info:
+            run_bench(SETTINGS, tmp_path, runner=failing_runner, backend=pool)
+    finally:
+        pool.close()
+    assert info.value.key == "world" and "broken on the worker" in str(info.value)
+    # the episodes that finished before the error are kept for a resume
+    kept = ResultsTable.open(tmp_path / "results.csv").rows
+    assert all(r["episode"] != 1 for r in kept)
