@@ -10,7 +10,7 @@ from scipy import ndimage
 
 from teamsearch.geometry import Frame
 from teamsearch.maps.grid import OccupancyMap
-from teamsearch.planning.frontiers import frontier_clusters, frontier_mask
+from teamsearch.planning.frontiers import frontier_clusters, frontier_components, frontier_mask
 
 
 def _map(occ: np.ndarray) -> OccupancyMap:
@@ -66,3 +66,34 @@ def test_clusters_are_frontier_cells_with_goal_on_cluster(occ: np.ndarray, k: in
     sizes = np.bincount(labels.ravel(), minlength=n + 1)
     big = front & (sizes[labels] >= k)
     assert np.array_equal(seen, big)
+
+
+@given(arrays(np.int8, st.tuples(st.integers(1, 10), st.integers(1, 10)),
+              elements=st.sampled_from([-1, 0, 100])), st.sampled_from([4, 8]))
+def test_frontier_mask_is_free_cells_touching_unknown_by_brute_force(
+    occ: np.ndarray, adjacency: int
+) -> None:
+    rows, cols = occ.shape
+    steps = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+             if adjacency == 8 or abs(dr) + abs(dc) <= 1]
+    expected = np.zeros(occ.shape, dtype=bool)
+    for r in range(rows):
+        for c in range(cols):
+            expected[r, c] = occ[r, c] == 0 and any(
+                0 <= r + dr < rows and 0 <= c + dc < cols and occ[r + dr, c + dc] == -1
+                for dr, dc in steps)
+    assert np.array_equal(frontier_mask(_map(occ), adjacency=adjacency), expected)
+
+
+@given(arrays(np.int8, st.tuples(st.integers(2, 10), st.integers(2, 10)),
+              elements=st.sampled_from([-1, 0, 100])), st.integers(1, 4),
+       st.sampled_from([None, 2, 3]))
+def test_precomputed_components_give_the_same_clusters(
+    occ: np.ndarray, k: int, tile: int | None
+) -> None:
+    m = _map(occ)
+    a = frontier_clusters(m, k, tile_cells=tile)
+    b = frontier_clusters(m, k, tile_cells=tile,
+                          components=frontier_components(frontier_mask(m), k))
+    assert [(c.goal_cell, c.size, c.cells.tolist()) for c in a] == [
+        (c.goal_cell, c.size, c.cells.tolist()) for c in b]

@@ -9,6 +9,7 @@ from teamsearch.belief import TargetBelief
 from teamsearch.geometry import Frame
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning import (
+    Candidate,
     Planner,
     PlannerConfig,
     PlanningView,
@@ -98,3 +99,28 @@ def test_plans_are_frozen_and_addressable() -> None:
         RobotPlan("a", "maybe")  # type: ignore[arg-type]
     assert isinstance(make_planner("hierarchical"), Planner)
     assert not isinstance(object(), Planner)
+
+
+def test_trusted_many_builds_the_same_candidates_as_the_constructor() -> None:
+    def ro(a: np.ndarray) -> np.ndarray:
+        a.setflags(write=False)
+        return a
+
+    cols = (["global", "local"], [(1, 2), (3, 4)],
+            [ro(np.array([[0, 0], [1, 2]])), ro(np.array([[0, 0], [3, 4]]))],
+            [ro(np.array([[0.5, 0.5], [2.5, 1.5]])), ro(np.array([[0.5, 0.5], [4.5, 3.5]]))],
+            [ro(np.array([[1.0, 1.0]])), ro(np.zeros((0, 2)))], [3.0, 0.0], [1.0, 2.0],
+            [2.0, -2.0], [2.2, 5.0], [ro(np.array([[1, 1]])), ro(np.zeros((0, 2), np.int64))],
+            [2.4, 5.1])
+    many = Candidate.trusted_many(*cols)
+    assert len(many) == 2
+    for i, c in enumerate(many):
+        ref = Candidate(*(col[i] for col in cols))
+        for name in ref.__dataclass_fields__:
+            a, b = getattr(c, name), getattr(ref, name)
+            if isinstance(b, np.ndarray):
+                np.testing.assert_array_equal(a, b)
+            else:
+                assert a == b
+        with pytest.raises(AttributeError):
+            c.utility = 0.0  # type: ignore[misc]

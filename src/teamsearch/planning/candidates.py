@@ -33,7 +33,12 @@ from numpy.typing import NDArray
 from teamsearch.errors import PlanningError
 from teamsearch.geometry.frame import Frame
 from teamsearch.planning.decomposition import Decomposition, vertical_cell_decomposition
-from teamsearch.planning.frontiers import FrontierCluster, frontier_clusters, frontier_mask
+from teamsearch.planning.frontiers import (
+    FrontierCluster,
+    frontier_clusters,
+    frontier_components,
+    frontier_mask,
+)
 from teamsearch.planning.information import ClaimLedger, fov_half_width_cells
 from teamsearch.planning.paths import (
     PreparedGrid,
@@ -152,6 +157,16 @@ class PathBatch:
         out: NDArray[np.float64] = self.samples_xy[
             self.sample_offsets[k] : self.sample_offsets[k + 1]]
         return out
+
+
+@nb.njit(cache=True)
+def _nearest_goals(goals: NDArray[np.int64], sr: int, sc: int, cap: int) -> NDArray[np.int64]:
+    """Indices of the ``cap`` goals nearest ``(sr, sc)`` by squared distance (ties: by index),
+    goals on ``(sr, sc)`` excluded."""
+    d2 = (goals[:, 0] - sr) ** 2 + (goals[:, 1] - sc) ** 2
+    idx = np.flatnonzero(d2 > 0)
+    order = idx[np.argsort(d2[idx], kind="mergesort")]  # stable: ties stay by index
+    return order[:max(cap, 0)].copy()
 
 
 @nb.njit(cache=True)
@@ -275,6 +290,8 @@ class PlanContext:
         # team-independent goals: a robot's candidates never depend on who else is planned
         self._frontiers: dict[tuple[int, float], tuple[FrontierCluster, ...]] = {}
         self._local_goals: dict[tuple[int, float], NDArray[np.int64]] = {}
+        self._components: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None
+        self._components = None
         self.decomposition: Decomposition = vertical_cell_decomposition(
             view.known.unknown_mask,
             passable=view.known.passable(unknown_is_free=math.isfinite(config.unknown_cost)),
@@ -300,10 +317,12 @@ class PlanContext:
         key = (self.frontier_tile_cells(robot), self.inflation_m(robot))
         if key not in self._frontiers:
             cfg = self.config
+            if self._components is None:  # shared by every tile size and inflation
+                self._components = frontier_components(self.frontier, cfg.min_frontier_cells)
             self._frontiers[key] = frontier_clusters(
                 self.view.known, cfg.min_frontier_cells, adjacency=cfg.frontier_adjacency,
                 passable=self.grid(key[1]).enterable_fine, tile_cells=key[0],
-                frontier=self.frontier,
+                components=self._components,
             )
         return self._frontiers[key]
 
@@ -368,13 +387,8 @@ class PlanContext:
     def nearest(self, robot: RobotState, goals: NDArray[np.int64], cap: int) -> NDArray[np.int64]:
         """Indices of the ``cap`` goals nearest the robot (straight line; ties by index),
         excluding goals on the robot's own cell."""
-        if goals.shape[0] == 0:
-            return np.zeros(0, dtype=np.int64)
         sr, sc = self.starts[robot.spec.name]
-        d2 = (goals[:, 0] - sr) ** 2 + (goals[:, 1] - sc) ** 2
-        idx = np.flatnonzero(d2 > 0)
-        order = idx[np.lexsort((idx, d2[idx]))]
-        return order[:cap]
+        return _nearest_goals(goals, sr, sc, cap)
 
     def goal_set(self, robot: RobotState) -> tuple[NDArray[np.int64], list[CandidateKind]]:
         """The robot's capped goals: global (decomposition) first, then local (frontier)."""
@@ -517,18 +531,17 @@ class PlanContext:
         ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
                                                    self.half_width(robot)), b.length_m)
         util = ig - cost
+        keep = np.flatnonzero(b.reached)
+        ks = keep.tolist()
         po, wo, so = b.path_offsets.tolist(), b.waypoint_offsets.tolist(), b.sample_offsets.tolist()
-        gl, igl, cl, ul = goals.tolist(), ig.tolist(), cost.tolist(), util.tolist()
-        ll, scl = b.length_m.tolist(), b.search_cost.tolist()
-        out = [
-            Candidate.trusted(
-                kinds[k], (gl[k][0], gl[k][1]), b.path_cells[po[k] : po[k + 1]],
-                b.waypoints_xy[wo[k] : wo[k + 1]], b.samples_xy[so[k] : so[k + 1]], igl[k],
-                cl[k], ul[k], ll[k], b.sample_cells[so[k] : so[k + 1]], scl[k],
-            )
-            for k in np.flatnonzero(b.reached).tolist()
-        ]
-        return tuple(out)
+        pc, wp, sp, scs = b.path_cells, b.waypoints_xy, b.samples_xy, b.sample_cells
+        return Candidate.trusted_many(
+            [kinds[k] for k in ks], [tuple(g) for g in goals[keep].tolist()],
+            [pc[po[k] : po[k + 1]] for k in ks], [wp[wo[k] : wo[k + 1]] for k in ks],
+            [sp[so[k] : so[k + 1]] for k in ks], ig[keep].tolist(), cost[keep].tolist(),
+            util[keep].tolist(), b.length_m[keep].tolist(), [scs[so[k] : so[k + 1]] for k in ks],
+            b.search_cost[keep].tolist(),
+        )
 
     def claim(self, robot: RobotState, candidate: Candidate, ledger: ClaimLedger) -> None:
         """Add the candidate's FOV union to the claimed cells."""

@@ -236,12 +236,13 @@ def vertical_cell_decomposition(
             raise ValueError(f"passable shape {passable.shape} != region shape {shape}")
         way = _nearest_passable(labels, np.ascontiguousarray(passable, dtype=bool), cr, cc, True)
     order = np.argsort(cid, kind="stable")  # intervals of a cell stay in column order
-    bounds = np.cumsum(np.bincount(cid, minlength=ncells))[:-1]
+    ends = np.cumsum(np.bincount(cid, minlength=ncells)).tolist()
+    starts = [0, *ends[:-1]]
     split = []
     for a in (icol, ilo, ihi):
         v = a[order]
         v.setflags(write=False)  # cells hold read-only views of it
-        split.append(np.split(v, bounds))
+        split.append([v[i:j] for i, j in zip(starts, ends, strict=True)])
     wr, wc = way[:, 0].tolist(), way[:, 1].tolist()
     areas, crl, ccl = area.astype(np.int64).tolist(), cr.tolist(), cc.tolist()
     cells = [  # one item per decomposition cell

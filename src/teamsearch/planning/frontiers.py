@@ -18,10 +18,9 @@ from scipy import ndimage
 
 from teamsearch.maps.grid import OccupancyMap
 
-__all__ = ["FrontierCluster", "frontier_clusters", "frontier_mask"]
+__all__ = ["FrontierCluster", "frontier_clusters", "frontier_components", "frontier_mask"]
 
 _EIGHT = np.ones((3, 3), dtype=bool)
-_FOUR = ndimage.generate_binary_structure(2, 1)
 
 
 @dataclass(frozen=True)
@@ -51,9 +50,48 @@ def frontier_mask(known: OccupancyMap, *, adjacency: int = 8) -> NDArray[np.bool
     """
     if adjacency not in (4, 8):
         raise ValueError(f"adjacency must be 4 or 8, got {adjacency!r}")
-    structure = _EIGHT if adjacency == 8 else _FOUR
-    near_unknown = ndimage.binary_dilation(known.unknown_mask, structure=structure)
-    return np.asarray(known.free_mask & near_unknown, dtype=bool)
+    return np.asarray(known.free_mask & _dilate(known.unknown_mask, adjacency), dtype=bool)
+
+
+def _dilate(mask: NDArray[np.bool_], adjacency: int) -> NDArray[np.bool_]:
+    """Binary dilation by the 3×3 square (8) or the cross (4), off-grid cells False: what
+    ``ndimage.binary_dilation`` with that structure gives, in a few shifted ORs."""
+    if adjacency == 8:  # the square is separable: rows, then columns
+        rows = mask.copy()
+        rows[:, 1:] |= mask[:, :-1]
+        rows[:, :-1] |= mask[:, 1:]
+        out = rows.copy()
+        out[1:] |= rows[:-1]
+        out[:-1] |= rows[1:]
+        return out
+    out = mask.copy()
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
+    out[1:] |= mask[:-1]
+    out[:-1] |= mask[1:]
+    return out
+
+
+def frontier_components(
+    frontier: NDArray[np.bool_], min_cells: int
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """The cells of the 8-connected components of ``frontier`` with at least ``min_cells``
+    cells, row-major: ``(rows, cols, label)`` with labels 0, 1, … in order of first cell (the
+    labels of the dropped components are skipped, not reused).
+
+    >>> f = np.zeros((3, 5), bool); f[0, 0] = True; f[:, 3] = True
+    >>> [a.tolist() for a in frontier_components(f, 2)]
+    [[0, 1, 2], [3, 3, 3], [1, 1, 1]]
+    """
+    labels, n = ndimage.label(frontier, structure=_EIGHT)
+    if n == 0:
+        empty = np.zeros(0, dtype=np.intp)
+        return empty, empty, empty
+    rows, cols = np.nonzero(labels)  # row-major
+    lab = labels[rows, cols] - 1
+    size = np.bincount(lab, minlength=n)
+    keep = size[lab] >= min_cells
+    return rows[keep], cols[keep], lab[keep]
 
 
 def frontier_clusters(
@@ -64,6 +102,7 @@ def frontier_clusters(
     passable: NDArray[np.bool_] | None = None,
     tile_cells: int | None = None,
     frontier: NDArray[np.bool_] | None = None,
+    components: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None = None,
 ) -> tuple[FrontierCluster, ...]:
     """Cluster the frontier of ``known`` into goals.
 
@@ -76,6 +115,8 @@ def frontier_clusters(
         tile_cells: split every kept cluster by a grid of square tiles of this side (cells),
             so that one long frontier (the rim of a room) offers several goals; None: no split.
         frontier: the :func:`frontier_mask` of ``known`` if already computed (not checked).
+        components: :func:`frontier_components` of that mask and ``min_cells`` if already
+            computed (not checked; then ``frontier`` is not needed).
 
     Returns:
         Clusters ordered by their first cell in row-major order (tiles: by cluster, then tile).
@@ -87,15 +128,12 @@ def frontier_clusters(
     """
     if min_cells < 1:
         raise ValueError(f"min_cells must be ≥ 1, got {min_cells!r}")
-    front = frontier_mask(known, adjacency=adjacency) if frontier is None else frontier
-    labels, n = ndimage.label(front, structure=_EIGHT)
-    if n == 0:
+    if components is None:
+        front = frontier_mask(known, adjacency=adjacency) if frontier is None else frontier
+        components = frontier_components(front, min_cells)
+    rows, cols, lab = components
+    if rows.size == 0:
         return ()
-    rows, cols = np.nonzero(labels)  # row-major
-    lab = labels[rows, cols] - 1
-    size = np.bincount(lab, minlength=n)
-    keep = size[lab] >= min_cells
-    rows, cols, lab = rows[keep], cols[keep], lab[keep]
     key = lab.astype(np.int64)
     if tile_cells is not None:
         if tile_cells < 1:
@@ -123,7 +161,8 @@ def frontier_clusters(
     by_label = np.argsort(lab, kind="stable")
     cells_all = np.stack([rows, cols], axis=1).astype(np.int64)[by_label]
     cells_all.setflags(write=False)  # clusters hold read-only views of it
-    pieces = np.split(cells_all, np.cumsum(size)[:-1])
+    ends = np.cumsum(size).tolist()
+    pieces = [cells_all[i:j] for i, j in zip([0, *ends[:-1]], ends, strict=True)]
     ok = np.isfinite(dist2[best]).tolist()
     goal_r, goal_c = rows[best].tolist(), cols[best].tolist()
     sizes, crl, ccl = size.tolist(), cr.tolist(), cc.tolist()

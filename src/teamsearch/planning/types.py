@@ -375,6 +375,30 @@ class Candidate:
         obj.__dict__.update(zip(_CANDIDATE_FIELDS, values))  # bypasses the frozen __setattr__
         return obj
 
+    @classmethod
+    def trusted_many(
+        cls, kind: Sequence[CandidateKind], goal_cell: Sequence[tuple[int, int]],
+        path_cells: Sequence[NDArray[np.int64]], waypoints_xy: Sequence[NDArray[np.float64]],
+        samples_xy: Sequence[NDArray[np.float64]], information_gain_bits: Sequence[float],
+        cost: Sequence[float], utility: Sequence[float], length_m: Sequence[float],
+        sample_cells: Sequence[NDArray[np.int64]], search_cost: Sequence[float],
+    ) -> tuple[Candidate, ...]:
+        """:meth:`trusted` for many candidates given column-wise (one sequence per field, all
+        of one length), about twice as fast per candidate: the same trust rules."""
+        new, set_ = object.__new__, object.__setattr__
+        out = []
+        for i in range(len(kind)):
+            obj = new(cls)
+            set_(obj, "__dict__", {
+                "kind": kind[i], "goal_cell": goal_cell[i], "path_cells": path_cells[i],
+                "waypoints_xy": waypoints_xy[i], "samples_xy": samples_xy[i],
+                "information_gain_bits": information_gain_bits[i], "cost": cost[i],
+                "utility": utility[i], "length_m": length_m[i], "sample_cells": sample_cells[i],
+                "search_cost": search_cost[i],
+            })
+            out.append(obj)
+        return tuple(out)
+
     @property
     def path(self) -> GridPath:
         """The search path as a :class:`~teamsearch.planning.paths.GridPath` (built on access)."""
