@@ -611,6 +611,21 @@ def ray_clearance(
     return clear
 
 
+def lookahead_index(
+    path_xy: NDArray[np.float64], index: int, x_m: float, y_m: float, lookahead_m: float
+) -> int:
+    """Index of the first path point from ``index`` on that lies farther than ``lookahead_m``
+    from ``(x_m, y_m)`` (the last point if none): the points inside the look-ahead circle are
+    consumed, and the tracked point never goes back along the path.
+
+    >>> lookahead_index(np.array([[0.0, 0.0], [0.5, 0.0], [1.5, 0.0]]), 0, 0.0, 0.0, 1.0)
+    2
+    """
+    d = np.hypot(path_xy[index:, 0] - x_m, path_xy[index:, 1] - y_m)
+    far = np.nonzero(d > lookahead_m)[0]
+    return min(index + (int(far[0]) if len(far) else len(d) - 1), len(path_xy) - 1)
+
+
 def _densify(path_xy: NDArray[np.float64], spacing_m: float) -> NDArray[np.float64]:
     """The polyline resampled so consecutive points are at most ``spacing_m`` apart.
 
@@ -790,10 +805,7 @@ class DWAController:
 
     def _target(self, x: float, y: float) -> tuple[NDArray[np.float64], float]:
         wp = self._waypoints
-        d = np.hypot(wp[self._index :, 0] - x, wp[self._index :, 1] - y)
-        far = np.nonzero(d > self.lookahead_m)[0]
-        # Consume the points inside the lookahead circle, never go back along the path.
-        self._index = min(self._index + (int(far[0]) if len(far) else len(d) - 1), len(wp) - 1)
+        self._index = lookahead_index(wp, self._index, x, y, self.lookahead_m)
         goal = wp[-1]
         return wp[self._index], float(math.hypot(goal[0] - x, goal[1] - y))
 

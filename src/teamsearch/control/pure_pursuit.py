@@ -28,6 +28,7 @@ from teamsearch.control.dwa import (
     _densify,
     _wrap,
     dynamic_window,
+    lookahead_index,
     ray_clearance,
 )
 
@@ -101,9 +102,7 @@ class PurePursuitController:
         if self._arrived or not len(self._path):
             return self._stop(state, False, self._arrived)
         p = self._path
-        d = np.hypot(p[self._index :, 0] - state.x_m, p[self._index :, 1] - state.y_m)
-        far = np.nonzero(d > self.lookahead_m)[0]
-        self._index = min(self._index + (int(far[0]) if len(far) else len(d) - 1), len(p) - 1)
+        self._index = lookahead_index(p, self._index, state.x_m, state.y_m, self.lookahead_m)
         goal_dist = math.hypot(p[-1, 0] - state.x_m, p[-1, 1] - state.y_m)
         if goal_dist <= self.goal_tolerance_m:
             self._arrived = True
