@@ -12,7 +12,8 @@ stdout::
 Spec: ``{"domain_id": 17, "timeout_s": 90, "procs": [{"name": "sim", "argv": [...],
 "wait": true, "kill": {"signal": 9, "when": {"proc": "sim", "regex": "..."}}}]}``; a kill
 fires once, when a stdout line of ``when.proc`` matches ``when.regex`` (a ``when`` with
-``after_s`` fires that many wall seconds after start).
+``after_s`` fires that many wall seconds after start). ``kill`` may also be a list (say SIGSTOP
+then SIGCONT): its signals fire in order, each once.
 """
 
 from __future__ import annotations
@@ -36,10 +37,11 @@ class _Proc:
     name: str
     popen: subprocess.Popen[str]
     wait: bool
-    kill: dict[str, Any] | None
+    kills: list[dict[str, Any]]
     stdout: list[str] = field(default_factory=list)
     stderr: list[str] = field(default_factory=list)
     killed_at_wall_s: float | None = None
+    signals: list[tuple[int, float]] = field(default_factory=list)
 
 
 def _pump(stream: Any, sink: list[str]) -> None:
@@ -79,7 +81,9 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
             env={**env, **p.get("env", {})},
             start_new_session=True,
         )
-        proc = _Proc(p["name"], popen, bool(p.get("wait", False)), p.get("kill"))
+        kills = p.get("kill", [])
+        proc = _Proc(p["name"], popen, bool(p.get("wait", False)),
+                     [kills] if isinstance(kills, dict) else list(kills))
         for stream, sink in ((popen.stdout, proc.stdout), (popen.stderr, proc.stderr)):
             threading.Thread(target=_pump, args=(stream, sink), daemon=True).start()
         procs.append(proc)
@@ -89,9 +93,10 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
     while True:
         now = time.monotonic() - t0
         for p in procs:
-            if p.kill is None or p.killed_at_wall_s is not None or p.popen.poll() is not None:
+            if not p.kills or p.popen.poll() is not None:
                 continue
-            when = p.kill.get("when", {})
+            kill = p.kills[0]  # signals fire in order, each once
+            when = kill.get("when", {})
             fire = False
             if "after_s" in when:
                 fire = now >= float(when["after_s"])
@@ -99,8 +104,12 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
                 lines = by_name[when["proc"]].stdout
                 fire = any(re.search(when["regex"], line) for line in list(lines))
             if fire:
-                p.popen.send_signal(int(p.kill.get("signal", signal.SIGKILL)))
-                p.killed_at_wall_s = now
+                sig = int(kill.get("signal", signal.SIGKILL))
+                p.popen.send_signal(sig)
+                p.signals.append((sig, now))
+                p.kills.pop(0)
+                if sig == signal.SIGKILL:
+                    p.killed_at_wall_s = now
         if all(p.popen.poll() is not None for p in procs if p.wait):
             break
         if now > timeout_s:
@@ -109,6 +118,7 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
         time.sleep(0.05)
     for p in procs:
         if p.popen.poll() is None:
+            p.popen.send_signal(signal.SIGCONT)  # a stopped process must be able to exit
             p.popen.send_signal(signal.SIGINT)
     deadline = time.monotonic() + 5.0
     for p in procs:
@@ -127,6 +137,7 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
                 "stdout": p.stdout,
                 "stderr": "\n".join(p.stderr[-400:]),
                 "killed_at_wall_s": p.killed_at_wall_s,
+                "signals": p.signals,
             }
             for p in procs
         },

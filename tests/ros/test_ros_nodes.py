@@ -26,7 +26,8 @@ HARNESS = REPO / "tests" / "ros" / "ros_harness.py"
 CLIENT = REPO / "tests" / "ros" / "plain_client.py"
 TS = [sys.executable, "-m", "teamsearch.ros"]
 SCENARIO = "paper-13m-3r-v1"
-TIME_SCALE = 5.0
+TIME_SCALE = 4.0
+HEARTBEAT_TIMEOUT_S = 3.0  # sim s; 0.75 wall s at TIME_SCALE: room for a busy CI machine
 # The decentralised tests need a search long enough to kill an agent in the middle of it: the
 # paper's area with the team in one corner and the target in the opposite one (30 s in-process).
 CORNER_SCENARIO = """\
@@ -93,7 +94,9 @@ def _params_file(
     from teamsearch.ros.params import write_params
     from teamsearch.ros.simnode import params_from_scenario
 
-    params = params_from_scenario(load_scenario_ref(scenario))
+    params = params_from_scenario(
+        load_scenario_ref(scenario), heartbeat_timeout_s=HEARTBEAT_TIMEOUT_S
+    )
     robots = {
         name: r.model_copy(update={"pose_type": (pose_types or {}).get(name, r.pose_type)})
         for name, r in params.robots.items()
@@ -112,7 +115,7 @@ def _sim(seed: int, params: Path, max_time_s: float, scenario: str = SCENARIO) -
     }
 
 
-def _agent(name: str, rank: int, params: Path, **kill: Any) -> dict[str, Any]:
+def _agent(name: str, rank: int, params: Path, kill: Any = None) -> dict[str, Any]:
     proc: dict[str, Any] = {
         "name": name,
         "argv": [*TS, "agent", "--name", name, "--rank", str(rank), "--params", str(params)],
@@ -159,20 +162,34 @@ def _agent_events(res: dict[str, Any], name: str) -> list[dict[str, Any]]:
     return _json_lines(res["procs"][name]["stdout"])
 
 
-def test_three_agents_find_the_target(tmp_path: Path) -> None:
+def test_three_agents_find_the_target_and_a_returning_leader_rejoins(tmp_path: Path) -> None:
     scenario = _corner_scenario(tmp_path)
     params = _params_file(tmp_path, scenario=scenario)
-    res = _run([_sim(0, params, 200.0, scenario)]
-               + [_agent(f"robot{k}", k, params) for k in (1, 2, 3)], tmp_path, timeout_s=120)
+    # robot1's agent freezes (SIGSTOP) at 6 s and comes back (SIGCONT) at 14 s of sim time
+    pause = [{"signal": 19, "when": {"proc": "sim", "regex": r'"t_s": 6\.0,'}},
+             {"signal": 18, "when": {"proc": "sim", "regex": r'"t_s": 14\.0,'}}]
+    res = _run([_sim(0, params, 200.0, scenario), _agent("robot1", 1, params, kill=pause),
+                _agent("robot2", 2, params), _agent("robot3", 3, params)],
+               tmp_path, timeout_s=120)
     summary = _summary(res["procs"]["sim"])
     assert summary["found"], summary
+    assert [sig for sig, _ in res["procs"]["robot1"]["signals"]] == [19, 18]
+    positions2 = [(e["t_s"], e["position"]) for e in _agent_events(res, "robot2")
+                  if e.get("event") == "position"]
+    # robot2: 1 alone at start (maybe), 2 under robot1, 1 while robot1 is frozen, 2 again
+    assert [p for _, p in positions2][-2:] == [1, 2], positions2
+    back_s = positions2[-1][0]
     for k in (1, 2, 3):
         events = _agent_events(res, f"robot{k}")
         plans = [e for e in events if e.get("event") == "plan"]
         assert plans, res["procs"][f"robot{k}"]["stderr"][-2000:]
-        # each follower claims exactly its live higher ranks, as the in-process hierarchy does
-        assert plans[-1]["claimed"] == [f"robot{j}" for j in range(1, k)]
-        assert plans[-1]["position"] == k
+        late = [e for e in plans if e["t_s"] > back_s + 2.0]
+        assert len(late) >= 2, f"robot{k} made no plans after robot1 returned"
+        # once settled, each follower claims exactly its live higher ranks, as the in-process
+        # hierarchy does (just after the return a follower may plan without robot1's path:
+        # it waits plan_wait_timeout_s for it, then goes on without)
+        assert all(e["claimed"] == [f"robot{j}" for j in range(1, k)] for e in late[-2:])
+        assert all(e["position"] == k for e in late[-2:])
         sent = next(e for e in events if e.get("event") == "summary")
         assert sent["bytes_sent"] == sent["bytes_plans"] + sent["bytes_heartbeats"] > 0
 
@@ -186,7 +203,7 @@ def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
     params = _params_file(tmp_path, scenario=scenario)
     period = 2.0  # replan_period_s of the scenario
     kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 10\.0,'}}
-    res = _run([_sim(0, params, 240.0, scenario), _agent("robot1", 1, params, **kill),
+    res = _run([_sim(0, params, 240.0, scenario), _agent("robot1", 1, params, kill=kill),
                 _agent("robot2", 2, params), _agent("robot3", 3, params)],
                tmp_path, timeout_s=150)
     assert res["procs"]["robot1"]["killed_at_wall_s"] is not None
@@ -219,19 +236,26 @@ def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
     params = _params_file(tmp_path, scenario=scenario)
     kill = {"signal": 9, "when": {"proc": "sim", "regex": r'"t_s": 8\.0,'}}
     res = _run([_sim(0, params, 240.0, scenario), _agent("robot1", 1, params),
-                _agent("robot2", 2, params, **kill), _agent("robot3", 3, params)],
+                _agent("robot2", 2, params, kill=kill), _agent("robot3", 3, params)],
                tmp_path, timeout_s=150)
     assert res["procs"]["robot2"]["rc"] == -9
     summary = _summary(res["procs"]["sim"])
     assert summary["found"], summary
     plans2 = [e for e in _agent_events(res, "robot2") if e.get("event") == "plan"]
     t_kill = max(e["t_s"] for e in plans2)
-    e3 = [e for e in _agent_events(res, "robot3") if e.get("event") == "plan"]
-    after = [e for e in e3 if e["t_s"] > t_kill + 4.0]
+    events3 = _agent_events(res, "robot3")
+    moved_up = [e for e in events3 if e.get("event") == "position" and e["position"] == 2
+                and e["t_s"] > t_kill]
+    assert moved_up, events3[-5:]
+    t_dead = moved_up[0]["last_heard_s"]["robot2"]
+    assert moved_up[0]["t_s"] - t_dead <= 2 * 2.0  # two replan periods
+    after = [e for e in events3 if e.get("event") == "plan" and e["t_s"] >= moved_up[0]["t_s"]]
     assert after, "robot3 stopped planning"
+    # robot3 now plans right below the leader, claiming only its path
     assert all(e["position"] == 2 and e["claimed"] == ["robot1"] for e in after)
     progress = _progress(res)
-    print(f"robot2's last plan at {t_kill} s, target found at {summary['time_to_find_s']} s")
+    print(f"robot2's last plan at {t_kill} s, last heartbeat {t_dead} s, robot3 moved up at "
+          f"{moved_up[0]['t_s']} s, target found at {summary['time_to_find_s']} s")
     at_kill = max(p["coverage"] for p in progress if p["t_s"] <= t_kill + 0.5)
     assert summary["final_coverage"] > at_kill  # the search goes on without robot2
     # robot2's robot is no longer given plans, the others keep receiving theirs

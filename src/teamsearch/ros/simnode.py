@@ -337,18 +337,19 @@ class SimNode:
             self.sim.step()
             steps += 1
             self._publish_all()
+            if self.sim.time_s >= self._next_progress_s - 1e-9:
+                # at the step that reaches each multiple of progress_every_s
+                self._next_progress_s += self.progress_every_s or math.inf
+                self._print(
+                    {
+                        "event": "progress",
+                        "t_s": round(self.sim.time_s, 3),
+                        "coverage": round(self.sim.coverage, 4),
+                        "paths_received": dict(self.paths_received),
+                    }
+                )
         if steps == 0:
             self._clock_pub.publish(Clock(clock=s_to_stamp(self.sim.time_s)))
-        if self.sim.time_s >= self._next_progress_s:
-            self._next_progress_s += self.progress_every_s or math.inf
-            self._print(
-                {
-                    "event": "progress",
-                    "t_s": round(self.sim.time_s, 3),
-                    "coverage": round(self.sim.coverage, 4),
-                    "paths_received": dict(self.paths_received),
-                }
-            )
         if self.sim.done or self.sim.time_s >= self.spec.max_time_s - 1e-9:
             self.finish()
 
