@@ -81,20 +81,30 @@ def square_world(side_cells: int, robots: int, resolution_m: float = 0.1) -> Sce
     }, source="bench")
 
 
-def step_cost_ms(spec: ScenarioSpec, steps: int, planner: str = "nearest-frontier") -> float:
-    """Median wall time of ``Simulator.step(replan=False)`` with every robot driving."""
-    sim = Simulator(spec, planner, 0)
-    times: list[float] = []
-    for k in range(steps + 10):
-        if any(_idle(r) for r in sim.robots):
-            sim.replan("bench")  # untimed: keeps every robot driving
-        while sim.done:  # untimed: found, or nothing left to explore; start another
-            sim.reset(seed=sim.seed + 1)
-        t0 = time.perf_counter()
-        sim.step(replan=False)
-        if k >= 10:  # warm-up: JIT and caches
-            times.append(time.perf_counter() - t0)
-    return 1000.0 * statistics.median(times)
+def _timed_step(sim: Simulator) -> float:
+    """Seconds of one ``step(replan=False)``; untimed upkeep keeps every robot driving."""
+    if any(_idle(r) for r in sim.robots):
+        sim.replan("bench")
+    while sim.done:  # found, or nothing left to explore: start another episode
+        sim.reset(seed=sim.seed + 1)
+    t0 = time.perf_counter()
+    sim.step(replan=False)
+    return time.perf_counter() - t0
+
+
+def step_costs_ms(specs: dict[Any, ScenarioSpec], steps: int, block: int = 10) -> dict[Any, float]:
+    """Median wall time (ms) of ``Simulator.step(replan=False)`` for each spec, with every
+    robot driving; the specs take turns in blocks of ``block`` steps so that all of them see
+    the same machine load (the comparison is side by side)."""
+    sims = {k: Simulator(spec, "nearest-frontier", 0) for k, spec in specs.items()}
+    for sim in sims.values():
+        for _ in range(10):  # warm-up: JIT and caches
+            _timed_step(sim)
+    times: dict[Any, list[float]] = {k: [] for k in sims}
+    for _ in range(max(1, steps // block)):
+        for k, sim in sims.items():
+            times[k].extend(_timed_step(sim) for _ in range(block))
+    return {k: 1000.0 * statistics.median(v) for k, v in times.items()}
 
 
 def _idle(robot: Robot) -> bool:
@@ -139,7 +149,7 @@ def piece_costs_ms(spec: ScenarioSpec, reps: int) -> dict[str, float]:
 def section_step(quick: bool) -> list[str]:
     steps = 60 if quick else 200
     spec = square_world(200, 10)
-    ms = step_cost_ms(spec, steps)
+    ms = step_costs_ms({0: spec}, steps)[0]
     pieces = piece_costs_ms(spec, 20 if quick else 60)
     met = "met" if ms <= STEP_TARGET_MS else "NOT met"
     lines = ["### (a) One step, 10 robots, 200 × 200 cells (sense + fuse + control, no replanning)",
@@ -152,9 +162,10 @@ def section_step(quick: bool) -> list[str]:
 def section_growth(quick: bool) -> list[str]:
     steps = 40 if quick else 120
     cases = ((1, 200), (3, 200), (10, 200), (20, 200), (10, 100), (10, 400))
-    ms = {case: step_cost_ms(square_world(case[1], case[0]), steps) for case in cases}
+    ms = step_costs_ms({case: square_world(case[1], case[0]) for case in cases}, steps)
     base = ms[(10, 200)]
-    lines = ["### (b) How the step cost grows (ratio to 10 robots on 200 × 200)", "",
+    lines = ["### (b) How the step cost grows (ratio to 10 robots on 200 × 200; the cases take "
+             "turns in blocks of 10 steps)", "",
              "| robots | map cells | ms/step | ratio |", "|---|---|---|---|"]
     lines += [f"| {r} | {side} × {side} | {t:.2f} | {t / base:.2f} |"
               for (r, side), t in ms.items()]
