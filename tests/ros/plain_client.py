@@ -29,6 +29,7 @@ def main() -> int:
     from geometry_msgs.msg import PointStamped, PoseStamped
     from nav_msgs.msg import OccupancyGrid, Path
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from visualization_msgs.msg import MarkerArray
 
     rclpy.init()
     node = rclpy.create_node("plain_client")
@@ -52,6 +53,11 @@ def main() -> int:
                 doc = {"frame_id": msg.header.frame_id,
                        "xy": [msg.pose.position.x, msg.pose.position.y],
                        "q_norm": math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)}
+            elif isinstance(msg, MarkerArray):
+                doc = {"types": [m.type for m in msg.markers],
+                       "actions": [m.action for m in msg.markers],
+                       "frames": sorted({m.header.frame_id for m in msg.markers}),
+                       "texts": [m.text for m in msg.markers if m.text]}
             else:
                 doc = {"frame_id": msg.header.frame_id, "width": msg.info.width,
                        "height": msg.info.height, "n": len(msg.data),
@@ -64,6 +70,8 @@ def main() -> int:
         node.create_subscription(Path, f"/{r}/plan", keep(f"/{r}/plan"), latched)
         node.create_subscription(PoseStamped, f"/{r}/goal_pose", keep(f"/{r}/goal_pose"), latched)
     node.create_subscription(OccupancyGrid, "entropy_map", keep("entropy_map"), latched)
+    node.create_subscription(OccupancyGrid, "target_belief", keep("target_belief"), latched)
+    node.create_subscription(MarkerArray, "candidates", keep("candidates"), 10)
 
     def grid(n_data_delta: int = 0) -> OccupancyGrid:
         g = OccupancyGrid()

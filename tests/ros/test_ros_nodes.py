@@ -126,6 +126,7 @@ def _agent(name: str, rank: int, params: Path, kill: Any = None) -> dict[str, An
 
 
 def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: Path) -> None:
+    """End to end, with every pose type and the sim publishing poses at 2.5 Hz (sim time)."""
     from teamsearch.sim.scenarios import get_scenario
     from teamsearch.sim.simulator import Simulator
 
@@ -141,8 +142,9 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
     params = _params_file(
         tmp_path, {"robot2": "Odometry", "robot3": "PoseWithCovarianceStamped"}
     )
-    res = _run([_sim(seed, params, 150.0),
-                {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
+    sim = _sim(seed, params, 150.0)
+    sim["argv"] += ["--rate", "2.5"]
+    res = _run([sim, {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
                tmp_path, timeout_s=120)
     summary = _summary(res["procs"]["sim"])
     plans = [d for d in _json_lines(res["procs"]["serve"]["stdout"]) if d.get("event") == "plan"]
@@ -302,6 +304,13 @@ def test_plain_rclpy_client_gets_paths_and_goals_and_bad_messages_are_dropped(
     assert {"after", "beta-silent", "rejoin"} <= phases  # kept planning after the bad input
     entropy = got["entropy_map"][-1]
     assert (entropy["width"], entropy["height"], entropy["n"]) == (40, 40, 1600)
+    assert entropy["min"] >= 0 and entropy["max"] == 100  # unknown half: 1 bit = 100
+    belief = got["target_belief"][-1]
+    assert belief["n"] == 1600 and belief["max"] == 100  # scaled to its peak
+    markers = got["candidates"][-1]
+    assert markers["frames"] == ["map"] and markers["actions"][0] == 3  # DELETEALL first
+    assert {2, 9} <= set(markers["types"])  # spheres and utility texts
+    assert all(t.split()[0] in ("alpha", "beta") for t in markers["texts"])
     serve = res["procs"]["serve"]
     assert serve["rc"] == 0
     err = serve["stderr"]

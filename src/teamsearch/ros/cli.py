@@ -4,7 +4,7 @@
 
     teamsearch ros serve --params FILE                   centralised search server
     teamsearch ros agent --name NAME --rank K --params FILE   one decentralised agent
-    teamsearch ros sim SCENARIO [--seed S] [--time-scale X] [--max-time S]   simulated robots
+    teamsearch ros sim SCENARIO [--seed S] [--time-scale X] [--rate HZ] [--max-time S]
     teamsearch ros demo [SCENARIO] [--agents]            sim + serve (or agents), one command
     teamsearch ros params SCENARIO [--out FILE]          a parameters file for a scenario
 
@@ -88,11 +88,18 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     sim.add_argument(
         "--time-scale",
-        "--rate",
         dest="time_scale",
         type=_positive_float,
         default=1.0,
         help="simulated seconds per wall second (default 1)",
+    )
+    sim.add_argument(
+        "--rate",
+        dest="rate_hz",
+        type=_positive_float,
+        default=None,
+        help="publish poses and /clock at this rate, per simulated second (default: every "
+        "simulation step)",
     )
     sim.add_argument(
         "--max-time",
@@ -191,6 +198,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
         max_time_s=args.max_time_s,
         progress_every_s=args.progress_every_s,
         wait_for_plans_s=max(0.0, args.wait_for_plans_s),
+        rate_hz=args.rate_hz,
     )
 
 

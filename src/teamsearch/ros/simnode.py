@@ -154,6 +154,7 @@ class SimNode:
         out: TextIO | None = sys.stdout,
         wait_for_plans_s: float = 0.0,
         map_period_s: float = 0.0,
+        rate_hz: float | None = None,
     ) -> None:
         if not (math.isfinite(time_scale) and time_scale > 0):
             raise InputError("--time-scale", f"must be > 0, got {time_scale}")
@@ -222,6 +223,10 @@ class SimNode:
         self._sim_wall0 = self._wall0
         self.wait_for_plans_s = float(wait_for_plans_s)
         self.map_period_s = float(map_period_s)
+        if rate_hz is not None and not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise InputError("--rate", f"must be a finite number > 0, got {rate_hz}")
+        self.pose_period_s = 0.0 if rate_hz is None else 1.0 / rate_hz
+        self._last_pose_pub_s = -math.inf
         self._started = self.wait_for_plans_s <= 0
         self.finished = False
         self.result_summary: dict[str, Any] | None = None
@@ -269,10 +274,15 @@ class SimNode:
         return cb
 
     # ------------------------------------------------------------------ outputs
-    def _publish_all(self) -> None:
+    def _publish_all(self, *, force: bool = False) -> None:
         t = self.sim.time_s
-        self._clock_pub.publish(Clock(clock=s_to_stamp(t)))
         frame_id = self.params.global_frame
+        self._publish_detections(t)
+        self._publish_map(t)
+        if not force and t - self._last_pose_pub_s < self.pose_period_s - 1e-9:
+            return
+        self._last_pose_pub_s = t
+        self._clock_pub.publish(Clock(clock=s_to_stamp(t)))
         for robot in self.sim.robots:
             rp = self._robots[robot.name]
             s = robot.state
@@ -294,10 +304,16 @@ class SimNode:
                         header=msg.header, pose=PoseWithCovariance(pose=msg.pose)
                     )
             self._pose_pubs[robot.name].publish(msg)
+
+    def _publish_detections(self, t: float) -> None:
+        frame_id = self.params.global_frame
         for obs in self.sim.last_observations:
             if obs.detected and obs.detection_xy is not None:
                 x, y = obs.detection_xy
                 self._det_pubs[obs.agent].publish(point_stamped_msg(x, y, frame_id=frame_id, t_s=t))
+
+    def _publish_map(self, t: float) -> None:
+        frame_id = self.params.global_frame
         known = self.sim.grid_map.to_occupancy_map()
         known_sum = int(np.count_nonzero(known.occupancy >= 0)) + int(
             np.count_nonzero(known.occupancy == 100)
@@ -325,7 +341,7 @@ class SimNode:
                     }
                 )
             else:
-                self._publish_all()  # keep poses, map and /clock flowing while waiting
+                self._publish_all(force=True)  # keep poses and /clock flowing while waiting
                 return
         wall = time.monotonic() - self._sim_wall0
         target_t = wall * self.time_scale
@@ -384,6 +400,7 @@ def run_sim(
     progress_every_s: float | None = None,
     out: TextIO | None = sys.stdout,
     wait_for_plans_s: float = 0.0,
+    rate_hz: float | None = None,
 ) -> int:
     """Run the simulated world until the episode ends; 0 if the target was found, else 1."""
     nodes: list[SimNode] = []
@@ -399,6 +416,7 @@ def run_sim(
             progress_every_s=progress_every_s,
             out=out,
             wait_for_plans_s=wait_for_plans_s,
+            rate_hz=rate_hz,
         )
         nodes.append(sim)
         return [sim.node]
