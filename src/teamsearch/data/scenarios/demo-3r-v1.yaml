@@ -10,7 +10,7 @@ agents:
      radius_m: 0.25, max_accel_mps2: 0.6}
   - {name: crawler, rank: 3, max_speed_mps: 0.4, fov_half_width_m: 1.0, range_m: 2.0,
      radius_m: 0.2, max_accel_mps2: 0.5, false_alarm_probability: 0.002}
-target: {motion: static}
+target: {motion: static, min_start_distance_m: 6.0}  # a real search, not a glance
 mode: one-time
 max_time_s: 300
 dt_s: 0.2
