@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from teamsearch.errors import PlanningError
 from teamsearch.geometry import Frame
@@ -238,3 +239,22 @@ def test_occlusion_aware_planning_keeps_the_corridor_split() -> None:
     optimistic = HierarchicalPlanner().plan(view, robots, RNG).for_robot("leader")
     # walls hide part of every square: the occlusion-aware IG is never larger
     assert lead.information_gain_bits <= optimistic.information_gain_bits + 1e-9
+
+
+@given(arrays(np.int64, st.tuples(st.integers(1, 13), st.integers(1, 13)),
+              elements=st.integers(0, 4)), st.integers(1, 4))
+def test_coarse_search_grid_is_the_blockwise_all_and_max(levels: np.ndarray, f: int) -> None:
+    from teamsearch.planning.candidates import _coarsen
+
+    passable = levels > 0
+    cost = np.array([1.0, 1.0, 2.0, 3.5, np.inf])[levels]
+    cp, cc = _coarsen(passable, cost, f)
+    rows, cols = levels.shape
+    R, C = -(-rows // f), -(-cols // f)
+    assert cp.shape == cc.shape == (R, C)
+    for br in range(R):
+        for bc in range(C):
+            block = (slice(br * f, (br + 1) * f), slice(bc * f, (bc + 1) * f))
+            whole = (br + 1) * f <= rows and (bc + 1) * f <= cols
+            assert cp[br, bc] == (whole and bool(passable[block].all()))
+            assert cc[br, bc] == (float(cost[block].max()) if whole else np.inf)

@@ -101,23 +101,31 @@ class SearchGrid:
     prepared: PreparedGrid
 
 
-def _blocks(a: NDArray[np.generic], f: int, fill: float | bool) -> NDArray[np.generic]:
-    """``a`` padded with ``fill`` to a multiple of f and viewed as (R, f, C, f) blocks."""
-    rows, cols = a.shape
+@nb.njit(cache=True)
+def _coarsen(
+    passable: NDArray[np.bool_], cost: NDArray[np.float64], f: int
+) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """One pass over f×f blocks: a coarse cell is passable iff all its fine cells are, and
+    costs the most of them; a block reaching off the map is blocked (inf)."""
+    rows, cols = passable.shape
     R, C = -(-rows // f), -(-cols // f)
-    pad = np.full((R * f, C * f), fill, dtype=a.dtype)
-    pad[:rows, :cols] = a
-    return pad.reshape(R, f, C, f)
-
-
-def _coarse_passable(passable: NDArray[np.bool_], f: int) -> NDArray[np.bool_]:
-    """A coarse cell is passable iff all its fine cells are (off-map cells are not)."""
-    return np.asarray(_blocks(passable, f, False).all(axis=(1, 3)), dtype=bool)
-
-
-def _coarse_cost(cost: NDArray[np.float64], f: int) -> NDArray[np.float64]:
-    """A coarse cell costs the most of its fine cells (off-map: inf)."""
-    return np.asarray(_blocks(cost, f, np.inf).max(axis=(1, 3)), dtype=np.float64)
+    cp = np.ones((R, C), dtype=np.bool_)
+    cc = np.full((R, C), -np.inf)
+    for r in range(rows):
+        br = r // f
+        for c in range(cols):
+            bc = c // f
+            if not passable[r, c]:
+                cp[br, bc] = False
+            if cost[r, c] > cc[br, bc]:
+                cc[br, bc] = cost[r, c]
+    if rows % f:
+        cp[R - 1, :] = False
+        cc[R - 1, :] = np.inf
+    if cols % f:
+        cp[:, C - 1] = False
+        cc[:, C - 1] = np.inf
+    return cp, cc
 
 
 @dataclass(frozen=True)
@@ -354,7 +362,7 @@ class PlanContext:
             if f > 1:
                 frame = frame.with_shape(-(-frame.rows // f), -(-frame.cols // f),
                                          resolution_m=frame.resolution_m * f)
-                passable, cost = _coarse_passable(passable, f), _coarse_cost(cost, f)
+                passable, cost = _coarsen(passable, cost, f)
             grid = SearchGrid(frame, f, passable, cost, enterable, prepare_grid(passable, cost))
             self._grids[key] = grid
         return self._grids[key]

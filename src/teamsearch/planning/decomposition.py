@@ -179,6 +179,7 @@ def _nearest_passable(
         for c in range(cols):
             if not passable[r, c]:
                 continue
+            last = -1  # neighbours mostly share one label: test each run of it once
             for dr in range(-reach, reach + 1):
                 rr = r + dr
                 if rr < 0 or rr >= rows:
@@ -188,8 +189,9 @@ def _nearest_passable(
                     if cc2 < 0 or cc2 >= cols:
                         continue
                     lab = labels[rr, cc2]
-                    if lab < 0:
+                    if lab < 0 or lab == last:
                         continue
+                    last = lab
                     d = (r - cr[lab]) ** 2 + (c - cc[lab]) ** 2
                     if d < best[lab]:
                         best[lab] = d
