@@ -13,7 +13,8 @@ Spec: ``{"domain_id": 17, "timeout_s": 90, "procs": [{"name": "sim", "argv": [..
 "wait": true, "kill": {"signal": 9, "when": {"proc": "sim", "regex": "..."}}}]}``; a kill
 fires once, when a stdout line of ``when.proc`` matches ``when.regex`` (a ``when`` with
 ``after_s`` fires that many wall seconds after start). ``kill`` may also be a list (say SIGSTOP
-then SIGCONT): its signals fire in order, each once.
+then SIGCONT): its signals fire in order, each once. A process with ``"start": {"when":
+...}`` is started only when that condition holds.
 """
 
 from __future__ import annotations
@@ -35,13 +36,29 @@ LOCALHOST_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 @dataclass
 class _Proc:
     name: str
-    popen: subprocess.Popen[str]
+    argv: list[str]
+    env: dict[str, str]
     wait: bool
     kills: list[dict[str, Any]]
+    start_when: dict[str, Any] | None
+    popen: subprocess.Popen[str] | None = None
+    started_at_wall_s: float | None = None
     stdout: list[str] = field(default_factory=list)
     stderr: list[str] = field(default_factory=list)
     killed_at_wall_s: float | None = None
     signals: list[tuple[int, float]] = field(default_factory=list)
+
+    def start(self, now: float) -> None:
+        self.popen = subprocess.Popen(
+            self.argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=self.env, start_new_session=True,
+        )
+        self.started_at_wall_s = now
+        for stream, sink in ((self.popen.stdout, self.stdout), (self.popen.stderr, self.stderr)):
+            threading.Thread(target=_pump, args=(stream, sink), daemon=True).start()
+
+    def running(self) -> bool:
+        return self.popen is not None and self.popen.poll() is None
 
 
 def _pump(stream: Any, sink: list[str]) -> None:
@@ -66,6 +83,13 @@ def _loopback_up() -> None:
     subprocess.run(["ip", "link", "set", "lo", "up"], check=True)
 
 
+def _fired(when: dict[str, Any], now: float, by_name: dict[str, _Proc]) -> bool:
+    if "after_s" in when:
+        return now >= float(when["after_s"])
+    lines = by_name[when["proc"]].stdout
+    return any(re.search(when["regex"], line) for line in list(lines))
+
+
 def run(spec: dict[str, Any]) -> dict[str, Any]:
     """Run the spec (see the module docstring) and return the result document."""
     _loopback_up()
@@ -73,55 +97,46 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
     t0 = time.monotonic()
     procs: list[_Proc] = []
     for p in spec["procs"]:
-        popen = subprocess.Popen(
-            p["argv"],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            env={**env, **p.get("env", {})},
-            start_new_session=True,
-        )
         kills = p.get("kill", [])
-        proc = _Proc(p["name"], popen, bool(p.get("wait", False)),
-                     [kills] if isinstance(kills, dict) else list(kills))
-        for stream, sink in ((popen.stdout, proc.stdout), (popen.stderr, proc.stderr)):
-            threading.Thread(target=_pump, args=(stream, sink), daemon=True).start()
-        procs.append(proc)
+        procs.append(_Proc(
+            p["name"], list(p["argv"]), {**env, **p.get("env", {})}, bool(p.get("wait", False)),
+            [kills] if isinstance(kills, dict) else list(kills), p.get("start"),
+        ))
     by_name = {p.name: p for p in procs}
+    for p in procs:
+        if p.start_when is None:
+            p.start(0.0)
     timeout_s = float(spec.get("timeout_s", 120.0))
     timed_out = False
     while True:
         now = time.monotonic() - t0
         for p in procs:
-            if not p.kills or p.popen.poll() is not None:
+            start = p.start_when
+            if p.popen is None and start is not None and _fired(start["when"], now, by_name):
+                p.start(now)
+            if not p.kills or not p.running() or not _fired(p.kills[0]["when"], now, by_name):
                 continue
-            kill = p.kills[0]  # signals fire in order, each once
-            when = kill.get("when", {})
-            fire = False
-            if "after_s" in when:
-                fire = now >= float(when["after_s"])
-            elif "regex" in when:
-                lines = by_name[when["proc"]].stdout
-                fire = any(re.search(when["regex"], line) for line in list(lines))
-            if fire:
-                sig = int(kill.get("signal", signal.SIGKILL))
-                p.popen.send_signal(sig)
-                p.signals.append((sig, now))
-                p.kills.pop(0)
-                if sig == signal.SIGKILL:
-                    p.killed_at_wall_s = now
-        if all(p.popen.poll() is not None for p in procs if p.wait):
+            assert p.popen is not None
+            sig = int(p.kills.pop(0).get("signal", signal.SIGKILL))  # in order, each once
+            p.popen.send_signal(sig)
+            p.signals.append((sig, now))
+            if sig == signal.SIGKILL:
+                p.killed_at_wall_s = now
+        if all(p.popen is not None and p.popen.poll() is not None for p in procs if p.wait):
             break
         if now > timeout_s:
             timed_out = True
             break
         time.sleep(0.05)
     for p in procs:
-        if p.popen.poll() is None:
+        if p.running():
+            assert p.popen is not None
             p.popen.send_signal(signal.SIGCONT)  # a stopped process must be able to exit
             p.popen.send_signal(signal.SIGINT)
     deadline = time.monotonic() + 5.0
     for p in procs:
+        if p.popen is None:
+            continue
         try:
             p.popen.wait(timeout=max(0.1, deadline - time.monotonic()))
         except subprocess.TimeoutExpired:
@@ -133,9 +148,10 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
         "wall_s": time.monotonic() - t0,
         "procs": {
             p.name: {
-                "rc": p.popen.returncode,
+                "rc": None if p.popen is None else p.popen.returncode,
                 "stdout": p.stdout,
                 "stderr": "\n".join(p.stderr[-400:]),
+                "started_at_wall_s": p.started_at_wall_s,
                 "killed_at_wall_s": p.killed_at_wall_s,
                 "signals": p.signals,
             }

@@ -160,6 +160,27 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
     assert res["procs"]["serve"]["rc"] == 0  # still alive until the harness stopped it
 
 
+def test_killing_the_server_does_not_stop_the_sim_and_a_new_server_takes_over(
+    tmp_path: Path,
+) -> None:
+    scenario = _corner_scenario(tmp_path)
+    params = _params_file(tmp_path, scenario=scenario)
+    serve = [*TS, "serve", "--params", str(params)]
+    at = {"proc": "sim", "regex": r'"t_s": 6\.0,'}
+    res = _run([_sim(0, params, 200.0, scenario),
+                {"name": "serve1", "argv": serve, "kill": {"signal": 9, "when": at}},
+                {"name": "serve2", "argv": serve, "start": {"when": at}}],
+               tmp_path, timeout_s=120)
+    assert res["procs"]["serve1"]["rc"] == -9
+    summary = _summary(res["procs"]["sim"])
+    assert summary["found"], summary  # the sim kept going, the new server finished the job
+    plans2 = [e for e in _json_lines(res["procs"]["serve2"]["stdout"]) if e.get("event") == "plan"]
+    # the newcomer gets the latched map and the live poses, and plans the whole team
+    assert plans2 and plans2[0]["reasons"] == ["first-plan"] and plans2[0]["t_s"] > 6.0
+    assert set(plans2[0]["plans"]) == {"robot1", "robot2", "robot3"}
+    assert res["procs"]["serve2"]["rc"] == 0
+
+
 def _agent_events(res: dict[str, Any], name: str) -> list[dict[str, Any]]:
     return _json_lines(res["procs"][name]["stdout"])
 
