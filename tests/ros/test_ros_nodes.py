@@ -88,14 +88,15 @@ def _corner_scenario(tmp_path: Path) -> str:
 
 
 def _params_file(
-    tmp_path: Path, pose_types: dict[str, str] | None = None, scenario: str = SCENARIO
+    tmp_path: Path, pose_types: dict[str, str] | None = None, scenario: str = SCENARIO,
+    **overrides: Any,
 ) -> Path:
     from teamsearch.ros.cli import load_scenario_ref
     from teamsearch.ros.params import write_params
     from teamsearch.ros.simnode import params_from_scenario
 
     params = params_from_scenario(
-        load_scenario_ref(scenario), heartbeat_timeout_s=HEARTBEAT_TIMEOUT_S
+        load_scenario_ref(scenario), heartbeat_timeout_s=HEARTBEAT_TIMEOUT_S, **overrides
     )
     robots = {
         name: r.model_copy(update={"pose_type": (pose_types or {}).get(name, r.pose_type)})
@@ -187,7 +188,7 @@ def _agent_events(res: dict[str, Any], name: str) -> list[dict[str, Any]]:
 
 def test_three_agents_find_the_target_and_a_returning_leader_rejoins(tmp_path: Path) -> None:
     scenario = _corner_scenario(tmp_path)
-    params = _params_file(tmp_path, scenario=scenario)
+    params = _params_file(tmp_path, scenario=scenario, agent_goal_pose=True)
     # robot1's agent freezes (SIGSTOP) at 6 s and comes back (SIGCONT) at 14 s of sim time
     pause = [{"signal": 19, "when": {"proc": "sim", "regex": r'"t_s": 6\.0,'}},
              {"signal": 18, "when": {"proc": "sim", "regex": r'"t_s": 14\.0,'}}]

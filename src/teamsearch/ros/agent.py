@@ -2,10 +2,11 @@
 
 Each robot runs one agent on board. Like the server it keeps the entropy map and target belief
 from the shared ``map``, every robot's pose and the detections; unlike the server it plans only
-its own robot, and it sends only two things:
+its own robot, and it sends only these:
 
 * ``/<name>/plan`` (nav_msgs/Path, latched): its chosen path. ``header.stamp`` is the CYCLE
   stamp: the time the acting leader started the replanning cycle this plan belongs to.
+* with ``agent_goal_pose``, ``/<name>/goal_pose`` (the path's end, for an on-board Nav2);
 * ``/teamsearch/heartbeat`` (std_msgs/Header): ``frame_id = "<name> <rank> <position>"``,
   ``stamp`` = its clock, every ``heartbeat_period_s``.
 
@@ -29,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 import numpy as np
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from rclpy.context import Context
 from rclpy.node import Node
@@ -50,6 +52,7 @@ from teamsearch.ros.messages import (
     heartbeat_msg,
     path_from_msg,
     path_msg,
+    pose_stamped_msg,
     stamp_to_s,
 )
 from teamsearch.ros.params import AGENT_NODE, RosParams
@@ -133,6 +136,14 @@ class SearchAgent:
         self._plan_pub = self.node.create_publisher(
             Path, params.robots[name].plan_topic, latched_qos(params.qos.plan_depth)
         )
+        self._goal_pub = (
+            self.node.create_publisher(
+                PoseStamped, params.robots[name].goal_topic, latched_qos(params.qos.plan_depth)
+            )
+            if params.agent_goal_pose
+            else None
+        )
+        self._last_goal: tuple[float, float] | None = None
         self._hb_pub = self.node.create_publisher(Header, params.heartbeat_topic, stream_qos(10))
         self.node.create_subscription(
             Header, params.heartbeat_topic, self._on_heartbeat, stream_qos(50)
@@ -312,6 +323,17 @@ class SearchAgent:
         msg = path_msg(plan.waypoints_xy, frame_id=self.params.global_frame, t_s=max(0.0, cycle_s))
         self._plan_pub.publish(msg)
         n = len(serialize_message(msg))
+        if (
+            self._goal_pub is not None
+            and plan.goal_xy is not None
+            and plan.goal_xy != (self._last_goal)
+        ):
+            goal = pose_stamped_msg(
+                *plan.goal_xy, 0.0, frame_id=self.params.global_frame, t_s=max(0.0, t_s)
+            )
+            self._goal_pub.publish(goal)
+            self._last_goal = plan.goal_xy
+            n += len(serialize_message(goal))
         self.bytes_sent += n
         self.bytes_plans += n
         self.plan_count += 1

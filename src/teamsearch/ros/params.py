@@ -200,6 +200,8 @@ class RosParams(_Strict):
             :class:`QosParams`.
         seed: seed of the planner's random generator.
         publish_viz: publish ``entropy_map``, ``target_belief`` and ``candidates`` for RViz.
+        agent_goal_pose: decentralised agents also publish ``/<name>/goal_pose`` (for an
+            on-board Nav2); its bytes count in what the agent sends.
         warn_period_s: the same drop reason on the same topic is logged at most this often.
     """
 
@@ -231,6 +233,7 @@ class RosParams(_Strict):
     qos: QosParams = Field(default_factory=QosParams)
     seed: int = Field(default=0, ge=0)
     publish_viz: bool = True
+    agent_goal_pose: bool = False
     warn_period_s: float = Field(default=5.0, ge=0, allow_inf_nan=False)
 
     @field_validator("robots", mode="before")
