@@ -133,11 +133,13 @@ def test_ctrl_c_exits_130_and_resumes(reference_long: Path, tmp_path: Path) -> N
     proc = _start(out)
     _wait_for_rows(proc, out / "results.csv", 1)
     proc.send_signal(signal.SIGINT)
-    assert proc.wait(timeout=60) == 130
+    rc = proc.wait(timeout=60)
     err = proc.stderr.read().decode() if proc.stderr else ""
-    assert "Traceback" not in err and "interrupted" in err
+    assert rc == 130, err
+    assert "Traceback" not in err and "interrupted" in err, err
     csv = (out / "results.csv").read_text()
-    assert csv.endswith("\n")  # no torn line after a Ctrl-C
+    assert csv.endswith("\n"), csv[-200:]  # no torn line after a Ctrl-C
+    assert len(ResultsTable.open(out / "results.csv").rows) < LONG_TOTAL
     assert not [p for p in os.listdir(out) if p.startswith(".")]
     assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
     assert _rows(out) == _rows(reference_long)

@@ -12,13 +12,14 @@ with ``repr`` (round-trips exactly). :func:`parse_cell` reverses that.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
 import os
 import uuid
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +35,29 @@ KEY_COLUMNS: tuple[str, ...] = ("scenario", "planner", "agents", "episode")
 
 FLATTENED_DICTS: frozenset[str] = frozenset({"plan_ms"})
 """Summary fields that are dicts of statistics, flattened to ``<field>_<stat>`` columns."""
+
+
+@contextlib.contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Hold Ctrl-C (SIGINT) back while a row is written, so it cannot tear the row.
+
+    A pending SIGINT is delivered when the block ends. Where ``pthread_sigmask`` does not
+    exist (Windows) or off the main thread, this does nothing; a ``kill -9`` can still tear
+    the last line, which :meth:`ResultsTable.open` drops.
+    """
+    import signal
+    import threading
+
+    block = hasattr(signal, "pthread_sigmask") and (
+        threading.current_thread() is threading.main_thread()
+    )
+    if block:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        if block:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def format_cell(value: Cell) -> str:
@@ -218,7 +242,7 @@ class ResultsTable:
             self._rewrite(self.rows)
             return
         line = _csv_text(self.header, [row]).split("\n", 1)[1]
-        with open(self.path, "a", encoding="utf-8", newline="") as f:
+        with _sigint_deferred(), open(self.path, "a", encoding="utf-8", newline="") as f:
             f.write(line)
             f.flush()
             os.fsync(f.fileno())
