@@ -247,9 +247,13 @@ def vertical_cell_decomposition(
         split.append([v[i:j] for i, j in zip(starts, ends, strict=True)])
     wr, wc = way[:, 0].tolist(), way[:, 1].tolist()
     areas, crl, ccl = area.astype(np.int64).tolist(), cr.tolist(), cc.tolist()
-    cells = [  # one item per decomposition cell
-        DecompCell(k, split[0][k], split[1][k], split[2][k], areas[k], (crl[k], ccl[k]),
-                   None if wr[k] < 0 else (wr[k], wc[k]))
-        for k in range(ncells)
-    ]
+    new, set_ = object.__new__, object.__setattr__
+    cells = []
+    for k in range(ncells):  # one item per decomposition cell; the frozen __init__, inlined
+        c = new(DecompCell)
+        set_(c, "__dict__", {"index": k, "cols": split[0][k], "row_lo": split[1][k],
+                             "row_hi": split[2][k], "area": areas[k],
+                             "centroid_rc": (crl[k], ccl[k]),
+                             "waypoint": None if wr[k] < 0 else (wr[k], wc[k])})
+        cells.append(c)
     return Decomposition(shape, tuple(cells), labels)

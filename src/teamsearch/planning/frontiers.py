@@ -166,8 +166,12 @@ def frontier_clusters(
     ok = np.isfinite(dist2[best]).tolist()
     goal_r, goal_c = rows[best].tolist(), cols[best].tolist()
     sizes, crl, ccl = size.tolist(), cr.tolist(), cc.tolist()
-    out = [  # one item per cluster, not per cell
-        FrontierCluster(pieces[k], (goal_r[k], goal_c[k]), sizes[k], (crl[k], ccl[k]))
-        for k in range(n) if ok[k]
-    ]
+    new, set_ = object.__new__, object.__setattr__
+    out = []
+    for k in range(n):  # one item per cluster, not per cell
+        if ok[k]:  # the frozen __init__ without its per-field calls (the fields are built here)
+            c = new(FrontierCluster)
+            set_(c, "__dict__", {"cells": pieces[k], "goal_cell": (goal_r[k], goal_c[k]),
+                                 "size": sizes[k], "centroid_rc": (crl[k], ccl[k])})
+            out.append(c)
     return tuple(out)
