@@ -8,7 +8,8 @@ configured with two robots ``alpha`` (rank 1) and ``beta`` (rank 2). Phases (wal
 2. "malformed": send each kind of bad message 5 times (map with a wrong data length, NaN pose,
    pose in an unknown frame, detection from an unknown robot, detection in an unknown frame),
    keep sending good poses;
-3. "after": good messages only, count the plans that still arrive;
+3. "inside-obstacle": alpha's pose inside a known obstacle for 1.5 s (planning must fail
+   gracefully), then "after": good messages only, count the plans that still arrive;
 4. "beta-silent": stop beta's poses (the server should mark it lost), then "rejoin".
 
 Prints one JSON line with what it received.
@@ -82,8 +83,9 @@ def main() -> int:
         g.info.height = 40
         g.info.origin.orientation.w = 1.0
         data = []
-        for _row in range(40):
-            data += [0] * 20 + [-1] * 20
+        for row in range(40):
+            wall = [100] * 4 if row < 4 else [0] * 4  # a 1 m x 1 m block at x 2..3, y 0..1
+            data += [0] * 8 + wall + [0] * 8 + [-1] * 20
         g.data = data[: len(data) + n_data_delta] if n_data_delta < 0 else data
         return g
 
@@ -134,6 +136,10 @@ def main() -> int:
         det_alpha.publish(point("camera_link"))
         spin_for(0.3)
     map_pub.publish(grid())  # the good map again, so the latched one is valid
+    phase[0] = "inside-obstacle"  # a localisation glitch: alpha reported inside the block
+    where["alpha"] = (2.5, 0.5)
+    spin_for(1.5)
+    where["alpha"] = (1.0, 1.0)
     phase[0] = "after"
     spin_for(3.0)
     phase[0] = "beta-silent"

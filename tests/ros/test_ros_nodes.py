@@ -345,7 +345,10 @@ def test_plain_rclpy_client_gets_paths_and_goals_and_bad_messages_are_dropped(
     ]
     for line in expected:
         assert err.count(line) == 1, (line, err[-3000:])  # 5 drops, ONE rate-limited warning
+    assert err.count("dropped message on planner: no plan this cycle: robot 'alpha'") == 1
     events = _json_lines(serve["stdout"])
+    assert any(e.get("event") == "plan-failed" and "inside an obstacle" in e["error"]
+               for e in events)
     lost = [e for e in events if e.get("event") == "lost"]
     assert [e["robot"] for e in lost] == ["beta"]
     after_lost = [e for e in events if e.get("event") == "plan" and e["t_s"] > lost[0]["t_s"]]

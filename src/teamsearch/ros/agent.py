@@ -37,7 +37,7 @@ from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
-from teamsearch.errors import InputError
+from teamsearch.errors import InputError, TeamsearchError
 from teamsearch.planning.registry import make_planner
 from teamsearch.ros.core import (
     ClaimedPath,
@@ -215,11 +215,12 @@ class SearchAgent:
 
     # ------------------------------------------------------------------ hierarchy
     def live_higher(self, t_s: float) -> list[_Peer]:
-        """Live agents ranked above this one, by rank."""
+        """Live agents ranked above this one, by rank (equal ranks: by name)."""
+        me = (self.rank, self.name)
         out = [
             p
             for p in self.peers.values()
-            if p.rank < self.rank
+            if (p.rank, p.name) < me
             and p.last_heartbeat_s is not None
             and t_s - p.last_heartbeat_s <= self.params.heartbeat_timeout_s
         ]
@@ -304,7 +305,8 @@ class SearchAgent:
     def replan(self, t_s: float, cycle_s: float, higher: list[_Peer], reasons: list[str]) -> None:
         """Plan this robot given the fresh paths of the live higher agents, publish it."""
         claimed = [
-            ClaimedPath(self.params.robots[p.name], p.plan_xy)
+            # the rank the peer announces (its --rank) orders the claims
+            ClaimedPath(self.params.robots[p.name].model_copy(update={"rank": p.rank}), p.plan_xy)
             for p in higher
             if self._fresh(p, t_s) and p.plan_xy is not None
         ]
@@ -312,9 +314,16 @@ class SearchAgent:
             self._higher_seen[p.name] = p.plan_seq
         wall0 = time.perf_counter()
         view = self.core.planning_view()
-        plan = plan_with_claims(
-            self.core.planner, view, self.core.robot_state(self.name), claimed, self.core.rng
-        )
+        try:
+            plan = plan_with_claims(
+                self.core.planner, view, self.core.robot_state(self.name), claimed, self.core.rng
+            )
+        except TeamsearchError as err:  # e.g. its pose inside a known obstacle: retry later
+            self.core.mark_planned(t_s)
+            self._last_plan_s = t_s
+            self.intake.drops.drop("planner", f"no plan this cycle: {err}")
+            self._emit(event="plan-failed", t_s=t_s, reasons=reasons, error=str(err))
+            return
         plan_ms = 1e3 * (time.perf_counter() - wall0)
         self.core.set_goal(self.name, plan.waypoints_xy)
         self.core.mark_planned(t_s)

@@ -37,7 +37,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from teamsearch.errors import InputError
+from teamsearch.errors import InputError, TeamsearchError
 from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import TeamPlan
 from teamsearch.ros.core import SearchCore, planner_config, plans_summary, warm_up
@@ -269,10 +269,20 @@ class SearchServer:
         if reasons:
             self.replan(t, reasons)
 
-    def replan(self, t_s: float, reasons: tuple[str, ...]) -> TeamPlan:
-        """Plan the live team and publish plans, goals and the RViz topics."""
+    def replan(self, t_s: float, reasons: tuple[str, ...]) -> TeamPlan | None:
+        """Plan the live team and publish plans, goals and the RViz topics.
+
+        A planning failure (a robot reported inside a known obstacle, ...) is logged like a
+        dropped message and retried on the next event; the node keeps running.
+        """
         wall0 = time.perf_counter()
-        team = self.core.plan_team(t_s)
+        try:
+            team = self.core.plan_team(t_s)
+        except TeamsearchError as err:
+            self.core.mark_planned(t_s)
+            self.intake.drops.drop("planner", f"no plan this cycle: {err}")
+            self._emit(event="plan-failed", t_s=t_s, reasons=list(reasons), error=str(err))
+            return None
         self.plan_count += 1
         self.last_plan = team
         frame_id = self.params.global_frame
