@@ -138,6 +138,8 @@ class SearchCore:
         self._motion = motion_model(params.belief)
         self._tracks = {r.name: _Track(r) for r in params.ranked()}
         self._map: OccupancyMap | None = None
+        self._blocked_for: OccupancyMap | None = None
+        self._blocked_cache: NDArray[np.bool_] = np.zeros((0, 0), dtype=bool)
         self._grid: OccupancyGridMap | None = None
         self._belief: TargetBelief | None = None
         self._last_sense_s: float | None = None
@@ -217,8 +219,12 @@ class SearchCore:
         )
 
     def _blocked(self) -> NDArray[np.bool_]:
+        # Cached per received map: the event checks run every tick of the node.
         assert self._map is not None
-        return np.asarray(self._map.occupied_mask, dtype=bool)
+        if self._blocked_for is not self._map:
+            self._blocked_cache = np.asarray(self._map.occupied_mask, dtype=bool)
+            self._blocked_for = self._map
+        return self._blocked_cache
 
     def on_pose(self, robot: str, pose: Pose2D, now_s: float) -> bool:
         """Record a robot's pose (received at node time ``now_s``); True if it (re)joined."""
