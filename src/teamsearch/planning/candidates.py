@@ -16,7 +16,11 @@ Speed: the search is bounded to ``search_radius_factor · v_max · h`` metres of
 are only searched for when nothing nearer is reachable), candidate counts are capped (nearest
 goals first, by straight-line distance) and on maps larger than ``max_search_cells`` the search
 runs on a coarsened grid (a coarse cell is blocked if any of its fine cells is); IG always uses
-the full-resolution value grid.
+the full-resolution value grid. Per team plan, each search grid is checked and flattened once
+(:func:`~teamsearch.planning.paths.prepare_grid`) and every robot's search then reads its
+distances and parents straight from the search workspace
+(:func:`~teamsearch.planning.paths.search_prepared`), so a robot costs its search, not
+O(rows · cols); the frontier components are labelled once for every tile size.
 """
 
 from __future__ import annotations
