@@ -137,6 +137,11 @@ def atomic_write_text(path: Path, text: str) -> None:
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    with _sigint_deferred():  # a Ctrl-C waits for the rename: no temporary file left behind
+        _write_and_replace(tmp, path, text)
+
+
+def _write_and_replace(tmp: Path, path: Path, text: str) -> None:
     try:
         # mode "x": a fresh file with the user's umask (mkstemp would make it 0600)
         with open(tmp, "x", encoding="utf-8", newline="") as f:
