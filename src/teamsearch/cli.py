@@ -255,6 +255,14 @@ def _table(rows: Sequence[Sequence[str]], out: TextIO) -> None:
             out.write("  ".join("-" * w for w in widths) + "\n")
 
 
+def _say_written(paths: Sequence[Path], out: TextIO) -> None:
+    folders = {p.parent for p in paths}
+    if len(folders) == 1:
+        out.write(f"\nwrote {folders.pop()}/: {'  '.join(p.name for p in paths)}\n")
+    else:
+        out.write("\nwrote " + ", ".join(str(p) for p in paths) + "\n")
+
+
 def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
     lengths = summary.get("path_length_m") or {}
     rows = [["robot", "rank", "speed", "coverage (FOV half-width)", "path length"]]
@@ -347,7 +355,7 @@ def _run_one(
         written.append(save_animation(spec, result, out_dir / f"animation.{video}"))
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     _print_episode(spec, summary, stdout)
-    stdout.write("\nwrote " + ", ".join(str(p) for p in written) + "\n")
+    _say_written(written, stdout)
     return 0
 
 
@@ -489,11 +497,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
             ]
         )
     _table(rows, stdout)
-    stdout.write(
-        f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before; wrote "
-        + ", ".join(str(p) for p in written)
-        + "\n"
-    )
+    stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
+    _say_written(written, stdout)
     return 0
 
 
