@@ -5,6 +5,10 @@
 interface, without a dashboard. Results do not depend on the cluster: each episode carries its
 own seed (see :mod:`teamsearch.experiments.bench`). On a SLURM or PBS cluster, start workers
 with ``dask-jobqueue`` and pass the scheduler's address.
+
+Workers of a remote cluster need teamsearch installed (same version) and must see any scenario
+or map FILE at the same path as the client (a shared file system); registered scenario ids and
+built-in worlds need nothing else.
 """
 
 from __future__ import annotations
