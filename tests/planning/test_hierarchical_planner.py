@@ -258,3 +258,54 @@ def test_coarse_search_grid_is_the_blockwise_all_and_max(levels: np.ndarray, f: 
             whole = (br + 1) * f <= rows and (bc + 1) * f <= cols
             assert cp[br, bc] == (whole and bool(passable[block].all()))
             assert cc[br, bc] == (float(cost[block].max()) if whole else np.inf)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([1, 3]), st.sampled_from([0.0, 0.4]))
+def test_planner_search_equals_the_public_tree_search(seed: int, f: int, radius: float) -> None:
+    """The planner's lean search (grid checked once, results read from the workspace, the
+    bounded-then-unbounded rule) gives each goal exactly the distance and path of the public
+    ``shortest_path_tree`` on the same search grid."""
+    from teamsearch.planning.candidates import PlanContext
+    from teamsearch.planning.paths import shortest_path_tree
+
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(8, 30)), int(rng.integers(8, 30))
+    occ = np.where(rng.random((rows, cols)) < 0.2, 100, 0).astype(np.int8)
+    occ[rng.random((rows, cols)) < 0.4] = -1
+    free = np.argwhere(occ != 100)
+    if len(free) < 3:
+        return
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, rows, cols), occ)
+    picks = free[rng.choice(len(free), size=3, replace=False)]
+    robots = [_robot(f"r{k}", k + 1, 0.5 * c + 0.25, 0.5 * r + 0.25, speed=0.3 + 0.3 * k,
+                     radius=radius) for k, (r, c) in enumerate(picks.tolist())]
+    ctx = PlanContext(view, PlannerConfig(search_downsample=f, horizon_s=4.0), robots)
+    for robot in ctx.robots:
+        goals, _ = ctx.goal_set(robot)
+        if goals.shape[0] == 0:
+            continue
+        grid = ctx.grid(ctx.inflation_m(robot))
+        dist, _ = ctx.search(robot, goals)
+        batch = ctx.geometry(robot, goals)
+        sr, sc = ctx.starts[robot.name]
+        start = (sr // grid.factor, sc // grid.factor)
+        passable = grid.passable.copy()
+        passable[start] = True
+        gs = goals // grid.factor
+        bound = (ctx.config.search_radius_factor * robot.spec.max_speed_mps
+                 * ctx.config.horizon_s / grid.frame.resolution_m)
+        near = np.hypot(gs[:, 0] - start[0], gs[:, 1] - start[1]) <= bound
+        tree = None
+        if near.any():
+            tree = shortest_path_tree(passable, start, goals=gs[near], cost=grid.cost,
+                                      max_length=bound)
+            if not np.isfinite(tree.distance_at(gs)).any():
+                tree = None
+        if tree is None:
+            tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
+        np.testing.assert_array_equal(dist, tree.distance_at(gs))
+        for k in np.flatnonzero(batch.reached).tolist():
+            path = tree.path_to(gs[k])
+            assert path is not None
+            np.testing.assert_array_equal(batch.path_cells_of(k), path.cells)
