@@ -330,3 +330,13 @@ def test_an_input_error_in_a_worker_reaches_the_caller_intact(tmp_path: Path) ->
     # the episodes that finished before the error are kept for a resume
     kept = ResultsTable.open(tmp_path / "results.csv").rows
     assert all(r["episode"] != 1 for r in kept)
+
+
+@given(st.lists(st.floats(0, 1), min_size=2, max_size=30))
+def test_clipped_interval_stays_in_range_and_keeps_the_mean(values: list[float]) -> None:
+    free = summarize(values)
+    s = summarize(values, bounds=(0.0, 1.0))
+    assert s.ci_low is not None and s.ci_high is not None and s.mean is not None
+    assert free.ci_low is not None and free.ci_high is not None
+    assert 0.0 <= s.ci_low <= s.mean + 1e-12 and s.mean - 1e-12 <= s.ci_high <= 1.0
+    assert s.ci_low == max(0.0, free.ci_low) and s.ci_high == min(1.0, free.ci_high)

@@ -319,12 +319,13 @@ def summarize_rows(
                 "time_to_find_s": summarize(
                     [t if f else None for t, f in zip(col("time_to_find_s"), found)],
                     confidence=confidence,
+                    bounds=(0.0, None),
                 ).to_dict(),
                 "time_to_95_coverage_s": summarize(
-                    col("time_to_95_coverage_s"), confidence=confidence
+                    col("time_to_95_coverage_s"), confidence=confidence, bounds=(0.0, None)
                 ).to_dict(),
                 "coverage_efficiency": summarize(
-                    col("coverage_efficiency"), confidence=confidence
+                    col("coverage_efficiency"), confidence=confidence, bounds=(0.0, 1.0)
                 ).to_dict(),
                 "plan_ms": {
                     "median": float(np.median(med)) if med else None,
@@ -333,9 +334,11 @@ def summarize_rows(
                 },
                 "collisions": int(sum(int(r.get("collisions") or 0) for r in rs)),
                 "fraction_in_view": summarize(
-                    col("fraction_in_view"), confidence=confidence
+                    col("fraction_in_view"), confidence=confidence, bounds=(0.0, 1.0)
                 ).to_dict(),
-                "detections": summarize(col("detections"), confidence=confidence).to_dict(),
+                "detections": summarize(
+                    col("detections"), confidence=confidence, bounds=(0.0, None)
+                ).to_dict(),
             }
         )
     return out
@@ -446,7 +449,8 @@ def run_bench(
         "format": "teamsearch-bench-summary-1",
         "settings": settings.to_dict(),
         "statistics": {
-            "interval": "Student t interval of the mean, 95 % confidence",
+            "interval": "Student t interval of the mean, 95 % confidence, clipped to the "
+            "quantity's range (times >= 0, efficiencies and fractions in [0, 1])",
             "time_to_find_s": "over the episodes that found the target; see success_rate",
         },
         "groups": groups,

@@ -57,7 +57,12 @@ class SampleSummary:
         }
 
 
-def summarize(values: Iterable[float | None], *, confidence: float = 0.95) -> SampleSummary:
+def summarize(
+    values: Iterable[float | None],
+    *,
+    confidence: float = 0.95,
+    bounds: tuple[float | None, float | None] = (None, None),
+) -> SampleSummary:
     """Mean, median and the Student t interval of the mean of ``values``.
 
     ``None`` and NaN entries (an episode that did not find the target has no time to find) are
@@ -66,6 +71,9 @@ def summarize(values: Iterable[float | None], *, confidence: float = 0.95) -> Sa
     Args:
         values: the sample, in any unit (the summary keeps it).
         confidence: level of the interval, in (0, 1).
+        bounds: the quantity's physical range ``(low, high)`` (``None``: unbounded); the
+            interval is clipped to it (a time is never negative, an efficiency never above 1),
+            which only matters for small, spread-out samples.
 
     Returns:
         A :class:`SampleSummary`.
@@ -78,6 +86,8 @@ def summarize(values: Iterable[float | None], *, confidence: float = 0.95) -> Sa
     (3, 2.0, 2.0, 1.0)
     >>> round(s.ci_low, 4), round(s.ci_high, 4)  # 2 ± 4.3027 / √3
     (-0.4841, 4.4841)
+    >>> summarize([1.0, 2.0, 3.0], bounds=(0.0, None)).ci_low  # a time is never negative
+    0.0
     """
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence must lie in (0, 1), got {confidence}")
@@ -93,7 +103,12 @@ def summarize(values: Iterable[float | None], *, confidence: float = 0.95) -> Sa
     std = float(np.std(x, ddof=1))
     t = float(stdtrit(n - 1, 0.5 + confidence / 2.0))
     half = t * std / math.sqrt(n)
-    return SampleSummary(n, mean, median, std, mean - half, mean + half, confidence)
+    low, high = mean - half, mean + half
+    if bounds[0] is not None:
+        low = max(low, bounds[0])
+    if bounds[1] is not None:
+        high = min(high, bounds[1])
+    return SampleSummary(n, mean, median, std, low, high, confidence)
 
 
 def success_rate(flags: Iterable[bool]) -> float | None:
