@@ -285,7 +285,8 @@ def summarize_rows(
     found the target: mean, median, std and the Student t ``confidence`` interval of the mean);
     ``coverage_efficiency`` and ``time_to_95_coverage_s`` (over the episodes where they are
     defined); ``plan_ms`` (median of the episodes' median plan times, and the max of their p95
-    and max); ``collisions`` (total); ``fraction_in_view`` and ``detections`` (for a continuous
+    and max); ``collisions`` (total); ``final_coverage`` (share of the reachable free area seen
+    by the end); ``fraction_in_view`` and ``detections`` (for a continuous
     search: the share of the time the target was in some robot's view, and the detection
     events). Groups come in first-seen order.
 
@@ -333,6 +334,9 @@ def summarize_rows(
                     "max": max(mx) if mx else None,
                 },
                 "collisions": int(sum(int(r.get("collisions") or 0) for r in rs)),
+                "final_coverage": summarize(
+                    col("final_coverage"), confidence=confidence, bounds=(0.0, 1.0)
+                ).to_dict(),
                 "fraction_in_view": summarize(
                     col("fraction_in_view"), confidence=confidence, bounds=(0.0, 1.0)
                 ).to_dict(),
