@@ -17,8 +17,6 @@ built-in world ≤ 5 ms.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -26,10 +24,10 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import numba
 import numpy as np
 from scipy import ndimage
 
+from _machine import machine_line
 from teamsearch.geometry import Frame
 from teamsearch.maps import (
     OccupancyMap,
@@ -58,22 +56,6 @@ ROS = [
     "willow_garage/willow-2010-02-18-0.10.yaml",
     "lse_arena/lse_arena.yaml",
 ]
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return (
-        f"{platform.platform()} | {cpu} | {os.cpu_count()} cores | python "
-        f"{platform.python_version()} | numpy {np.__version__} | numba {numba.__version__}"
-    )
 
 
 def median_s(fn: Callable[[], object], repeats: int) -> float:
@@ -110,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     args.add_argument("--quick", action="store_true", help="fewer repeats")
     ns = args.parse_args(argv)
     reps = 3 if ns.quick else 7
-    print(f"machine: {machine()}")
+    print(f"machine: {machine_line()}")
     print(f"repeats: {reps} (median reported)\n")
 
     print("| what | size | time | target | |")

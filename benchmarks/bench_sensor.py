@@ -11,37 +11,19 @@ of the same field of view (the obvious pure-numpy alternative), as a ratio.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import time
 from collections.abc import Callable
 
-import numba
 import numpy as np
 
+from _machine import machine_line
 from teamsearch.belief import RandomWalkMotion, TargetBelief
 from teamsearch.geometry import Frame
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.sensing import RaySensor, SensorSpec, visible_cells
 
 SIZE = 200
-
-
-def machine() -> str:
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return (
-        f"{platform.platform()} | {cpu} | {os.cpu_count()} cores | python "
-        f"{platform.python_version()} | numpy {np.__version__} | numba {numba.__version__}"
-    )
 
 
 def world(rng: np.random.Generator, n_rect: int = 40) -> np.ndarray:
@@ -122,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     reps = 100 if args.quick else 500
     rng = np.random.default_rng(20240611)
-    print(f"machine: {machine()}")
+    print(f"machine: {machine_line()}")
     print(f"map: {SIZE}x{SIZE} cells, 40 random rectangles; {reps} calls per figure\n")
 
     print("## visible_cells / RaySensor.sense, one agent (median / p95 µs)\n")

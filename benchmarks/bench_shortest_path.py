@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import platform
 import sys
 import tempfile
 import time
@@ -32,10 +31,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from _machine import machine_lines
 from teamsearch.maps.movingai import load_movingai_grid
 from teamsearch.planning.paths import shortest_path, shortest_paths_from
 
@@ -51,24 +50,6 @@ SCENARIOS = [
 ]
 TOLERANCE = 1e-6
 SQRT2 = float(np.sqrt(2.0))
-
-
-def machine() -> list[str]:
-    """Lines describing the machine and the library versions."""
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return [
-        f"- platform: {platform.platform()}",
-        f"- CPU: {cpu}, {os.cpu_count()} logical cores",
-        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
-    ]
 
 
 def load(scen: str) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64]]:
@@ -104,7 +85,7 @@ def run(quick: bool) -> list[str]:
     import pyastar2d
 
     step = 10 if quick else 1
-    lines = ["## Shortest paths (helper shortest-path)", "", *machine(), ""]
+    lines = ["## Shortest paths (helper shortest-path)", "", *machine_lines(), ""]
     lines.append(f"Mode: {'quick (every 10th problem)' if quick else 'full (every problem)'}.")
     lines.append("")
     lines += [

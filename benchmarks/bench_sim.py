@@ -22,7 +22,6 @@ import argparse
 import dataclasses
 import math
 import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -31,34 +30,16 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 from scipy import stats
 
+from _machine import machine_lines
 from teamsearch.sim import ScenarioSpec, Simulator, get_scenario, run_episode, scenario_from_dict
 from teamsearch.sim.simulator import Robot
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "results" / "sim.md"
 STEP_TARGET_MS = 5.0
-
-
-def machine_lines() -> list[str]:
-    """Platform, CPU model, core count and library versions."""
-    cpu = platform.processor() or "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return [
-        f"- platform: {platform.platform()}",
-        f"- CPU: {cpu}, {os.cpu_count()} cores (load average at start {load:.1f})",
-        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
-    ]
 
 
 def square_world(side_cells: int, robots: int, resolution_m: float = 0.1) -> ScenarioSpec:
