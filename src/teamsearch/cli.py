@@ -343,9 +343,16 @@ def _run_one(
             raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
     spec = resolve_scenario(ref, agents, max_time_s)
     _make_dir(out_dir)
-    result = run_recorded(spec, planner, seed)
+    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
+    stdout.flush()
+    with _bar(spec.max_time_s, "simulating", "sim s") as bar:
+        result = run_recorded(
+            spec, planner, seed, on_time=lambda t: bar.update(min(t, bar.total) - bar.n)
+        )
     summary = result.to_summary()
     _write_json(out_dir / "summary.json", summary)
+    _print_episode(spec, summary, stdout)
+    stdout.flush()
     written = [out_dir / "summary.json"]
 
     from teamsearch.viz.animation import save_animation
@@ -354,11 +361,34 @@ def _run_one(
     written.append(plot_trajectories(spec, result, out_dir / "trajectories.png"))
     written.append(plot_curves(summary, out_dir / "curves.png"))
     if animation:
-        written.append(save_animation(spec, result, out_dir / f"animation.{video}"))
-    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
-    _print_episode(spec, summary, stdout)
+        with _bar(0, "animation", "frame") as fbar:
+
+            def on_frame(done: int, total: int) -> None:
+                fbar.total = total
+                fbar.update(done - fbar.n)
+
+            written.append(
+                save_animation(spec, result, out_dir / f"animation.{video}", on_frame=on_frame)
+            )
     _say_written(written, stdout)
     return 0
+
+
+def _bar(total: float, desc: str, unit: str) -> Any:
+    """A transient progress bar on stderr (gone when done, so the table stays readable)."""
+    from tqdm import tqdm
+
+    fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} {unit} [{elapsed}<{remaining}]"
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit=unit,
+        file=sys.stderr,
+        leave=False,
+        mininterval=0.3,
+        bar_format=fmt,
+        dynamic_ncols=True,
+    )
 
 
 # ------------------------------------------------------------------ subcommands

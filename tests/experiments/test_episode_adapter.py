@@ -94,3 +94,12 @@ def test_run_task_row_and_recording_do_not_change_the_episode() -> None:
     assert rec == plain
     assert row["time_to_find_s"] == plain["time_to_find_s"]
     assert row["steps"] == plain["steps"]
+
+
+def test_recorded_run_reports_progress_in_simulated_time() -> None:
+    spec = resolve_scenario("paper-13m-2r-v1", 2, 4.0)
+    times: list[float] = []
+    result = run_recorded(spec, "nearest-frontier", 1, on_time=times.append, poll_s=0.001)
+    assert times and times == sorted(times)
+    assert times[-1] == pytest.approx(result.sim_time_s)
+    assert all(0.0 <= t <= 4.0 + 1e-9 for t in times)

@@ -141,7 +141,11 @@ def test_figures_need_a_history(tmp_path: Path) -> None:
 
 def test_animation_formats(recorded: tuple[Any, Any], tmp_path: Path) -> None:
     spec, result = recorded
-    path = save_animation(spec, result, tmp_path / "a.gif", max_frames=6)
+    seen: list[tuple[int, int]] = []
+    path = save_animation(
+        spec, result, tmp_path / "a.gif", max_frames=6, on_frame=lambda d, t: seen.append((d, t))
+    )
+    assert seen == [(k, 6) for k in range(1, 7)]
     with Image.open(path) as gif:
         assert gif.n_frames == 6
     with pytest.raises(InputError, match="avi"):

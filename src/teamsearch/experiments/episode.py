@@ -18,7 +18,8 @@ random starts from the seed, since a copied explicit start would put two robots 
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping
+import threading
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from typing import Any
 
@@ -110,13 +111,28 @@ SNAPSHOT_BUDGET_BYTES = 200_000_000
 """Memory allowed for the snapshots of a recorded run (known map int8 + belief float32)."""
 
 
-def run_recorded(spec: ScenarioSpec, planner: str, seed: int) -> EpisodeResult:
+def run_recorded(
+    spec: ScenarioSpec,
+    planner: str,
+    seed: int,
+    *,
+    on_time: Callable[[float], None] | None = None,
+    poll_s: float = 0.25,
+) -> EpisodeResult:
     """One episode with its history, snapshotting the team's knowledge every
     :data:`SNAPSHOT_PERIOD_S` simulated seconds, at most :data:`SNAPSHOT_BUDGET_BYTES` of them
     (the simulator thins older snapshots when the cap is reached), plus one of the final state.
 
     The summary equals that of :func:`teamsearch.sim.simulator.run_episode` with the same
     arguments: recording does not change the episode.
+
+    Args:
+        spec: the scenario.
+        planner: a registered planner name.
+        seed: the episode seed.
+        on_time: called about every ``poll_s`` wall seconds, from a helper thread, with the
+            simulated time reached (for a progress bar); it must not touch the simulator.
+        poll_s: its period, s.
     """
     per_snapshot = 5 * spec.true_map.frame.size
     cap = int(max(2, min(150, SNAPSHOT_BUDGET_BYTES // max(per_snapshot, 1))))
@@ -128,7 +144,23 @@ def run_recorded(spec: ScenarioSpec, planner: str, seed: int) -> EpisodeResult:
         snapshot_every_steps=max(1, round(SNAPSHOT_PERIOD_S / spec.dt_s)),
         max_snapshots=cap,
     )
-    result = sim.run()
+    if on_time is None:
+        result = sim.run()
+    else:
+        stop = threading.Event()
+
+        def report() -> None:
+            while not stop.wait(poll_s):
+                on_time(sim.time_s)
+
+        watcher = threading.Thread(target=report, name="teamsearch-progress", daemon=True)
+        watcher.start()
+        try:
+            result = sim.run()
+        finally:
+            stop.set()
+            watcher.join()
+        on_time(sim.time_s)
     hist = result.history
     if hist is not None and (not hist.snapshots or hist.snapshots[-1].time_s < sim.time_s):
         # the last periodic snapshot may predate the end: add the final knowledge

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -162,6 +163,7 @@ def save_animation(
     fps: int = 8,
     max_frames: int = 120,
     dpi: int = 80,
+    on_frame: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Render the episode to ``path`` (``.gif``, or ``.mp4`` when ffmpeg exists).
 
@@ -173,6 +175,7 @@ def save_animation(
         max_frames: at most this many frames, evenly spaced over the recorded steps; each
             shows the latest knowledge snapshot at its time.
         dpi: resolution.
+        on_frame: called with ``(frames done, total)`` after each frame (a progress bar).
 
     Returns:
         ``path``.
@@ -298,7 +301,7 @@ def save_animation(
     shown: Snapshot | None = None
     try:
         with writer.saving(fig, str(tmp), dpi):
-            for k in steps:
+            for done, k in enumerate(steps, start=1):
                 t = float(hist.times_s[k])
                 snap = _latest_snapshot(snaps, t)
                 if snap is not None and snap is not shown:
@@ -336,6 +339,8 @@ def save_animation(
                 for artist in dynamic:
                     ax.draw_artist(artist)
                 writer.grab_frame()
+                if on_frame is not None:
+                    on_frame(done, len(steps))
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
