@@ -134,9 +134,9 @@ def test_unreachable_start_and_target_are_errors(tmp_path: Path) -> None:
 def test_not_yaml_missing_file_and_not_a_mapping(tmp_path: Path) -> None:
     p = tmp_path / "broken.yaml"
     p.write_text("world: [unclosed", encoding="utf-8")
-    with pytest.raises(InputError, match="not valid YAML"):
+    with pytest.raises(InputError, match="YAML does not parse at line 1"):
         load_scenario(p)
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="file does not exist"):
         load_scenario(tmp_path / "absent.yaml")
     with pytest.raises(InputError, match="must be a mapping"):
         scenario_from_dict([1, 2], source="list.yaml")

@@ -16,7 +16,7 @@ import math
 from pathlib import Path
 
 from teamsearch.errors import InputError
-from teamsearch.maps._files import read_yaml_mapping
+from teamsearch.fileio import read_yaml_mapping
 from teamsearch.maps.builtin import BUILTIN_PREFIX, builtin_map
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.image import load_image_map

@@ -31,8 +31,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from teamsearch.errors import InputError
+from teamsearch.fileio import read_bytes, read_text
 from teamsearch.geometry.frame import Frame
-from teamsearch.maps._files import read_bytes, read_text
 from teamsearch.maps.grid import FREE, OCCUPIED, OccupancyMap
 
 PASSABLE_CHARS: bytes = b".GS"

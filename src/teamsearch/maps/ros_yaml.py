@@ -33,14 +33,10 @@ from PIL import Image, UnidentifiedImageError
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from teamsearch.errors import InputError
+from teamsearch.fileio import atomic_write_bytes, read_bytes, read_yaml_mapping
 from teamsearch.geometry.frame import Frame
-from teamsearch.maps._files import (
-    atomic_write_bytes,
-    input_error_from_validation,
-    read_bytes,
-    read_yaml_mapping,
-)
 from teamsearch.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+from teamsearch.validation import input_error_from_validation
 
 MapMode = Literal["trinary", "scale", "raw"]
 """The three ``map_server`` interpretations of pixel values."""

@@ -27,9 +27,10 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from teamsearch.errors import InputError
+from teamsearch.fileio import read_yaml_mapping
 from teamsearch.geometry.frame import Frame
-from teamsearch.maps._files import input_error_from_validation, read_yaml_mapping
 from teamsearch.maps.grid import FREE, OCCUPIED, OccupancyMap
+from teamsearch.validation import input_error_from_validation
 
 _EPS_CELLS = 1e-9
 """Tolerance, in cells, for an edge that should fall on a cell boundary (0.3 / 0.1 ≠ 3)."""

@@ -67,7 +67,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 from pydantic import (
     BaseModel,
@@ -81,9 +80,11 @@ from scipy import ndimage
 
 from teamsearch.control.dwa import DWAConfig
 from teamsearch.errors import InputError, TeamsearchError
+from teamsearch.fileio import parse_yaml, read_text
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.world import Rect
 from teamsearch.planning.types import PlannerConfig
+from teamsearch.validation import input_error_from_validation
 
 __all__ = [
     "AGENT_DEFAULTS",
@@ -449,39 +450,6 @@ def data_dir() -> Path:
     return Path(__file__).resolve().parents[3].parent / "shared" / "data"
 
 
-_TYPE_TAGS = frozenset({"float", "int", "str", "bool", "none", "dict", "list"})
-
-
-def _key_path(loc: tuple[int | str, ...]) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif "[" in part or "'" in part or "(" in part or part in _TYPE_TAGS:
-            continue  # pydantic's union-member and validator tags, not keys
-        else:
-            out += ("." if out else "") + part
-    return out
-
-
-def _raise_validation(source: str, err: ValidationError) -> None:
-    errors = err.errors()
-    # Of a union's failed members, report the one that got furthest (the longest location).
-    first = max(errors, key=lambda e: len(_key_path(tuple(e["loc"]))))
-    msg = str(first["msg"]).removeprefix("Value error, ")
-    if first["type"] == "extra_forbidden":
-        msg = "unknown key"
-    key = _key_path(tuple(first["loc"]))
-    same = [e for e in errors if _key_path(tuple(e["loc"])) == key]
-    if len(same) > 1 and first["type"] != "value_error":
-        msgs = {str(e["msg"]).removeprefix("Value error, ") for e in same}
-        custom = [m for m in msgs if m.startswith("must be")]
-        msg = custom[0] if custom else "; ".join(sorted(msgs))
-    others = len({_key_path(tuple(e["loc"])) for e in errors}) - 1
-    extra = f" (and {others} more problem{'s' if others > 1 else ''})" if others else ""
-    raise InputError(source, f"{msg}{extra}", key=key or None) from None
-
-
 def _load_world(model: WorldModel, resolution_m: float | None, base: Path, source: str
                 ) -> tuple[OccupancyMap, WorldRef]:
     from teamsearch.maps import ops
@@ -643,8 +611,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
     try:
         model = ScenarioModel.model_validate(data)
     except ValidationError as e:
-        _raise_validation(source, e)
-        raise  # unreachable
+        raise input_error_from_validation(source, e) from None
     base = Path.cwd() if base_dir is None else base_dir
     true_map, ref = _load_world(model.world, model.resolution_m, base, source)
     agents_raw = _resolve_agents(model)
@@ -727,14 +694,7 @@ def load_scenario(path: str | os.PathLike[str], *, default_id: str | None = None
         InputError: the file is missing, is not YAML, or any key is wrong (named).
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise InputError(str(p), f"cannot read: {e.strerror or e}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise InputError(str(p), f"not valid YAML: {e}") from None
+    data = parse_yaml(read_text(p), str(p))
     return scenario_from_dict(data, source=str(p), base_dir=p.parent, default_id=default_id)
 
 
