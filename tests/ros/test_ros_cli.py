@@ -22,8 +22,7 @@ def test_bad_params_file_is_one_line_and_exit_2(
                    "fov_half_width_m: 1.0, colour: red}}\n")
     assert main(["ros", "serve", "--params", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert err == (f"teamsearch: error: {bad}: robots.r1.colour: Extra inputs are not "
-                   "permitted\n")
+    assert err == f"teamsearch: error: {bad}: robots.r1.colour: unknown key\n"
 
 
 @pytest.mark.parametrize(
@@ -32,7 +31,7 @@ def test_bad_params_file_is_one_line_and_exit_2(
         (["ros", "sim", "no-such-scenario"], "neither a registered scenario"),
         (["ros", "sim", "paper-13m-3r-v1", "--time-scale", "0"], "must be > 0"),
         (["ros", "agent", "--name", "r1", "--rank", "0", "--params", "x.yaml"], "must be >= 1"),
-        (["ros", "serve", "--params", "/no/such/file.yaml"], "cannot read"),
+        (["ros", "serve", "--params", "/no/such/file.yaml"], "file does not exist"),
     ],
 )
 def test_bad_flags(argv: list[str], words: str, capsys: pytest.CaptureFixture[str]) -> None:

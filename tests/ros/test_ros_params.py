@@ -50,9 +50,9 @@ def test_node_section_overrides_wildcard_and_merges_nested() -> None:
 @pytest.mark.parametrize(
     ("params", "key", "words"),
     [
-        ({"replan_perid_s": 1.0}, "replan_perid_s", "Extra inputs"),
+        ({"replan_perid_s": 1.0}, "replan_perid_s", "unknown key"),
         ({"replan_period_s": -1.0}, "replan_period_s", "greater than 0"),
-        ({"robots": {"r1": {**ROBOT, "colour": "red"}}}, "robots.r1.colour", "Extra inputs"),
+        ({"robots": {"r1": {**ROBOT, "colour": "red"}}}, "robots.r1.colour", "unknown key"),
         ({"robots": {"r1": {**ROBOT, "pose_type": "Pose"}}}, "robots.r1.pose_type", "PoseStamped"),
         ({"robots": {"r1": {"rank": 1, "max_speed_mps": 1.0}}}, "robots.r1.fov_half_width_m",
          "required"),
@@ -79,11 +79,11 @@ def test_team_rules() -> None:
 
 
 def test_file_errors_are_input_errors(tmp_path: Path) -> None:
-    with pytest.raises(InputError, match="cannot read"):
+    with pytest.raises(InputError, match="file does not exist"):
         load_params(tmp_path / "missing.yaml", node_names=())
     bad = tmp_path / "bad.yaml"
     bad.write_text("a: [1, 2\n")
-    with pytest.raises(InputError, match="invalid YAML at line"):
+    with pytest.raises(InputError, match="YAML does not parse at line"):
         load_params(bad, node_names=())
     wrong = tmp_path / "wrong.yaml"
     wrong.write_text(yaml.safe_dump({"teamsearch_sim": {"ros__parameters": {}}}))

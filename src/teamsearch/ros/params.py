@@ -37,6 +37,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from teamsearch.errors import InputError
+from teamsearch.fileio import atomic_write_text, parse_yaml, read_text
+from teamsearch.validation import input_error_from_validation
 
 SERVER_NODE = "teamsearch_server"
 """Default node name of the search server (its section in the parameters file)."""
@@ -319,9 +321,7 @@ def params_from_document(
     try:
         return RosParams.model_validate(merged)
     except ValidationError as err:
-        first = err.errors()[0]
-        key = ".".join(str(p) for p in first["loc"]) or None
-        raise InputError(source, first["msg"], key=key) from None
+        raise input_error_from_validation(source, err) from None
 
 
 def load_params(path: str | os.PathLike[str], *, node_names: tuple[str, ...]) -> RosParams:
@@ -335,16 +335,7 @@ def load_params(path: str | os.PathLike[str], *, node_names: tuple[str, ...]) ->
         InputError: unreadable file, bad YAML, unknown key, wrong type or value.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise InputError(str(p), f"cannot read: {err.strerror or err}") from None
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise InputError(str(p), f"invalid YAML{where}") from None
+    document = parse_yaml(read_text(p), str(p))
     return params_from_document(document, node_names=node_names, source=str(p))
 
 
@@ -360,10 +351,7 @@ def write_params(
     params: RosParams, path: str | os.PathLike[str], *, node_name: str = WILDCARD
 ) -> None:
     """Write :func:`dump_params` to ``path`` atomically (temp file in the folder + rename)."""
-    p = Path(path)
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
-    tmp.write_text(dump_params(params, node_name=node_name), encoding="utf-8")
-    os.replace(tmp, p)
+    atomic_write_text(path, dump_params(params, node_name=node_name))
 
 
 def example_params_path(name: str = "paper-13m-3r-v1") -> Path:
