@@ -66,7 +66,7 @@ class ClockWatch:
     def __init__(self, node: Node, *, use_sim_time: bool) -> None:
         self.ready = not use_sim_time
         if use_sim_time:
-            from rosgraph_msgs.msg import Clock as ClockMsg  # type: ignore[import-untyped,unused-ignore]
+            from rosgraph_msgs.msg import Clock as ClockMsg
 
             node.create_subscription(
                 ClockMsg, "/clock", self._on_clock, stream_qos(1, reliable=False)

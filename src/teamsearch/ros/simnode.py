@@ -42,7 +42,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from numpy.typing import NDArray
 from rclpy.context import Context
 from rclpy.node import Node
-from rosgraph_msgs.msg import Clock  # type: ignore[import-untyped,unused-ignore]
+from rosgraph_msgs.msg import Clock
 
 from teamsearch.errors import InputError
 from teamsearch.planning.types import PlanningView, RobotPlan, RobotState, TeamPlan
