@@ -15,6 +15,7 @@ from teamsearch.control.dwa import ClearanceField
 from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import coverage_lower_bound_s
+from teamsearch.sim.simulator import place_agents
 
 ROOM = {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 6.0, "y_max_m": 4.0}}
 
@@ -48,7 +49,23 @@ def test_placement_depends_on_the_seed_and_is_shared_across_planners() -> None:
     assert starts("hierarchical", 3) != starts("hierarchical", 4)
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+def test_placement_is_paired_across_team_sizes() -> None:
+    # The target and robot i come from their own streams: a 2-robot team of seed s starts
+    # where the first two robots of the 3-robot team of seed s start, facing the same target.
+    two, three = get_scenario("paper-13m-2r-v1"), get_scenario("paper-13m-3r-v1")
+    for seed in range(5):
+        p2 = place_agents(two, np.random.default_rng(seed))
+        p3 = place_agents(three, np.random.default_rng(seed))
+        assert p2.target_xy == p3.target_xy
+        np.testing.assert_array_equal(p2.poses, p3.poses[:2])
+        # and no robot starts with the target in its field of view
+        fov = np.array([a.fov_half_width_m for a in three.agents])
+        d = np.abs(p3.poses[:, :2] - np.asarray(p3.target_xy))
+        assert not ((d[:, 0] <= fov) & (d[:, 1] <= fov)).any()
+
+
+# Seeds whose search lasts long enough for every robot to drive (seed 1 ends after 3.8 s).
+@pytest.mark.parametrize("seed", [0, 2])
 def test_one_time_search_finds_a_static_target(seed: int) -> None:
     spec = get_scenario("paper-13m-3r-v1")
     res = run_episode(spec, "hierarchical", seed, record_history=True)

@@ -82,17 +82,45 @@ class Placement:
 def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
     """Fill in random starts and target: reachable free cells drawn from ``rng``.
 
-    A random robot start is a cell its disc fits in, in the searched region, at least
-    ``r_i + r_j + 0.1`` m from the robots placed before it. A random target lies in the
-    region's free space outside every robot's initial field of view (unless the scenario's
-    ``min_start_distance_m`` says otherwise or no such cell exists).
+    A random target lies in the region's free space outside the initial field of view of every
+    robot with a fixed start (and at least ``min_start_distance_m`` from it, when the scenario
+    sets that). A random robot start is a cell its disc fits in, in the searched region, at
+    least ``r_i + r_j + 0.1`` m from the robots placed before it, whose field of view does not
+    contain the target (or is ``min_start_distance_m`` away from it).
+
+    Each draw has its own child stream of ``rng`` (the target first, then robot 1, 2, …), so
+    the first k robots and the target are placed identically in a team of k or of more robots:
+    episodes with the same seed are paired across team sizes as well as across planners.
     """
     m = spec.true_map
     frame = m.frame
     region = reachable_region(m, spec.agents, spec.agents_start_cell_hint())
     cx, cy = frame.cell_centers()
+    target_rng, *robot_rngs = rng.spawn(1 + len(spec.agents))
+    t = spec.target
+
+    def hidden_from(x: float, y: float, fov_half_width_m: float) -> NDArray[np.bool_]:
+        if t.min_start_distance_m is not None:
+            return np.asarray(np.hypot(cx - x, cy - y) >= t.min_start_distance_m)
+        return np.asarray((np.abs(cx - x) > fov_half_width_m)
+                          | (np.abs(cy - y) > fov_half_width_m))
+
+    def draw(mask: NDArray[np.bool_], stream: np.random.Generator) -> tuple[float, float]:
+        cells = np.argwhere(mask)
+        r, c = cells[int(stream.integers(len(cells)))]
+        return float(cx[r, c]), float(cy[r, c])
+
+    if t.start_xy_m is not None:
+        target = (float(t.start_xy_m[0]), float(t.start_xy_m[1]))
+    else:
+        ok = region & m.passable()
+        hidden = ok.copy()
+        for a in spec.agents:
+            if a.start_xy_m is not None:
+                hidden &= hidden_from(a.start_xy_m[0], a.start_xy_m[1], a.fov_half_width_m)
+        target = draw(hidden if hidden.any() else ok, target_rng)
     poses = np.zeros((len(spec.agents), 3))
-    for i, a in enumerate(spec.agents):
+    for i, (a, stream) in enumerate(zip(spec.agents, robot_rngs)):
         if a.start_xy_m is not None:
             x, y = a.start_xy_m
         else:
@@ -103,29 +131,12 @@ def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
                 d = np.hypot(cx - poses[j, 0], cy - poses[j, 1])
                 far = ok & (d >= a.radius_m + spec.agents[j].radius_m + 0.1)
                 ok = far if far.any() else ok
-            cells = np.argwhere(ok)
-            r, c = cells[int(rng.integers(len(cells)))]
-            x, y = float(cx[r, c]), float(cy[r, c])
+            unseen = ok & hidden_from(target[0], target[1], a.fov_half_width_m)
+            x, y = draw(unseen if unseen.any() else ok, stream)
         th = a.start_theta_rad if a.start_theta_rad is not None else float(
-            rng.uniform(-math.pi, math.pi))
+            stream.uniform(-math.pi, math.pi))
         poses[i] = (x, y, th)
-    t = spec.target
-    if t.start_xy_m is not None:
-        target = t.start_xy_m
-    else:
-        ok = region & m.passable()
-        hidden = ok.copy()
-        for i, a in enumerate(spec.agents):
-            if t.min_start_distance_m is not None:
-                hidden &= np.hypot(cx - poses[i, 0], cy - poses[i, 1]) >= t.min_start_distance_m
-            else:
-                inside = (np.abs(cx - poses[i, 0]) <= a.fov_half_width_m) & (
-                    np.abs(cy - poses[i, 1]) <= a.fov_half_width_m)
-                hidden &= ~inside
-        cells = np.argwhere(hidden if hidden.any() else ok)
-        r, c = cells[int(rng.integers(len(cells)))]
-        target = (float(cx[r, c]), float(cy[r, c]))
-    return Placement(poses, (float(target[0]), float(target[1])))
+    return Placement(poses, target)
 
 
 # ============================================================================ the true target
@@ -614,9 +625,11 @@ class Simulator:
         """What the team knows now, as the planner's input."""
         return PlanningView.from_maps(self.grid_map, self.belief)
 
-    def robot_states(self) -> list[RobotState]:
-        """The robots' poses as the planner sees them (rank order)."""
-        return [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad)
+    def robot_states(self, release: frozenset[str] = frozenset()) -> list[RobotState]:
+        """The robots' poses as the planner sees them (rank order), each with the goal it
+        follows (for the planner's goal commitment), except the robots named in ``release``."""
+        return [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad,
+                           None if r.name in release else r.goal_xy)
                 for r in self.robots]
 
     def replan(self, reason: str = "external") -> TeamPlan:
@@ -634,7 +647,10 @@ class Simulator:
 
     def _replan(self, reasons: tuple[str, ...]) -> None:
         view = self.planning_view()
-        states = self.robot_states()
+        # a robot that is stuck or whose path is blocked is free to give up its goal
+        release = frozenset(r.split(":", 1)[0] for r in reasons
+                            if r.endswith((":stuck", ":blocked")))
+        states = self.robot_states(release)
         t0 = time.perf_counter()
         plan: TeamPlan = self.planner.plan(view, states, self._planner_rng)
         ms = (time.perf_counter() - t0) * 1000.0
