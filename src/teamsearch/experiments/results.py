@@ -18,11 +18,11 @@ import io
 import json
 import math
 import os
-import uuid
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from teamsearch import fileio
 from teamsearch.errors import InputError
 
 Cell = str | int | float | bool | None
@@ -131,28 +131,10 @@ def row_key(row: Mapping[str, Cell]) -> tuple[str, str, int, int]:
 
 
 def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and ``os.replace``.
-
-    A reader (or a crash) sees either the old file or the complete new one, never a part.
-    """
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    with _sigint_deferred():  # a Ctrl-C waits for the rename: no temporary file left behind
-        _write_and_replace(tmp, path, text)
-
-
-def _write_and_replace(tmp: Path, path: Path, text: str) -> None:
-    try:
-        # mode "x": a fresh file with the user's umask (mkstemp would make it 0600)
-        with open(tmp, "x", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """:func:`teamsearch.fileio.atomic_write_text` with Ctrl-C held back until the rename,
+    so an interrupt leaves no temporary file behind and never a partial one."""
+    with _sigint_deferred():
+        fileio.atomic_write_text(path, text)
 
 
 def _csv_text(header: Sequence[str], rows: Iterable[Mapping[str, Cell]]) -> str:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import os
-import uuid
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from teamsearch.fileio import atomic_output
 
 
 def new_figure(width_in: float, height_in: float) -> Figure:
@@ -17,19 +17,8 @@ def new_figure(width_in: float, height_in: float) -> Figure:
     return fig
 
 
-def temp_path_for(path: Path) -> Path:
-    """A fresh temporary path beside ``path`` with the same suffix (writers infer the format)."""
-    return path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:8]}{path.suffix}")
-
-
 def save_figure(fig: Figure, path: Path, *, dpi: int = 120) -> Path:
     """Write ``fig`` to ``path`` atomically (PNG, SVG or PDF by suffix) and return the path."""
-    path = Path(path)
-    tmp = temp_path_for(path)
-    try:
+    with atomic_output(path) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight", pad_inches=0.12)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    return Path(path)

@@ -13,7 +13,6 @@ is installed. The file is rendered to a temporary file beside the destination, t
 
 from __future__ import annotations
 
-import os
 import shutil
 from collections.abc import Callable
 from pathlib import Path
@@ -30,10 +29,11 @@ from numpy.typing import NDArray
 from PIL import Image
 
 from teamsearch.errors import InputError
+from teamsearch.fileio import atomic_output
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.metrics import EpisodeResult, History, PlanEvent, Snapshot
-from teamsearch.viz._io import new_figure, temp_path_for
+from teamsearch.viz._io import new_figure
 from teamsearch.viz.episode_plots import map_rgb
 from teamsearch.viz.palette import TARGET_COLOR, robot_color
 
@@ -297,52 +297,46 @@ def save_animation(
     canvas: Any = fig.canvas
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
-    tmp = temp_path_for(path)
     shown: Snapshot | None = None
-    try:
-        with writer.saving(fig, str(tmp), dpi):
-            for done, k in enumerate(steps, start=1):
-                t = float(hist.times_s[k])
-                snap = _latest_snapshot(snaps, t)
-                if snap is not None and snap is not shown:
-                    img.set_data(knowledge_rgb(spec.true_map, snap.known, snap.belief))
-                    shown = snap
-                plan = _latest_plan(hist.plans, t)
-                for i, name in enumerate(hist.agents):
-                    x, y = hist.poses[k, i, 0], hist.poses[k, i, 1]
-                    w = hist.fov_half_width_m[i]
-                    fovs[i].set_xy((x - w, y - w))
-                    trails[i].set_data(hist.poses[: k + 1, i, 0], hist.poses[: k + 1, i, 1])
-                    poses[i].set_data([x], [y])
-                    wp = plan.waypoints_xy.get(name) if plan else None
-                    if wp is not None and len(wp):
-                        paths[i].set_data(np.r_[x, wp[:, 0]], np.r_[y, wp[:, 1]])
-                    else:
-                        paths[i].set_data([], [])
-                    cg = plan.candidate_goals_xy.get(name) if plan else None
-                    if cg is not None and len(cg):
-                        cands[i].set_data(cg[:, 0], cg[:, 1])
-                    else:
-                        cands[i].set_data([], [])
-                if len(hist.target_xy):
-                    target.set_data([hist.target_xy[k, 0]], [hist.target_xy[k, 1]])
-                found = (
-                    result.found
-                    and result.time_to_find_s is not None
-                    and t >= result.time_to_find_s - 1e-9
-                )
-                title.set_text(
-                    f"{result.scenario} · {result.planner} · t = {t:5.1f} s"
-                    + ("  · TARGET FOUND" if found else "")
-                )
-                canvas.restore_region(background)
-                for artist in dynamic:
-                    ax.draw_artist(artist)
-                writer.grab_frame()
-                if on_frame is not None:
-                    on_frame(done, len(steps))
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_output(path) as tmp, writer.saving(fig, str(tmp), dpi):
+        for done, k in enumerate(steps, start=1):
+            t = float(hist.times_s[k])
+            snap = _latest_snapshot(snaps, t)
+            if snap is not None and snap is not shown:
+                img.set_data(knowledge_rgb(spec.true_map, snap.known, snap.belief))
+                shown = snap
+            plan = _latest_plan(hist.plans, t)
+            for i, name in enumerate(hist.agents):
+                x, y = hist.poses[k, i, 0], hist.poses[k, i, 1]
+                w = hist.fov_half_width_m[i]
+                fovs[i].set_xy((x - w, y - w))
+                trails[i].set_data(hist.poses[: k + 1, i, 0], hist.poses[: k + 1, i, 1])
+                poses[i].set_data([x], [y])
+                wp = plan.waypoints_xy.get(name) if plan else None
+                if wp is not None and len(wp):
+                    paths[i].set_data(np.r_[x, wp[:, 0]], np.r_[y, wp[:, 1]])
+                else:
+                    paths[i].set_data([], [])
+                cg = plan.candidate_goals_xy.get(name) if plan else None
+                if cg is not None and len(cg):
+                    cands[i].set_data(cg[:, 0], cg[:, 1])
+                else:
+                    cands[i].set_data([], [])
+            if len(hist.target_xy):
+                target.set_data([hist.target_xy[k, 0]], [hist.target_xy[k, 1]])
+            found = (
+                result.found
+                and result.time_to_find_s is not None
+                and t >= result.time_to_find_s - 1e-9
+            )
+            title.set_text(
+                f"{result.scenario} · {result.planner} · t = {t:5.1f} s"
+                + ("  · TARGET FOUND" if found else "")
+            )
+            canvas.restore_region(background)
+            for artist in dynamic:
+                ax.draw_artist(artist)
+            writer.grab_frame()
+            if on_frame is not None:
+                on_frame(done, len(steps))
     return path
