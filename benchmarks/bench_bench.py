@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -31,30 +29,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
+
+from _machine import machine_lines
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "benchmarks" / "out" / "bench_bench"
 TARGET_S = 60.0
-
-
-def machine() -> list[str]:
-    """Lines describing the machine and the versions that matter."""
-    cpu = platform.processor() or "?"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return [
-        f"- platform: {platform.platform()}",
-        f"- CPU: {cpu}, {os.cpu_count()} cores visible"
-        + (f", load average {os.getloadavg()[0]:.1f}" if hasattr(os, "getloadavg") else ""),
-        f"- python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}",
-    ]
 
 
 def bench(name: str, args: list[str], *, fresh: bool = True) -> tuple[float, dict[str, Any]]:
@@ -128,7 +109,7 @@ def main() -> int:
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     w = str(args.workers)
-    lines = ["## teamsearch bench (helper: cli)", "", *machine(), ""]
+    lines = ["## teamsearch bench (helper: cli)", "", *machine_lines(), ""]
 
     # warm-up: numba compiles into its on-disk cache once; not timed
     bench("warmup", ["paper-13m-3r-v1", "--episodes", "2", "--workers", w, "--no-plots"])

@@ -41,10 +41,10 @@ DISCOVERY_TARGET_S = 2.0
 
 
 def machine_lines() -> list[str]:
-    """Platform, CPU model, core count and library versions (bench_sim's), plus ROS."""
+    """Platform, CPU model, core count and library versions , plus ROS."""
     from importlib.metadata import version
 
-    from bench_sim import machine_lines as base_lines
+    from _machine import machine_lines as base_lines
 
     return [
         *base_lines(),
