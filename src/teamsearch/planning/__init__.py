@@ -2,7 +2,8 @@
 
 The paper's planner is :class:`HierarchicalPlanner` (``make_planner("hierarchical")``); see
 :mod:`teamsearch.planning.hierarchical` for Algorithm 1 and :mod:`teamsearch.planning.types`
-for the utility U(s) = IG(s) − w_c·|s|/v_max. A heterogeneous team on a shared map:
+for the utility U(s) = IG(s) − c(s), the travel time priced at the robot's information rate.
+A heterogeneous team on a shared map:
 
 >>> import numpy as np
 >>> from teamsearch.geometry import Frame
@@ -16,8 +17,8 @@ for the utility U(s) = IG(s) − w_c·|s|/v_max. A heterogeneous team on a share
 ...     view, team, np.random.default_rng(0))
 >>> for p in plan.plans:
 ...     print(p.robot, p.status, np.round(p.waypoints_xy, 2).tolist(), round(p.utility, 2))
-scout ok [[1.0, 1.0], [4.75, 4.75], [6.25, 4.75]] 51.46
-mule ok [[1.0, 8.0], [2.75, 8.25]] 17.46
+scout ok [[1.0, 1.0], [4.75, 4.75], [6.25, 4.75]] 1.57
+mule ok [[1.0, 8.0], [2.75, 8.25]] -0.21
 """
 
 from teamsearch.planning.baselines import (

@@ -193,6 +193,39 @@ def boustrophedon_cells(cell: DecompCell, lane_cells: int) -> NDArray[np.int64]:
     return result
 
 
+def _lane_entry(cell: DecompCell, j: int, ok: NDArray[np.bool_]) -> tuple[int, int]:
+    """The lowest cell of lane ``j`` of ``cell`` that ``ok`` allows, else the cell's waypoint
+    (else the lane's lowest cell, which the search then finds unreachable)."""
+    col = int(cell.cols[j])
+    rows = np.arange(cell.row_lo[j], cell.row_hi[j] + 1)
+    good = rows[ok[rows, col]]
+    if good.size:
+        return int(good[0]), col
+    if cell.waypoint is not None:
+        return cell.waypoint
+    return int(cell.row_lo[j]), col
+
+
+def _enterable_sweep(
+    cell: DecompCell, sweep: NDArray[np.int64], ok: NDArray[np.bool_]
+) -> NDArray[np.int64]:
+    """The sweep's corner cells moved along their column to the nearest row of the cell's
+    interval that ``ok`` allows (dropped when the column has none), so that the robot never
+    aims at a cell inside an obstacle's or the frame's inflation band."""
+    col0 = int(cell.cols[0])
+    out: list[tuple[int, int]] = []
+    for r, c in sweep.tolist():
+        j = c - col0
+        rows = np.arange(cell.row_lo[j], cell.row_hi[j] + 1)
+        good = rows[ok[rows, c]]
+        if good.size == 0:
+            continue
+        rr = int(good[np.argmin(np.abs(good - r))])
+        if not out or out[-1] != (rr, c):
+            out.append((rr, c))
+    return np.array(out, dtype=np.int64).reshape(-1, 2)
+
+
 class LawnmowerPlanner:
     """Boustrophedon coverage of the decomposition cells (see the module docstring)."""
 
@@ -214,11 +247,12 @@ class LawnmowerPlanner:
         for robot in ctx.robots:
             h = ctx.half_width(robot)
             lane = 2 * h + 1
-            # a sweep starts at the bottom of its first lane (see boustrophedon_cells)
-            first = [min(lane // 2, c.cols.size - 1) for c in cells]
-            entries = np.array([(c.row_lo[j], c.cols[j]) for c, j in zip(cells, first,
-                                                                          strict=True)],
-                               dtype=np.int64).reshape(-1, 2)
+            ok = ctx.grid(ctx.inflation_m(robot)).enterable_fine
+            # a sweep starts at the bottom of its first lane (see boustrophedon_cells), at the
+            # first cell of that lane the robot can enter (the interval's end may lie in the
+            # inflation band of an obstacle or the frame), else at the cell's waypoint
+            entries = np.array([_lane_entry(c, min(lane // 2, c.cols.size - 1), ok)
+                                for c in cells], dtype=np.int64).reshape(-1, 2)
             batch = ctx.geometry(robot, entries)
             order = [i for i in range(len(cells)) if i not in taken] + sorted(taken)
             chosen = next((i for i in order if batch.reached[i]), None)
@@ -226,7 +260,7 @@ class LawnmowerPlanner:
                 plans.append(plan_from_candidate(robot, (), None, ctx.no_plan_reason(robot)))
                 continue
             taken.add(chosen)
-            sweep = boustrophedon_cells(cells[chosen], lane)
+            sweep = _enterable_sweep(cells[chosen], boustrophedon_cells(cells[chosen], lane), ok)
             wp = np.concatenate([batch.waypoints(chosen), view.frame.cell_to_world(sweep[1:])])
             cand = ctx.score(robot, "global", entries[chosen], batch.path_cells_of(chosen),
                              float(batch.search_cost[chosen]), wp, ledger)

@@ -8,9 +8,13 @@ for one robot: ONE multi-goal Dijkstra search from the robot to all its goals
 (:func:`~teamsearch.planning.paths.shortest_path_tree`), re-parameterisation of every path for
 the robot's speed and coverage, and scoring
 
-    U(s) = IG(s | C) − w_c · |s| / v_max
+    U(s) = IG(s | C) − c(s),      c(s) = w_c · (|s| / v_i) · R_i
 
-given the cells C already claimed (a :class:`~teamsearch.planning.information.ClaimLedger`).
+given the cells C already claimed (a :class:`~teamsearch.planning.information.ClaimLedger`),
+with R_i the robot's maximal information rate (:meth:`PlanContext.information_rate`, see
+:mod:`teamsearch.planning.types`). When the robot reports the goal it is following
+(``RobotState.goal_xy``), that goal is one more candidate of kind ``"current"``, and
+:meth:`PlanContext.choose` gives it the commitment bonus ``goal_hysteresis · R_i · h``.
 
 Speed: the search is bounded to ``search_radius_factor · v_max · h`` metres of cost (far goals
 are only searched for when nothing nearer is reachable), candidate counts are capped (nearest
@@ -311,6 +315,55 @@ class PlanContext:
         self.global_goals = self.decomposition.waypoints()
         self.frontier = frontier_mask(view.known, adjacency=config.frontier_adjacency)
         self.any_frontier = bool(self.frontier.any())
+        self.value_per_cell = self._value_per_cell()
+
+    def _value_per_cell(self) -> float:
+        """ν, the value of one fully informative cell: 1 bit (``occupancy``), or the mean
+        belief over the cells that still hold target mass (``target``; 0 when none does)."""
+        if self.config.objective == "occupancy":
+            return 1.0
+        support = int(np.count_nonzero(self.value > 0.0))
+        return float(self.value.sum()) / support if support else 0.0
+
+    def information_rate(self, robot: RobotState) -> float:
+        """R_i = 2·a_i·v_i/δ² · ν (· Pd for ``target``), bits/s: the robot's most informative
+        sweep (FOV width a_i ≥ δ/2 moving at top speed over cells worth ν each).
+
+        The unit in which travel cost and goal commitment are priced (see
+        :class:`~teamsearch.planning.types.PlannerConfig`).
+        """
+        spec, res = robot.spec, self.frame.resolution_m
+        width_m = 2.0 * max(spec.fov_half_width_m, 0.5 * res)
+        rate = width_m * spec.max_speed_mps / res**2 * self.value_per_cell
+        if self.config.objective == "target":
+            rate *= spec.detection_probability
+        return rate
+
+    def commitment_bits(self, robot: RobotState) -> float:
+        """The current goal's bonus in :meth:`choose`: ``goal_hysteresis · R_i · horizon_s``."""
+        cfg = self.config
+        return cfg.goal_hysteresis * self.information_rate(robot) * cfg.horizon_s
+
+    def current_goal(self, robot: RobotState) -> NDArray[np.int64]:
+        """``(0 or 1, 2)``: the cell of the robot's reported goal, when goal commitment is on,
+        the goal lies on the map and the robot is farther from it than its FOV half-width
+        (nearer, it sees the goal's surroundings already and is free to move on)."""
+        g = robot.goal_xy
+        none = np.zeros((0, 2), np.int64)
+        if g is None or self.config.goal_hysteresis <= 0.0:
+            return none
+        reach_m = max(robot.spec.fov_half_width_m, self.frame.resolution_m)
+        if math.hypot(g[0] - robot.x_m, g[1] - robot.y_m) <= reach_m:
+            return none
+        cells, inside = self.frame.world_to_cell_masked(np.array([g], dtype=np.float64))
+        if not inside[0] or tuple(cells[0].tolist()) == self.starts[robot.spec.name]:
+            return none
+        return cells.astype(np.int64).reshape(1, 2)
+
+    def choose(self, robot: RobotState, candidates: Sequence[Candidate]) -> int | None:
+        """argmax U with the ``"current"`` candidate's commitment bonus (see
+        :func:`argmax_utility`)."""
+        return argmax_utility(candidates, self.commitment_bits(robot))
 
     def new_ledger(self) -> ClaimLedger:
         """An empty :class:`ClaimLedger` on the objective's value grid (occlusion-aware when
@@ -358,7 +411,8 @@ class PlanContext:
         if key not in self._grids:
             known = self.view.known
             cost = traversal_cost(known, inflation_radius_m=key,
-                                  unknown_cost=self.config.unknown_cost)
+                                  unknown_cost=self.config.unknown_cost,
+                                  frame_is_wall=self.config.frame_is_wall)
             passable = known.passable(unknown_is_free=True)
             enterable = passable & np.isfinite(cost)
             f = self.factor
@@ -403,14 +457,17 @@ class PlanContext:
         return _nearest_goals(goals, sr, sc, cap)
 
     def goal_set(self, robot: RobotState) -> tuple[NDArray[np.int64], list[CandidateKind]]:
-        """The robot's capped goals: global (decomposition) first, then local (frontier)."""
+        """The robot's capped goals: global (decomposition) first, then local (frontier),
+        then its current goal (:meth:`current_goal`, kind ``"current"``) if any."""
         cfg = self.config
         gi = self.nearest(robot, self.global_goals, cfg.max_global_candidates)
         local = self.local_goals(robot)
         li = self.nearest(robot, local, cfg.max_local_candidates)
-        goals = np.concatenate([self.global_goals[gi], local[li]]).reshape(-1, 2)
+        cur = self.current_goal(robot)
+        goals = np.concatenate([self.global_goals[gi], local[li], cur]).reshape(-1, 2)
         kinds: list[CandidateKind] = ["global"] * gi.size
         kinds += ["local"] * li.size
+        kinds += ["current"] * cur.shape[0]
         return goals.astype(np.int64), kinds
 
     def search(
@@ -499,11 +556,12 @@ class PlanContext:
 
     def _price(self, robot: RobotState, ig: NDArray[np.float64], length_m: NDArray[np.float64]
                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(IG, cost) with Pd applied for the target objective; c = w_c·|s|/v_max."""
+        """(IG, cost) with Pd applied for the target objective; c = w_c·(|s|/v_i)·R_i."""
         spec, cfg = robot.spec, self.config
         if cfg.objective == "target":
             ig = ig * spec.detection_probability
-        return ig, cfg.travel_cost_weight * length_m / spec.max_speed_mps
+        rate = self.information_rate(robot)
+        return ig, cfg.travel_cost_weight * rate * length_m / spec.max_speed_mps
 
     def score(
         self,
@@ -515,7 +573,7 @@ class PlanContext:
         waypoints_xy: NDArray[np.float64],
         ledger: ClaimLedger,
     ) -> Candidate:
-        """Re-parameterise one polyline for the robot and score U = IG − w_c·|s|/v_max."""
+        """Re-parameterise one polyline for the robot and score U = IG − c (see ``_price``)."""
         cfg = self.config
         samples = reparameterize(waypoints_xy, robot.spec.max_speed_mps, cfg.sample_dt_s,
                                  cfg.horizon_s)
@@ -580,9 +638,31 @@ def plan_from_candidate(
                      c.information_gain_bits, c.cost, candidates, chosen)
 
 
-def argmax_utility(candidates: Sequence[Candidate]) -> int | None:
-    """Index of the highest utility; ties go to the first (global before local, nearer first)."""
+def argmax_utility(candidates: Sequence[Candidate], commitment_bits: float = 0.0) -> int | None:
+    """Index of the highest utility; ties go to the first (global before local, nearer first).
+
+    With ``commitment_bits`` > 0 every ``"current"`` candidate (the goal the robot follows)
+    counts ``commitment_bits`` more, and wins ties: another goal is chosen only when its U
+    beats the current goal's by more than the bonus. The bonus steers the choice only; each
+    candidate's ``utility`` stays U = IG − c.
+
+    >>> from teamsearch.planning.types import Candidate
+    >>> def cand(kind, u):
+    ...     z = np.zeros((1, 2))
+    ...     return Candidate(kind, (0, 0), z.astype(np.int64), z, z, u, 0.0, u, 0.0)
+    >>> cands = [cand("local", 10.0), cand("current", 9.0)]
+    >>> argmax_utility(cands), argmax_utility(cands, commitment_bits=1.0)
+    (0, 1)
+    """
     if not candidates:
         return None
     u = np.array([c.utility for c in candidates])
+    if commitment_bits > 0.0:
+        current = np.array([c.kind == "current" for c in candidates])
+        if current.any():
+            u = u + commitment_bits * current
+            best = float(u.max())
+            hits = np.flatnonzero(current & (u >= best))
+            if hits.size:
+                return int(hits[0])
     return int(np.argmax(u))

@@ -5,7 +5,7 @@
     for robots n = 1..N in rank order (1 = leader):
         S_n ← paths from robot n to w_g ∪ w_l          (one multi-goal Dijkstra)
         Ŝ_n ← reparameterize(S_n, speed_n, coverage_n)
-        U(s) = IG(s | S*_{1..n−1}) − w_c·|s|/v_n    for s ∈ Ŝ_n
+        U(s) = IG(s | S*_{1..n−1}) − c(s)          for s ∈ Ŝ_n
         s*_n ← argmax U;  claim the FOV union of s*_n for the robots below
 
 so a follower never gains from cells its leaders will already see, which spreads the team over
@@ -13,6 +13,15 @@ the map (the hierarchical Bayesian model of eq. 3: each robot's decision is cond
 expected observations of the robots above it). The team objective is Σ_n U(s*_n) (eq. 6).
 
 Deterministic: ties in U go to the first candidate (global before local, nearer goals first).
+
+What is the paper and what is ours: the loop above, the candidates (decomposition waypoints and
+frontier goals), the re-parameterisation, IG with the leaders' claims and U = IG − c are the
+paper's. Two additions, both in :class:`~teamsearch.planning.types.PlannerConfig`: the travel
+cost c(s) = w_c · (|s|/v_n) · R_n is priced at the robot's own maximal information rate R_n
+(so one dimensionless w_c works at every resolution and speed), and goal commitment: a robot
+that reports the goal it follows (``RobotState.goal_xy``) keeps it unless another candidate's
+U is higher by more than ``goal_hysteresis · R_n · h`` (``goal_hysteresis=0`` is the paper's
+memoryless argmax).
 """
 
 from __future__ import annotations
@@ -21,7 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from teamsearch.planning.candidates import PlanContext, argmax_utility, plan_from_candidate
+from teamsearch.planning.candidates import PlanContext, plan_from_candidate
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotPlan, RobotState, TeamPlan
 
 __all__ = ["HierarchicalPlanner"]
@@ -68,7 +77,7 @@ class HierarchicalPlanner:
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
             cands = ctx.candidates(robot, ledger)
-            best = argmax_utility(cands)
+            best = ctx.choose(robot, cands)
             plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
             if best is not None and self.coordinate:
                 ctx.claim(robot, cands[best], ledger)

@@ -486,7 +486,8 @@ def distance_field_from(
 
 
 def traversal_cost(
-    known: OccupancyMap, *, inflation_radius_m: float, unknown_cost: float = 2.0
+    known: OccupancyMap, *, inflation_radius_m: float, unknown_cost: float = 2.0,
+    frame_is_wall: bool = False,
 ) -> NDArray[np.float64]:
     """Per-cell multiplier grid for cost-aware planning on a partially known map.
 
@@ -495,7 +496,10 @@ def traversal_cost(
     radius at the cell centre would overlap the occupied square's axis-aligned face; computed with
     a Euclidean distance transform), ``c = unknown_cost`` on other unknown cells (a robot planning
     optimistically may cross them, at a price), ``c = 1`` on free cells. ``inflation_radius_m = 0``
-    blocks the occupied cells only. Unknown cells are not inflated.
+    blocks the occupied cells only. Unknown cells are not inflated. With ``frame_is_wall`` the
+    outside of the frame counts as occupied too (as for a controller that treats the frame as
+    the world's boundary): the cells within the same distance of the outside cells' centres are
+    blocked as well.
 
     Use it with ``passable = known.passable(unknown_is_free=True)``: the cells that are passable but
     of infinite cost are the inflation band that ``start_escape`` lets a robot leave.
@@ -504,6 +508,7 @@ def traversal_cost(
         known: the robots' current map.
         inflation_radius_m: robot radius (plus any safety margin), metres, ≥ 0.
         unknown_cost: multiplier of unknown cells, ≥ 1 (``inf``: unknown cells are blocked).
+        frame_is_wall: inflate from the frame's border too.
 
     Returns:
         ``(rows, cols)`` float64 grid, each value ≥ 1 or ``inf``.
@@ -516,6 +521,8 @@ def traversal_cost(
     >>> known = OccupancyMap(Frame(0.0, 0.0, 0.5, 3, 4), occ)
     >>> traversal_cost(known, inflation_radius_m=0.5).tolist()
     [[1.0, 1.0, inf, inf], [1.0, 1.0, inf, inf], [2.0, 2.0, inf, inf]]
+    >>> traversal_cost(known, inflation_radius_m=0.5, frame_is_wall=True).tolist()
+    [[inf, inf, inf, inf], [inf, 1.0, inf, inf], [inf, inf, inf, inf]]
     """
     if not math.isfinite(inflation_radius_m) or inflation_radius_m < 0:
         raise ValueError(f"inflation_radius_m must be finite and >= 0, got {inflation_radius_m}")
@@ -526,6 +533,14 @@ def traversal_cost(
     cost[known.unknown_mask] = unknown_cost
     if occupied.any():
         cost[inflated_mask(occupied, known.frame.resolution_m, inflation_radius_m)] = np.inf
+    if frame_is_wall:
+        res = known.frame.resolution_m
+        limit = inflation_radius_m + 0.5 * res
+        rows, cols = known.shape
+        # centre-to-centre distance, in cells, to the nearest cell just outside the frame
+        dr = np.minimum(np.arange(1, rows + 1), np.arange(rows, 0, -1))
+        dc = np.minimum(np.arange(1, cols + 1), np.arange(cols, 0, -1))
+        cost[(dr[:, None] * res < limit) | (dc[None, :] * res < limit)] = np.inf
     return cost
 
 

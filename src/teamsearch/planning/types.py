@@ -3,13 +3,20 @@
 Everything here is frozen; arrays are stored as read-only copies so that a plan can be kept,
 compared and visualised after the maps it came from have moved on.
 
-The utility the planners maximise (Kim, Gupta & Sentis, eq. 6) is, per robot and candidate path s,
+The utility the planners maximise (Kim, Gupta & Sentis, eq. 6) is, per robot i and candidate
+path s,
 
-    U(s) = IG(s) − w_c · |s| / v_max
+    U(s) = IG(s) − c(s),      c(s) = w_c · (|s| / v_i) · R_i,      R_i = (2·a_i · v_i / δ²) · ν
 
 with IG(s) in bits (eq. 7, see :mod:`teamsearch.planning.information`), |s| the path length in
-metres, v_max the robot's top speed in m/s and w_c (``travel_cost_weight``) in bits per second,
-so that c(s) = w_c · |s| / v_max is the travel time priced in bits.
+metres, v_i the robot's top speed (m/s), a_i its field-of-view half-width (m), δ the grid
+resolution (m/cell) and ν the largest value one cell can hold (1 bit for the ``occupancy``
+objective). R_i is the robot's own maximal information rate, bits/s: the cells its FOV sweeps
+per second when everything it sees is new. So c(s) is the travel time priced at the rate the
+robot could gather information, in the same unit as IG, and the dimensionless w_c
+(``travel_cost_weight``) is the share of that rate a goal must pay back: U is the same for the
+same world at any resolution. The paper's U = IG − c form is kept; the normalisation of c and
+the goal commitment (``goal_hysteresis``) are this project's additions.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.paths import GridPath
 
 Objective = Literal["occupancy", "target"]
-CandidateKind = Literal["global", "local"]
+CandidateKind = Literal["global", "local", "current"]
 PlanStatus = Literal["ok", "no-plan"]
 
 __all__ = [
@@ -108,16 +115,26 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class RobotState:
-    """A robot's pose at planning time: world position in metres, heading in radians."""
+    """A robot's pose at planning time: world position in metres, heading in radians.
+
+    ``goal_xy`` is the world goal (metres) the robot is following from its previous plan, or
+    None; the hierarchical planner's goal commitment (``PlannerConfig.goal_hysteresis``) keeps
+    it unless a new goal is clearly better. Leave it None when the robot is stuck or its path
+    is blocked, so that it is free to choose anew.
+    """
 
     spec: RobotSpec
     x_m: float
     y_m: float
     theta_rad: float = 0.0
+    goal_xy: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.x_m) and math.isfinite(self.y_m)):
             raise ValueError(f"robot {self.spec.name!r}: position must be finite")
+        g = self.goal_xy
+        if g is not None and not (len(g) == 2 and all(math.isfinite(v) for v in g)):
+            raise ValueError(f"robot {self.spec.name!r}: goal_xy must be two finite numbers")
 
     @property
     def name(self) -> str:
@@ -226,7 +243,23 @@ class PlannerConfig:
         horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
             sampled for IG.
         sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
-        travel_cost_weight: w_c in c(s) = w_c·|s|/v_max, bits per second of travel (≥ 0).
+        travel_cost_weight: w_c, dimensionless (≥ 0), in c(s) = w_c · (|s|/v_i) · R_i with
+            R_i = 2·a_i·v_i/δ² · ν the robot's maximal information rate, bits/s (a_i its FOV
+            half-width, m, at least δ/2; δ the resolution, m; ν = 1 bit for ``occupancy``, the
+            mean belief of the cells still holding target mass for ``target``, times Pd).
+            c(s) is thus "the information the robot could have gathered in the travel time,
+            times w_c": a goal is worth going to only if the path pays back a share w_c of
+            the best possible rate. Independent of the resolution and the robot's units; the
+            default 1.0 was tuned on the 13 m scenario, 1–3 robots
+            (``benchmarks/results/planner-quality.md``).
+        goal_hysteresis: goal commitment, dimensionless (≥ 0; 0 = the paper's memoryless
+            argmax). When a robot reports the goal it is following (``RobotState.goal_xy``), that
+            goal is scored again as a ``"current"`` candidate and a different goal is chosen
+            only if its utility beats the current one's by more than
+            ``goal_hysteresis · R_i · horizon_s`` bits (a share of the most a horizon can
+            yield), so robots stop dithering between goals of nearly equal utility. The current
+            goal is dropped once the robot is within its FOV half-width of it, and when the goal
+            is no longer reachable. Our addition, not in the paper.
         min_frontier_cells: frontier clusters smaller than this are dropped.
         frontier_tile_m: kept clusters are split by square tiles of this side, metres, so a
             long frontier offers several local goals; None: one FOV (2·half-width) of the
@@ -242,6 +275,9 @@ class PlannerConfig:
             if any fine cell is blocked, so coarse paths stay collision-free); IG is always
             evaluated on the full-resolution grid.
         search_downsample: force this coarsening factor instead (1 = exact search).
+        frame_is_wall: the outside of the frame is an obstacle the search keeps the robot's
+            inflation radius from (as the simulator's controller does: the frame is the world's
+            boundary); False lets paths run along the frame's edge.
         occlusion: clip each FOV square by line of sight through the known obstacles when
             computing IG (slower; default off, the paper's optimistic square).
         search_radius_factor: each robot's search first stops at a path cost of
@@ -260,6 +296,7 @@ class PlannerConfig:
     horizon_s: float = 10.0
     sample_dt_s: float = 1.0
     travel_cost_weight: float = 1.0
+    goal_hysteresis: float = 0.05
     min_frontier_cells: int = 3
     frontier_tile_m: float | None = None
     frontier_adjacency: int = 8
@@ -270,6 +307,7 @@ class PlannerConfig:
     max_search_cells: int = 65_536
     search_downsample: int | None = None
     search_radius_factor: float = 1.5
+    frame_is_wall: bool = True
     occlusion: bool = False
 
     def __post_init__(self) -> None:
@@ -282,9 +320,10 @@ class PlannerConfig:
                 _positive(key, getattr(self, key))
             except ValueError as e:
                 raise ValueError(f"PlannerConfig.{e}") from None
-        w = self.travel_cost_weight
-        if not (math.isfinite(w) and w >= 0):
-            raise ValueError(f"PlannerConfig.travel_cost_weight must be finite and ≥ 0, got {w!r}")
+        for key in ("travel_cost_weight", "goal_hysteresis"):
+            w = getattr(self, key)
+            if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+                raise ValueError(f"PlannerConfig.{key} must be finite and ≥ 0, got {w!r}")
         if self.frontier_adjacency not in (4, 8):
             raise ValueError(
                 f"PlannerConfig.frontier_adjacency must be 4 or 8, got {self.frontier_adjacency!r}"
@@ -328,7 +367,9 @@ class Candidate:
     """One scored candidate path of one robot.
 
     Attributes:
-        kind: ``"global"`` (cell-decomposition waypoint) or ``"local"`` (frontier goal).
+        kind: ``"global"`` (cell-decomposition waypoint), ``"local"`` (frontier goal) or
+            ``"current"`` (the goal the robot was already following, see
+            ``PlannerConfig.goal_hysteresis``).
         goal_cell: ``(row, col)`` of the goal on the view's frame.
         path_cells: ``(N, 2)`` cells of the searched path on the search grid (the view's grid,
             or its coarsening, see ``PlannerConfig.max_search_cells``); :attr:`path` wraps them.
@@ -337,7 +378,7 @@ class Candidate:
         samples_xy: ``(K, 2)`` world points every ds along the first v_max·h metres (start
             excluded), where IG is evaluated.
         information_gain_bits: IG(s), bits (``target`` objective: probability mass × Pd).
-        cost: c(s) = w_c·|s|/v_max, in the same unit as IG.
+        cost: c(s) = w_c·(|s|/v_i)·R_i, in the same unit as IG (see the module docstring).
         utility: U(s) = IG(s) − c(s).
         length_m: |s|, metres (of ``waypoints_xy``).
         sample_cells: ``(K, 2)`` view cells of the samples (FOV centres).

@@ -9,8 +9,3 @@ mode: one-time
 max_time_s: 400
 dt_s: 0.2
 replan_period_s: 2.0
-# Travel cost w_c (bits per second of travel) about half of what the leader's sweep can
-# observe, 0.5 · 2 · fov_half_width · speed / res² (bits/s): with the default 1 bit/s the
-# utility IG − c barely depends on distance and robots dither between far goals
-# (benchmarks/results/sim.md).
-planner: {travel_cost_weight: 30}
