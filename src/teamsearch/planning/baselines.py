@@ -193,17 +193,25 @@ def boustrophedon_cells(cell: DecompCell, lane_cells: int) -> NDArray[np.int64]:
     return result
 
 
-def _lane_entry(cell: DecompCell, j: int, ok: NDArray[np.bool_]) -> tuple[int, int]:
-    """The lowest cell of lane ``j`` of ``cell`` that ``ok`` allows, else the cell's waypoint
-    (else the lane's lowest cell, which the search then finds unreachable)."""
+def _lane_entry(
+    cell: DecompCell, j: int, ok: NDArray[np.bool_], reach: int
+) -> tuple[int, int]:
+    """The lowest cell of lane ``j`` of ``cell`` that ``ok`` allows; else the allowed cell
+    nearest the lane's lowest cell within ``reach`` cells (the FOV half-width: from there the
+    robot sees the lane, e.g. a strip along the frame too thin to enter); else the lane's
+    lowest cell (which the search then finds unreachable)."""
     col = int(cell.cols[j])
-    rows = np.arange(cell.row_lo[j], cell.row_hi[j] + 1)
+    lo = int(cell.row_lo[j])
+    rows = np.arange(lo, cell.row_hi[j] + 1)
     good = rows[ok[rows, col]]
     if good.size:
         return int(good[0]), col
-    if cell.waypoint is not None:
-        return cell.waypoint
-    return int(cell.row_lo[j]), col
+    r0, c0 = max(lo - reach, 0), max(col - reach, 0)
+    rr, cc = np.nonzero(ok[r0 : lo + reach + 1, c0 : col + reach + 1])
+    if rr.size:
+        k = int(np.argmin((rr + r0 - lo) ** 2 + (cc + c0 - col) ** 2))
+        return int(rr[k] + r0), int(cc[k] + c0)
+    return lo, col
 
 
 def _enterable_sweep(
@@ -250,8 +258,8 @@ class LawnmowerPlanner:
             ok = ctx.grid(ctx.inflation_m(robot)).enterable_fine
             # a sweep starts at the bottom of its first lane (see boustrophedon_cells), at the
             # first cell of that lane the robot can enter (the interval's end may lie in the
-            # inflation band of an obstacle or the frame), else at the cell's waypoint
-            entries = np.array([_lane_entry(c, min(lane // 2, c.cols.size - 1), ok)
+            # inflation band of an obstacle or the frame), else next to it
+            entries = np.array([_lane_entry(c, min(lane // 2, c.cols.size - 1), ok, h)
                                 for c in cells], dtype=np.int64).reshape(-1, 2)
             batch = ctx.geometry(robot, entries)
             order = [i for i in range(len(cells)) if i not in taken] + sorted(taken)
