@@ -80,7 +80,7 @@ def test_claims_change_the_followers_choice() -> None:
     free_choice = plan_with_claims(planner, view, b, [], rng)
     claimed_choice = plan_with_claims(planner, view, b, [ClaimedPath(leader, lead.waypoints_xy)],
                                       rng)
-    assert claimed_choice.information_gain_bits < free_choice.information_gain_bits
+    assert claimed_choice.utility < free_choice.utility  # claimed cells are worth nothing
     assert claimed_choice.goal_xy != lead.goal_xy
 
 
