@@ -162,7 +162,6 @@ def test_missing_shared_data_folder_is_a_clear_error(
     assert err.key == "world.data_map" and "missing" in err.reason and DATA_ENV in err.reason
 
 
-@pytest.mark.skipif(not DATA.is_dir(), reason="needs ../shared/data")
 def test_scenario_from_a_real_ros_map() -> None:
     spec = scenario_from_map(DATA / "rosmaps" / "lse_arena" / "lse_arena.yaml", agents=2)
     assert len(spec.agents) == 2

@@ -9,7 +9,6 @@ CI is not set; with CI=true they must run.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +25,9 @@ SHORT_RUN_S = 6.0
 
 
 def _require_data(scenario_id: str) -> None:
+    # The shared data folder is part of the test set-up (as for every real-data test): fail.
     if ENTRIES[scenario_id].requires_data and not DATA.is_dir():
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"{scenario_id} needs {DATA}, which is missing on CI")
-        pytest.skip(f"{scenario_id} needs {DATA}")
+        pytest.fail(f"{scenario_id} needs {DATA}, which is missing")
 
 
 def test_registry_has_the_papers_scenarios_and_real_maps() -> None:
