@@ -44,7 +44,7 @@ mode: one-time
 max_time_s: 300
 dt_s: 0.2
 replan_period_s: 2.0
-planner: {travel_cost_weight: 30}
+planner: {}
 """
 
 
