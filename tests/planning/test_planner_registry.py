@@ -87,6 +87,15 @@ class _StayPut:
             for r in robots))
 
 
+@pytest.fixture
+def scratch_registry(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Registrations made by a test are undone after it (other tests list every planner)."""
+    from teamsearch.planning import registry
+
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+
+
+@pytest.mark.usefixtures("scratch_registry")
 def test_user_planner_registers_through_the_protocol() -> None:
     register_planner("stay-put", _StayPut, replace=True)
     cfg = PlannerConfig(horizon_s=3.0)
