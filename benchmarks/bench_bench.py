@@ -109,7 +109,7 @@ def main() -> int:
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     w = str(args.workers)
-    lines = ["## teamsearch bench (helper: cli)", "", *machine_lines(), ""]
+    lines = ["## teamsearch bench — `benchmarks/bench_bench.py`", "", *machine_lines(), ""]
 
     # warm-up: numba compiles into its on-disk cache once; not timed
     bench("warmup", ["paper-13m-3r-v1", "--episodes", "2", "--workers", w, "--no-plots"])

@@ -263,7 +263,7 @@ def _stats(v: list[float]) -> tuple[float, float]:
 
 
 def report() -> str:
-    lines = ["## ROS 2 adapter (helper \"ros\")", "",
+    lines = ["## ROS 2 adapter", "",
              "`.venv/bin/python benchmarks/bench_ros.py` "
              f"({time.strftime('%Y-%m-%d')}; the 2 cores were shared with other engineers' jobs, "
              "so tails are inflated by contention).", "", *machine_lines(), ""]

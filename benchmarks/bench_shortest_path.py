@@ -85,7 +85,7 @@ def run(quick: bool) -> list[str]:
     import pyastar2d
 
     step = 10 if quick else 1
-    lines = ["## Shortest paths (helper shortest-path)", "", *machine_lines(), ""]
+    lines = ["## Shortest paths", "", *machine_lines(), ""]
     lines.append(f"Mode: {'quick (every 10th problem)' if quick else 'full (every problem)'}.")
     lines.append("")
     lines += [

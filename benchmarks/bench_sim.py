@@ -253,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     for item in args.planner_set:
         key, _, value = item.partition("=")
         PLANNER_SET[key] = float(value)
-    out = ["## Simulator (helper \"sim\")", "", *machine_lines(), "",
+    out = ["## Simulator", "", *machine_lines(), "",
            "Wall times are medians on a shared 2-core machine (other jobs running: see the load "
            "average); they vary by up to 2× between runs. Simulated times in (d) do not.", ""]
     for key in args.sections.split(","):
