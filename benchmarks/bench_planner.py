@@ -16,8 +16,6 @@ Run: ``.venv/bin/python benchmarks/bench_planner.py [--quick]``
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import time
 import tracemalloc
@@ -28,6 +26,7 @@ import numba
 import numpy as np
 from scipy import ndimage
 
+from _machine import machine_line
 from teamsearch.geometry import Frame
 from teamsearch.maps import load_map
 from teamsearch.maps.grid import OccupancyMap
@@ -41,22 +40,6 @@ from teamsearch.planning import (
 
 REPO = Path(__file__).resolve().parents[1]
 WAREHOUSE = REPO.parent / "shared" / "data" / "rosmaps" / "nav2_bringup" / "warehouse.yaml"
-
-
-def machine() -> str:
-    """One line naming the machine and the library versions."""
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    return (f"{platform.platform()} | {cpu} | {os.cpu_count()} cores | python "
-            f"{platform.python_version()} | numpy {np.__version__} | numba {numba.__version__}"
-            f" | load average {load}")
 
 
 def rect_world(rows: int, cols: int, n_rect: int, rng: np.random.Generator) -> np.ndarray:
@@ -162,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     rep = 5 if args.quick else 30
     rep_c = 3 if args.quick else 10
     rng = np.random.default_rng(0)
-    print(f"machine: {machine()}")
+    print(f"machine: {machine_line()}")
     print(f"threads: numba {numba.get_num_threads()} (searches are single-threaded)\n")
 
     cases = {
