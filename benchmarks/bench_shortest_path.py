@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from _machine import machine_lines
-from teamsearch.maps.movingai import load_movingai_grid
+from teamsearch.maps.movingai import load_movingai_grid, load_movingai_scenarios
 from teamsearch.planning.paths import shortest_path, shortest_paths_from
 
 REPO = Path(__file__).resolve().parents[1]
@@ -56,8 +56,8 @@ def load(scen: str) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.fl
     """Passable grid ``[y, x]``, problems ``(K, 4)`` as ``sx sy gx gy`` and optimal lengths."""
     path = DATA / scen
     grid = load_movingai_grid(path.with_suffix(""))
-    table = np.loadtxt(path, skiprows=1, usecols=(4, 5, 6, 7, 8), delimiter="\t", ndmin=2)
-    return grid, table[:, :4].astype(np.int64), table[:, 4]
+    problems = load_movingai_scenarios(path)
+    return grid, np.hstack([problems.start_xy, problems.goal_xy]), problems.optimal_length
 
 
 def octile_length_and_cuts(

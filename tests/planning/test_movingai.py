@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from teamsearch.maps.movingai import load_movingai_grid
+from teamsearch.maps.movingai import load_movingai_grid, load_movingai_scenarios
 from teamsearch.planning.paths import shortest_path, shortest_path_tree
 
 REPO = Path(__file__).resolve().parents[2]
@@ -32,11 +32,12 @@ def load_sample(scen: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ``(K,)`` optimal lengths."""
     path = DATA / scen
     grid = load_movingai_grid(path.with_suffix(""))
-    table = np.loadtxt(path, skiprows=1, usecols=(4, 5, 6, 7, 8), delimiter="\t", ndmin=2)
-    n = len(table)
+    problems = load_movingai_scenarios(path)
+    n = len(problems)
     pick = np.unique(np.concatenate([np.arange(n - 20, n), np.linspace(0, n - 21, 20)]))
-    sample = table[pick.astype(np.int64)]
-    return grid, sample[:, :4].astype(np.int64), sample[:, 4]
+    pick = pick.astype(np.int64)
+    xy = np.hstack([problems.start_xy, problems.goal_xy])
+    return grid, xy[pick], problems.optimal_length[pick]
 
 
 @pytest.mark.parametrize("scen", SCENARIOS)
