@@ -159,6 +159,14 @@ def _heap_pop(heap: NDArray[np.int64], size: int) -> int:
     return top
 
 
+@njit(cache=True)
+def _heap_grown(heap: NDArray[np.int64], size: int) -> NDArray[np.int64]:
+    """A heap of twice the capacity holding the first ``size`` rows of ``heap``."""
+    grown = np.empty((2 * heap.shape[0], 3), dtype=np.int64)
+    grown[:size] = heap[:size]
+    return grown
+
+
 @njit(cache=True, inline="always")
 def _relax(
     g: NDArray[np.float64],
@@ -257,8 +265,7 @@ def search(
 
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
-    capacity = 1024
-    heap = np.empty((capacity, 3), dtype=np.int64)
+    heap = np.empty((1024, 3), dtype=np.int64)
     size = 0
     # A* only: successors whose key equals the key just popped are minimal too, so they skip
     # the heap and go on a LIFO stack that is drained first (deepest first, like the tie-break).
@@ -313,11 +320,8 @@ def search(
                 stack[n_stack] = v
                 n_stack += 1
                 continue
-            if size == capacity:
-                capacity *= 2
-                grown = np.empty((capacity, 3), dtype=np.int64)
-                grown[:size] = heap[:size]
-                heap = grown
+            if size == heap.shape[0]:
+                heap = _heap_grown(heap, size)
             _heap_push(heap, size, key, _quantize(h), v)
             size += 1
     return n_closed
@@ -513,8 +517,8 @@ def search_jps(
     gr = goal // cols
     gc = goal % cols
     dirs = np.empty((8, 2), dtype=np.int64)
-    capacity = 256
-    heap = np.empty((capacity, 3), dtype=np.int64)
+    no_cost = np.empty(0, dtype=np.float64)
+    heap = np.empty((256, 3), dtype=np.int64)
     size = 0
     n_closed = 0
     g[start] = 0.0
@@ -547,21 +551,13 @@ def search_jps(
                 v = _jump_straight(enterable, rows, cols, ur, uc, dr, dc, goal)
             if v < 0:
                 continue
-            mv = mark[v]
-            if mv == closed:
+            gv = _relax(g, parent, mark, no_cost, False, u, v,
+                        _octile(v // cols - ur, v % cols - uc), gen)
+            if gv < 0:
                 continue
-            gv = g[u] + _octile(v // cols - ur, v % cols - uc)
-            if mv == open_ and gv >= g[v]:
-                continue
-            g[v] = gv
-            parent[v] = u
-            mark[v] = open_
             h = _octile(v // cols - gr, v % cols - gc)
-            if size == capacity:
-                capacity *= 2
-                grown = np.empty((capacity, 3), dtype=np.int64)
-                grown[:size] = heap[:size]
-                heap = grown
+            if size == heap.shape[0]:
+                heap = _heap_grown(heap, size)
             _heap_push(heap, size, _quantize(gv + h), _quantize(h), v)
             size += 1
     return n_closed
