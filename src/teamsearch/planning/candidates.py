@@ -32,7 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numba as nb
 import numpy as np
@@ -159,20 +159,26 @@ class PathBatch:
 
     def path_cells_of(self, k: int) -> NDArray[np.int64]:
         """The search-grid cells of path k."""
-        out: NDArray[np.int64] = self.path_cells[self.path_offsets[k] : self.path_offsets[k + 1]]
-        return out
+        return _ragged_part(self.path_cells, self.path_offsets, k)
 
     def waypoints(self, k: int) -> NDArray[np.float64]:
         """World polyline to goal k, starting at the robot."""
-        out: NDArray[np.float64] = self.waypoints_xy[
-            self.waypoint_offsets[k] : self.waypoint_offsets[k + 1]]
-        return out
+        return _ragged_part(self.waypoints_xy, self.waypoint_offsets, k)
 
     def samples(self, k: int) -> NDArray[np.float64]:
         """IG samples of path k."""
-        out: NDArray[np.float64] = self.samples_xy[
-            self.sample_offsets[k] : self.sample_offsets[k + 1]]
-        return out
+        return _ragged_part(self.samples_xy, self.sample_offsets, k)
+
+
+_Scalar = TypeVar("_Scalar", bound=np.generic)
+
+
+def _ragged_part(
+    data: NDArray[_Scalar], offsets: NDArray[np.int64], k: int
+) -> NDArray[_Scalar]:
+    """Part k of a ragged array stored flat: ``data[offsets[k]:offsets[k + 1]]`` (a view)."""
+    out: NDArray[_Scalar] = data[offsets[k] : offsets[k + 1]]
+    return out
 
 
 @nb.njit(cache=True)
