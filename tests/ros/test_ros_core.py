@@ -144,7 +144,7 @@ def test_events_liveness_and_replan_reasons() -> None:
     assert core.on_pose("robot1", Pose2D(1.0, 1.0, 0.0, 0.0), now_s=0.0)
     assert core.on_pose("robot2", Pose2D(2.0, 1.0, 0.0, 0.0), now_s=0.0)
     core.sense(0.0)
-    assert core.replan_reasons(0.0) == ("first-plan",)
+    assert core.replan_reasons(0.0) == ("start",)
     team = core.plan_team(0.0)
     assert [p.robot for p in team.plans] == ["robot1", "robot2"]
     assert core.replan_reasons(0.1) == ()
@@ -153,7 +153,7 @@ def test_events_liveness_and_replan_reasons() -> None:
     assert goal is not None
     core.on_pose("robot1", Pose2D(goal[0], goal[1], 0.0, 0.0), now_s=0.5)
     core.on_pose("robot2", Pose2D(2.0, 1.0, 0.0, 0.0), now_s=0.5)
-    assert "goal-reached:robot1" in core.replan_reasons(0.5)
+    assert "robot1:arrived" in core.replan_reasons(0.5)
     _, lost = core.update_liveness(1.2)
     assert lost == []
     core.on_pose("robot1", Pose2D(1.0, 1.0, 0.0, 0.0), now_s=1.2)
@@ -170,13 +170,14 @@ def test_path_blocked_event() -> None:
     core = _core()
     core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
     core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+    core.sense(0.0)
     core.mark_planned(0.0)
     core.set_goal("robot1", np.array([[0.5, 0.5], [2.5, 0.5], [5.5, 0.5]]))
     assert core.replan_reasons(0.1) == ()
     blocked = np.zeros(frame.shape, np.int8)
     blocked[0, 5] = 100
     core.on_map(OccupancyMap(frame, blocked))
-    assert core.replan_reasons(0.2) == ("path-blocked:robot1",)
+    assert core.replan_reasons(0.6) == ("robot1:blocked",)
 
 
 def test_growing_map_keeps_what_was_seen() -> None:

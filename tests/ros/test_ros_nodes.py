@@ -156,7 +156,7 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
     assert in_process.time_to_find_s is not None
     assert summary["time_to_find_s"] <= 2.0 * max(in_process.time_to_find_s, typical_s)
     assert all(n > 0 for n in summary["paths_received"].values())
-    assert plans and plans[0]["reasons"] == ["first-plan"]
+    assert plans and plans[0]["reasons"] == ["start"]
     assert set(plans[0]["plans"]) == {"robot1", "robot2", "robot3"}
     assert res["procs"]["serve"]["rc"] == 0  # still alive until the harness stopped it
 
@@ -177,7 +177,7 @@ def test_killing_the_server_does_not_stop_the_sim_and_a_new_server_takes_over(
     assert summary["found"], summary  # the sim kept going, the new server finished the job
     plans2 = [e for e in _json_lines(res["procs"]["serve2"]["stdout"]) if e.get("event") == "plan"]
     # the newcomer gets the latched map and the live poses, and plans the whole team
-    assert plans2 and plans2[0]["reasons"] == ["first-plan"] and plans2[0]["t_s"] > 6.0
+    assert plans2 and plans2[0]["reasons"] == ["start"] and plans2[0]["t_s"] > 6.0
     assert set(plans2[0]["plans"]) == {"robot1", "robot2", "robot3"}
     assert res["procs"]["serve2"]["rc"] == 0
 

@@ -6,6 +6,11 @@ Correction (eq. 2), all agents at once, their observations independent given ``x
     b(x) ∝ b⁻(x) Π_i P(z_i | x),
     P(z_i = detect | x) = Pd_i if x ∈ FOV_i else Pfa_i,   P(no detect | x) = the complement.
 
+A detector that reports WHERE it saw the target (``SensorSpec.detection_sigma_m``) adds a
+Gaussian around the reported point ``z`` to the in-view term:
+``P(z | x ∈ FOV) = Pd · φ_σ(z − x) · δ² + (1 − Pd) · Pfa / n``, ``P(z | x ∉ FOV) = Pfa / n``,
+so the belief peaks at ``z`` and repeated detections sharpen it.
+
 A robot that saw nothing thus lowers the belief inside its view (negative information).
 """
 
@@ -261,17 +266,16 @@ class TargetBelief:
         restrict: NDArray[np.int32] | None = None
         n_restrict = 0
         for obs in observations:
-            pd = obs.spec.detection_probability
-            pfa = obs.spec.false_alarm_probability
-            inside, outside = (pd, pfa) if obs.detected else (1.0 - pd, 1.0 - pfa)
             cells = obs.cells
             if cells.shape[0] and not np.all(self._frame.contains_cell(cells)):
                 raise OutOfBoundsError(f"observation of {obs.agent!r} has cells off the grid")
             rows, cols = cells[:, 0], cells[:, 1]
-            if outside > 0.0 and inside <= _MAX_RATIO * outside:
+            inside, outside = self._likelihood(obs)
+            peak_in = float(np.max(inside, initial=0.0))
+            if outside > 0.0 and peak_in <= _MAX_RATIO * outside:
                 log_common += math.log(outside)
                 # Fancy-index *= applies once per distinct cell, as the likelihood must.
-                post[rows, cols] *= inside / outside
+                post[rows, cols] *= np.asarray(inside) / outside
                 if cells.shape[0]:
                     peak = float(post[rows, cols].max())
                     if peak > _MAX_RATIO:  # keep many strong detections from overflowing
@@ -279,9 +283,9 @@ class TargetBelief:
                         log_common += math.log(peak)
             elif outside > 0.0:
                 # Nearly certain (e.g. Pfa ≈ 0): scale the outside down instead of the view up.
-                log_common += math.log(inside)
-                saved = post[rows, cols]
-                post *= outside / inside
+                log_common += math.log(peak_in)
+                saved = post[rows, cols] * (np.asarray(inside) / peak_in)
+                post *= outside / peak_in
                 post[rows, cols] = saved
             else:
                 # Nothing outside this view can explain z_i: keep only its cells.
@@ -296,6 +300,38 @@ class TargetBelief:
         evidence = total * math.exp(log_common)
         reset = self._set_normalised(post, allowed)
         return CorrectionResult(evidence=evidence, reset=reset)
+
+    def _likelihood(self, obs: Observation) -> tuple[float | NDArray[np.float64], float]:
+        """``(P(z | x) on the observed cells, P(z | x) outside the view)`` for one observation.
+
+        Without a reported position (or with ``spec.detection_sigma_m = None``): ``(Pd, Pfa)``
+        for a detection, ``(1 − Pd, 1 − Pfa)`` otherwise. A detection reported at ``z`` by a
+        detector with position noise σ, over a view ``V`` of ``n`` cells of area ``δ²``::
+
+            P(z | x ∈ V) = Pd · φ_σ(z − x) · δ² + (1 − Pd) · Pfa / n
+            P(z | x ∉ V) = Pfa / n
+
+        (a true detection reports ``x`` plus Gaussian noise; a false alarm reports a uniformly
+        chosen cell of the view). A report farther than 3σ from every cell of the view cannot
+        come from a target in it: it is weighed as a false alarm, i.e. as a look that saw
+        nothing (``1 − Pd`` in view, 1 outside).
+        """
+        spec = obs.spec
+        pd, pfa = spec.detection_probability, spec.false_alarm_probability
+        sigma = spec.detection_sigma_m
+        if not obs.detected:
+            return 1.0 - pd, 1.0 - pfa
+        if sigma is None or obs.detection_xy is None or obs.cells.shape[0] == 0:
+            return pd, pfa
+        centres = self._frame.cell_to_world(obs.cells)
+        d2 = ((centres[:, 0] - obs.detection_xy[0]) ** 2
+              + (centres[:, 1] - obs.detection_xy[1]) ** 2)
+        if float(d2.min()) > (3.0 * sigma) ** 2:
+            return 1.0 - pd, 1.0
+        n = obs.cells.shape[0]
+        area = self._frame.resolution_m ** 2
+        phi = np.exp(-0.5 * d2 / sigma**2) * (area / (2.0 * math.pi * sigma**2))
+        return pd * phi + (1.0 - pd) * pfa / n, pfa / n
 
     def _set_normalised(self, p: NDArray[np.float64], allowed: NDArray[np.bool_]) -> bool:
         total = float(p.sum())

@@ -159,6 +159,8 @@ class PlanningView:
             ``occupancy`` objective, eq. 7).
         target_probability: target belief p(x) per cell (sums to ≤ 1), or None; the value of
             the ``target`` objective.
+        unsearched: cells the team still has to look at (bool), or None for the known map's
+            unknown cells (a map built by sensing, where "known" and "searched" coincide).
 
     >>> f = Frame(0.0, 0.0, 1.0, 2, 2)
     >>> v = PlanningView.from_arrays(f, np.array([[0, -1], [0, 100]]))
@@ -170,8 +172,14 @@ class PlanningView:
     known: OccupancyMap
     entropy_bits: NDArray[np.float64]
     target_probability: NDArray[np.float64] | None = None
+    unsearched: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
+        if self.unsearched is not None:
+            us = _frozen_array(self.unsearched, np.bool_)
+            if us.shape != self.frame.shape:
+                raise ValueError(f"unsearched shape {us.shape} != frame shape {self.frame.shape}")
+            object.__setattr__(self, "unsearched", us)
         if self.known.frame != self.frame:
             raise ValueError("PlanningView: known.frame differs from frame")
         ent = _frozen_array(self.entropy_bits, np.float64)

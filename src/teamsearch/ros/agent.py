@@ -281,6 +281,10 @@ class SearchAgent:
         reasons = self._pending + reasons
         if not reasons:
             return
+        if self._last_plan_s is not None and (
+            t - self._last_plan_s < self.params.min_replan_interval_s
+        ):
+            return  # at most one plan per min_replan_interval_s, whatever the events
         if self.position > 1:
             newest = max((p.plan_cycle_s for p in higher), default=-1.0)
             waiting = [p.name for p in higher if not self._fresh(p, t) or p.plan_cycle_s < newest]
@@ -324,6 +328,7 @@ class SearchAgent:
             self.intake.drops.drop("planner", f"no plan this cycle: {err}")
             self._emit(event="plan-failed", t_s=t_s, reasons=reasons, error=str(err))
             return
+        plan = self.core.check_plan(plan, view)
         plan_ms = 1e3 * (time.perf_counter() - wall0)
         self.core.set_goal(self.name, plan.waypoints_xy)
         self.core.mark_planned(t_s)

@@ -1,21 +1,27 @@
-"""The search state a ROS node keeps, without ROS: maps, belief, robots, replan events.
+"""The search state a ROS node keeps, without ROS: a :class:`SearchSession` fed by messages.
 
 :class:`SearchCore` is what the search server and each decentralised agent hold. The node
 feeds it validated messages (``on_map``, ``on_pose``, ``on_detection``) and, on its timer,
-calls :meth:`SearchCore.sense` (fold every live robot's field of view into the entropy map and
-the target belief) and :meth:`SearchCore.replan_reasons` (the simulator's replanning events:
-first plan, period elapsed, goal reached, path blocked, a robot joined or was lost).
+calls :meth:`SearchCore.sense` (fold every live robot's field of view into the session) and
+:meth:`SearchCore.replan_reasons`. The search itself — map and searched layers, target belief,
+replanning events and their rate limit, plan checking and goal commitment — is the
+:class:`~teamsearch.session.SearchSession` the simulator runs too; this module only turns
+messages into its inputs.
 
-The received map plays the role of the true map for ray casting: a robot at ``(x, y)`` sees
-the cells :func:`~teamsearch.sensing.visible_cells` returns on the map's occupied cells. With
-``unknown_is_seen = false`` only cells the received map knows are marked (a cell the map has
-never seen cannot have been looked at); the entropy map is then a sub-map of the received
-map, exactly the fused map when the map comes from ``teamsearch ros sim``.
+**Two layers.** The received map (map_server, slam_toolbox, or ``teamsearch ros sim``) is the
+session's map layer: the planner plans on its walls. What the team has *searched* is kept
+apart: a robot at ``(x, y)`` looks at the cells :func:`~teamsearch.sensing.visible_cells`
+returns on the map's occupied cells (rays stop at walls). With ``unknown_is_seen = false``
+cells the map does not know are not marked searched by a look (a cell the map has never seen
+cannot have been looked at). On a fully known map the team thus sweeps the free space it has
+not looked at; on a map that only holds what the robots have seen, map and searched layers
+coincide.
 
-The target belief follows the paper's recursion, eq. (1)–(2):
-``b⁻(x) = Σ_x' T(x|x') b(x')`` over ``dt`` with the configured motion model, then
-``b(x) ∝ b⁻(x) Π_i P(z_i|x)`` with ``P(detect|x) = Pd`` inside robot i's view and ``Pfa``
-elsewhere.
+**Detections.** A ``PointStamped`` detection is a measurement at its reported point: the
+belief is weighed with ``Pd · φ_σ(z − x)`` in the robot's view (σ = the robot's
+``detection_sigma_m``) plus the false-alarm term (:meth:`~teamsearch.belief.TargetBelief.update`),
+so it peaks where the target was seen; a report far outside the robot's view is weighed as a
+false alarm.
 
 This module imports no rclpy, so it is tested directly.
 """
@@ -47,6 +53,7 @@ from teamsearch.planning.types import (
 from teamsearch.ros.messages import Detection, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
+from teamsearch.session import SearchSession, SessionConfig, TargetEstimate
 
 
 def robot_spec(robot: RobotParams) -> RobotSpec:
@@ -69,6 +76,18 @@ def sensor_spec(robot: RobotParams) -> SensorSpec:
         robot.effective_range_m,
         detection_probability=robot.detection_probability,
         false_alarm_probability=robot.false_alarm_probability,
+        detection_sigma_m=robot.detection_sigma_m,
+    )
+
+
+def session_config(params: RosParams) -> SessionConfig:
+    """The :class:`SessionConfig` of the node parameters."""
+    return SessionConfig(
+        replan_period_s=params.replan_period_s,
+        min_replan_interval_s=params.min_replan_interval_s,
+        decay_half_life_s=params.belief.decay_half_life_s,
+        found_radius_m=params.found_radius_m,
+        found_probability=params.found_probability,
     )
 
 
@@ -109,21 +128,20 @@ class RobotStatus:
 
 
 class _Track:
-    """Mutable per-robot state inside the core."""
+    """Mutable per-robot message state inside the core."""
 
     def __init__(self, params: RobotParams) -> None:
         self.params = params
         self.pose: Pose2D | None = None
         self.last_pose_s: float | None = None
         self.live = False
-        self.waypoints_xy: NDArray[np.float64] = np.zeros((0, 2))
         self.progress_anchor: tuple[float, float, float] | None = None  # (t, x, y)
-        self.goal_xy: tuple[float, float] | None = None
+        self.arrived_goal: tuple[float, float] | None = None
         self.detection: Detection | None = None
 
 
 class SearchCore:
-    """The entropy map, target belief and robot tracks of one search node.
+    """Messages in, a :class:`SearchSession` inside: one search node's state.
 
     Args:
         params: the validated node parameters.
@@ -138,14 +156,9 @@ class SearchCore:
         self._motion = motion_model(params.belief)
         self._tracks = {r.name: _Track(r) for r in params.ranked()}
         self._map: OccupancyMap | None = None
-        self._blocked_for: OccupancyMap | None = None
-        self._blocked_cache: NDArray[np.bool_] = np.zeros((0, 0), dtype=bool)
-        self._grid: OccupancyGridMap | None = None
-        self._belief: TargetBelief | None = None
+        self._session: SearchSession | None = None
         self._last_sense_s: float | None = None
-        self._last_plan_s: float | None = None
         self._team_changed = False
-        self._map_frame_changed = False
         self.detections: list[Detection] = []
 
     # ------------------------------------------------------------------ inputs
@@ -156,7 +169,7 @@ class SearchCore:
 
     @property
     def frame(self) -> Frame | None:
-        """The frame of the received map (and of every grid of the core)."""
+        """The frame of the received map (and of every layer of the session)."""
         return None if self._map is None else self._map.frame
 
     @property
@@ -165,66 +178,41 @@ class SearchCore:
         return self._map
 
     @property
+    def session(self) -> SearchSession | None:
+        """The search session (created with the first map)."""
+        return self._session
+
+    @property
     def grid_map(self) -> OccupancyGridMap | None:
-        """The entropy (log-odds) map of what the robots' fields of view have covered."""
-        return self._grid
+        """The log-odds map of what the robots' fields of view have covered."""
+        return None if self._session is None else self._session.grid_map
 
     @property
     def belief(self) -> TargetBelief | None:
         """The target belief."""
-        return self._belief
+        return None if self._session is None else self._session.belief
+
+    def searched(self) -> NDArray[np.float64] | None:
+        """The searched layer ``s(x)`` (probability a target there would have been seen)."""
+        return None if self._session is None else self._session.searched.probability
+
+    def estimate(self) -> TargetEstimate | None:
+        """Mean, covariance and concentration of the belief."""
+        return None if self._session is None else self._session.estimate()
 
     def on_map(self, occupancy_map: OccupancyMap) -> bool:
-        """Take a new received map; returns True when its frame differs from the previous one.
-
-        On a new frame (a SLAM map that grew) the entropy map and belief are carried over to
-        it: cells seen before stay seen, belief values are resampled at the new cell centres
-        (cells new to the map get the mean of the old belief) and renormalised.
-        """
+        """Take a new received map; returns True when its frame differs from the previous one
+        (a SLAM map that grew: every layer is carried over to the new frame)."""
         old = self._map
         self._map = occupancy_map
-        if old is not None and old.frame == occupancy_map.frame:
-            return False
-        self._reframe(occupancy_map.frame)
-        self._map_frame_changed = old is not None
-        return True
-
-    def _reframe(self, frame: Frame) -> None:
-        grid = OccupancyGridMap(frame)
-        blocked = self._blocked()
-        if self._grid is None or self._belief is None:
-            self._grid = grid
-            self._belief = TargetBelief.uniform(frame, ~blocked)
-            return
-        old_frame = self._grid.frame
-        centres = np.stack([a.ravel() for a in frame.cell_centers()], axis=1)
-        old_cells, inside = old_frame.world_to_cell_masked(centres)
-        seen = self._grid.seen_mask()
-        occ = self._grid.occupied_mask()
-        rr, cc = old_cells[:, 0], old_cells[:, 1]
-        keep = inside.copy()
-        keep[inside] = seen[rr[inside], cc[inside]]
-        new_cells = np.argwhere(np.ones(frame.shape, dtype=bool))[keep]
-        grid.update(new_cells, occ[rr[keep], cc[keep]])
-        old_p = self._belief.probabilities
-        p = np.full(frame.size, float(old_p.mean()))
-        p[inside] = old_p[rr[inside], cc[inside]]
-        p = p.reshape(frame.shape)
-        p[blocked] = 0.0
-        self._grid = grid
-        self._belief = (
-            TargetBelief(frame, p / p.sum())
-            if p.sum() > 0
-            else TargetBelief.uniform(frame, ~blocked)
-        )
-
-    def _blocked(self) -> NDArray[np.bool_]:
-        # Cached per received map: the event checks run every tick of the node.
-        assert self._map is not None
-        if self._blocked_for is not self._map:
-            self._blocked_cache = np.asarray(self._map.occupied_mask, dtype=bool)
-            self._blocked_for = self._map
-        return self._blocked_cache
+        if self._session is None:
+            self._session = SearchSession(
+                occupancy_map.frame, [robot_spec(r) for r in self.params.ranked()],
+                self.planner, self.rng, motion=self._motion, config=session_config(self.params),
+                known_map=occupancy_map)
+            return True
+        reframed = self._session.set_map(occupancy_map)
+        return reframed and old is not None
 
     def on_pose(self, robot: str, pose: Pose2D, now_s: float) -> bool:
         """Record a robot's pose (received at node time ``now_s``); True if it (re)joined."""
@@ -249,13 +237,8 @@ class SearchCore:
 
     def set_goal(self, robot: str, waypoints_xy: NDArray[np.float64]) -> None:
         """Record the path a robot now follows (for goal-reached / path-blocked events)."""
-        track = self._tracks[robot]
-        track.waypoints_xy = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2)
-        track.goal_xy = (
-            (float(track.waypoints_xy[-1, 0]), float(track.waypoints_xy[-1, 1]))
-            if len(track.waypoints_xy)
-            else None
-        )
+        if self._session is not None:
+            self._session.set_path(robot, waypoints_xy)
 
     # ------------------------------------------------------------------ liveness
     def update_liveness(self, now_s: float) -> tuple[list[str], list[str]]:
@@ -283,26 +266,32 @@ class SearchCore:
     def status(self, robot: str) -> RobotStatus:
         """A snapshot of one robot's track."""
         t = self._tracks[robot]
-        return RobotStatus(robot, t.live, t.pose, t.last_pose_s, t.goal_xy)
+        goal = None if self._session is None else self._session.goal_of(robot)
+        return RobotStatus(robot, t.live, t.pose, t.last_pose_s, goal)
 
     def robot_state(self, robot: str) -> RobotState:
-        """The planner's :class:`RobotState` of a robot with a pose."""
+        """The planner's :class:`RobotState` of a robot with a pose (with its current goal)."""
         t = self._tracks[robot]
         if t.pose is None:
             raise KeyError(f"no pose of {robot!r} yet")
-        return RobotState(robot_spec(t.params), t.pose.x_m, t.pose.y_m, t.pose.theta_rad)
+        goal = None if self._session is None else self._session.goal_of(robot)
+        return RobotState(robot_spec(t.params), t.pose.x_m, t.pose.y_m, t.pose.theta_rad, goal)
+
+    def _poses(self) -> dict[str, tuple[float, float, float]]:
+        return {r.name: (p.x_m, p.y_m, p.theta_rad) for r in self.live_robots()
+                if (p := self._tracks[r.name].pose) is not None}
 
     # ------------------------------------------------------------------ sensing
     def sense(self, now_s: float) -> int:
-        """Fold each live robot's view into the entropy map and the belief; returns #views.
+        """Fold each live robot's view into the session; returns the number of views.
 
         Robots outside the map are skipped (their view is empty). The belief is predicted over
         the time since the last call, then corrected with all views at once (eq. 2).
         """
-        if self._map is None or self._grid is None or self._belief is None:
+        if self._map is None or self._session is None:
             return 0
         frame = self._map.frame
-        blocked = self._blocked()
+        blocked = self._session.obstacles
         unknown = self._map.unknown_mask
         observations: list[Observation] = []
         for track in self._tracks.values():
@@ -311,105 +300,95 @@ class SearchCore:
             p = track.pose
             try:
                 cells, occ = visible_cells(
-                    blocked,
-                    frame,
-                    p.x_m,
-                    p.y_m,
-                    track.params.fov_half_width_m,
-                    track.params.effective_range_m,
+                    blocked, frame, p.x_m, p.y_m,
+                    track.params.fov_half_width_m, track.params.effective_range_m,
                 )
             except OutOfBoundsError:
                 continue
             if not self.params.unknown_is_seen and len(cells):
                 keep = ~unknown[cells[:, 0], cells[:, 1]]
                 cells, occ = cells[keep], occ[keep]
-            self._grid.update(cells, occ)
             det = track.detection
             track.detection = None
             observations.append(
                 Observation(
-                    agent=track.params.name,
-                    x_m=p.x_m,
-                    y_m=p.y_m,
-                    spec=sensor_spec(track.params),
-                    cells=cells,
-                    occupied=occ,
+                    agent=track.params.name, x_m=p.x_m, y_m=p.y_m,
+                    spec=sensor_spec(track.params), cells=cells, occupied=occ,
                     detected=det is not None,
                     detection_xy=None if det is None else (det.x_m, det.y_m),
                 )
             )
         dt = 0.0 if self._last_sense_s is None else max(0.0, now_s - self._last_sense_s)
         self._last_sense_s = now_s
-        if dt > 0:
-            self._belief.predict(dt, self._motion, blocked)
-        if observations:
-            self._belief.update(observations, blocked)
-        if self.params.belief.decay_half_life_s is not None and dt > 0:
-            self._grid.decay(dt, self.params.belief.decay_half_life_s)
+        if observations or dt > 0:
+            fused = self._session.integrate(observations, dt)
+            if fused.found_now:
+                self._session.mark_found(now_s)
         return len(observations)
 
     # ------------------------------------------------------------------ planning
     def planning_view(self) -> PlanningView:
-        """The planner's frozen input from the entropy map and the belief."""
-        if self._grid is None:
+        """The planner's frozen input (map layer, searched layer, belief)."""
+        if self._session is None:
             raise RuntimeError("no map yet")
-        return PlanningView.from_maps(self._grid, self._belief)
+        return self._session.planning_view()
 
     def replan_reasons(self, now_s: float) -> tuple[str, ...]:
-        """Why the team should replan now (empty: no need), the simulator's events.
+        """Why the team should replan now (empty: no need), the session's events.
 
-        ``first-plan`` (a map and a pose, never planned), ``period`` (``replan_period_s``
-        elapsed), ``goal-reached:<robot>`` (within ``goal_tolerance_m`` of its goal),
-        ``path-blocked:<robot>`` (the rest of its path crosses an occupied cell of the received
-        map), ``stuck:<robot>`` (it has a goal but moved less than ``stuck_distance_m`` in
+        ``start`` (a map, a pose and a sensing step, never planned), ``period``,
+        ``<robot>:arrived`` (within ``goal_tolerance_m`` of its goal, once per goal),
+        ``<robot>:blocked`` (the rest of its path passes an obstacle unknown when it was
+        planned), ``<robot>:stuck`` (it has a goal but moved less than ``stuck_distance_m`` in
         ``stuck_timeout_s`` since its last plan), ``team-changed`` (a robot joined or was
-        lost), ``map-reframed``.
+        lost), ``map-reframed``; never more often than ``min_replan_interval_s``.
         """
-        if self._map is None or not self.live_robots():
+        session = self._session
+        if self._map is None or session is None or not self.live_robots():
             return ()
-        if self._last_plan_s is None:
-            return ("first-plan",)
-        reasons: list[str] = []
-        if now_s - self._last_plan_s >= self.params.replan_period_s:
-            reasons.append("period")
-        if self._team_changed:
-            reasons.append("team-changed")
-        if self._map_frame_changed:
-            reasons.append("map-reframed")
-        blocked = self._blocked()
-        frame = self._map.frame
+        if self._team_changed and session.last_plan_s is not None:
+            session.request_replan("team-changed")
+            self._team_changed = False
+        last = session.last_plan_s
         for track in self._tracks.values():
-            if not track.live or track.pose is None or track.goal_xy is None:
+            goal = session.goal_of(track.params.name)
+            if not track.live or track.pose is None or goal is None or last is None:
                 continue
-            p = track.pose
-            if math.hypot(p.x_m - track.goal_xy[0], p.y_m - track.goal_xy[1]) <= (
-                self.params.goal_tolerance_m
-            ):
-                reasons.append(f"goal-reached:{track.params.name}")
-                continue
-            if path_blocked(track.waypoints_xy, (p.x_m, p.y_m), blocked, frame):
-                reasons.append(f"path-blocked:{track.params.name}")
+            p, name = track.pose, track.params.name
+            if math.hypot(p.x_m - goal[0], p.y_m - goal[1]) <= self.params.goal_tolerance_m:
+                if track.arrived_goal != goal:
+                    track.arrived_goal = goal
+                    session.request_replan(f"{name}:arrived")
                 continue
             anchor = track.progress_anchor
-            since = max(anchor[0] if anchor else now_s, self._last_plan_s)
+            since = max(anchor[0] if anchor else now_s, last)
             if now_s - since >= self.params.stuck_timeout_s:
-                reasons.append(f"stuck:{track.params.name}")
-        return tuple(reasons)
+                session.request_replan(f"{name}:stuck")
+        xy = {n: (x, y) for n, (x, y, _) in self._poses().items()}
+        return session.replan_reasons(now_s, xy)
 
     def mark_planned(self, now_s: float) -> None:
-        """Reset the replanning events after a plan at ``now_s``."""
-        self._last_plan_s = now_s
+        """Record a planning cycle at ``now_s`` (also a failed one: its events are spent)."""
+        if self._session is not None:
+            self._session.mark_planned(now_s)
         self._team_changed = False
-        self._map_frame_changed = False
 
-    def plan_team(self, now_s: float) -> TeamPlan:
-        """Plan every live robot (centralised mode) and record their new goals."""
-        robots = [self.robot_state(r.name) for r in self.live_robots()]
-        team = self.planner.plan(self.planning_view(), robots, self.rng)
-        for plan in team.plans:
-            self.set_goal(plan.robot, plan.waypoints_xy)
-        self.mark_planned(now_s)
-        return team
+    def plan_team(self, now_s: float, reasons: Sequence[str] = ("external",)) -> TeamPlan:
+        """Plan every live robot (centralised mode) and record their new paths."""
+        if self._session is None:
+            raise RuntimeError("no map yet")
+        self._team_changed = False
+        return self._session.plan(now_s, self._poses(), reasons)
+
+    def check_plan(self, plan: RobotPlan, view: PlanningView) -> RobotPlan:
+        """``plan``, or ``no-plan`` if its dense path crosses a known wall of the view's map."""
+        if self._session is None:
+            raise RuntimeError("no map yet")
+        return self._session.checked(plan, view.known)
+
+    def plans_of(self, robot: str) -> int:
+        """How many team plans have included the robot."""
+        return 0 if self._session is None else self._session.plans_of(robot)
 
 
 @dataclass(frozen=True)
@@ -506,40 +485,6 @@ def warm_up(planner: Planner, robots: Sequence[RobotParams]) -> None:
         ],
         occ == 100,
     )
-
-
-def path_blocked(
-    waypoints_xy: NDArray[np.float64],
-    robot_xy: tuple[float, float],
-    blocked: NDArray[np.bool_],
-    frame: Frame,
-) -> bool:
-    """Whether the rest of a path, from the robot on, crosses a blocked cell.
-
-    The rest is the robot's position followed by the waypoints after the one nearest to it,
-    sampled every quarter cell along each segment; the robot's own cell does not count (it may
-    stand next to a wall just discovered).
-
-    >>> f = Frame(0, 0, 1.0, 1, 4); b = np.array([[False, False, True, False]])
-    >>> path_blocked(np.array([[0.5, 0.5], [3.5, 0.5]]), (0.5, 0.5), b, f)  # crosses (0, 2)
-    True
-    >>> path_blocked(np.array([[2.5, 0.5], [3.5, 0.5]]), (3.4, 0.5), b, f)
-    False
-    """
-    from teamsearch.planning.reparam import densify
-
-    if len(waypoints_xy) == 0:
-        return False
-    d = np.hypot(waypoints_xy[:, 0] - robot_xy[0], waypoints_xy[:, 1] - robot_xy[1])
-    rest = waypoints_xy[int(np.argmin(d)) + 1 :]
-    if len(rest) == 0:
-        return False
-    pts = densify(np.vstack([[robot_xy], rest]), 0.25 * frame.resolution_m)
-    cells, inside = frame.world_to_cell_masked(pts)
-    own = frame.world_to_cell_unchecked([robot_xy])[0]
-    keep = inside & ~((cells[:, 0] == own[0]) & (cells[:, 1] == own[1]))
-    cells = cells[keep]
-    return bool(np.any(blocked[cells[:, 0], cells[:, 1]]))
 
 
 def plans_summary(plans: Sequence[RobotPlan]) -> dict[str, dict[str, object]]:

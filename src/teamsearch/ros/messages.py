@@ -326,6 +326,32 @@ def pose_stamped_msg(
     return msg
 
 
+def pose_with_covariance_msg(
+    x_m: float, y_m: float, covariance_xy: ArrayLike, *, frame_id: str, t_s: float
+) -> PoseWithCovarianceStamped:
+    """A ``geometry_msgs/PoseWithCovarianceStamped`` at ``(x, y)`` (identity orientation)
+    with the ``(2, 2)`` position covariance in the x/y block of the 6×6 row-major matrix
+    (z, roll, pitch and yaw are unknown: a large variance on their diagonal).
+
+    >>> m = pose_with_covariance_msg(1.0, 2.0, [[0.5, 0.1], [0.1, 0.2]], frame_id="map",
+    ...                              t_s=0.0)
+    >>> [round(float(v), 3) for v in (m.pose.covariance[0], m.pose.covariance[1],
+    ...                        m.pose.covariance[6], m.pose.covariance[7])]
+    [0.5, 0.1, 0.1, 0.2]
+    """
+    cov = np.asarray(covariance_xy, dtype=np.float64).reshape(2, 2)
+    full = np.zeros((6, 6))
+    full[:2, :2] = cov
+    full[2, 2] = full[3, 3] = full[4, 4] = full[5, 5] = 1e6
+    msg = PoseWithCovarianceStamped()
+    msg.header = make_header(frame_id, t_s)
+    msg.pose.pose.position.x = float(x_m)
+    msg.pose.pose.position.y = float(y_m)
+    msg.pose.pose.orientation = _quaternion_msg(0.0)
+    msg.pose.covariance = [float(v) for v in full.ravel()]
+    return msg
+
+
 def odometry_msg(
     x_m: float,
     y_m: float,

@@ -78,6 +78,8 @@ class RobotParams(_Strict):
         radius_m: footprint radius, for obstacle inflation (m).
         detection_probability: P(detect | target in view).
         false_alarm_probability: P(detect | target not in view).
+        detection_sigma_m: standard deviation of the position its detector reports (m): a
+            detection is weighed with a Gaussian of this width around the reported point.
         pose_type: ``PoseStamped`` (on ``/<name>/pose``), ``Odometry`` (on ``/<name>/odom``) or
             ``PoseWithCovarianceStamped`` (on ``/<name>/amcl_pose``, what Nav2's AMCL publishes).
         pose_topic: override of the pose topic.
@@ -92,6 +94,7 @@ class RobotParams(_Strict):
     radius_m: float = Field(default=0.2, ge=0, allow_inf_nan=False)
     detection_probability: float = Field(default=1.0, gt=0, le=1)
     false_alarm_probability: float = Field(default=0.0, ge=0, lt=1)
+    detection_sigma_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     pose_type: Literal["PoseStamped", "Odometry", "PoseWithCovarianceStamped"] = "PoseStamped"
     pose_topic: str | None = None
     base_frame: str | None = None
@@ -185,6 +188,14 @@ class RosParams(_Strict):
         detections_topic: shared detection topic; ``header.frame_id`` names the frame, so a
             detection in ``<robot>/base_link`` is attributed to that robot.
         replan_period_s: replan at least this often (s).
+        min_replan_interval_s: replan at most this often (s), whatever the events (they wait).
+        found_radius_m / found_probability: the ``found`` event fires once the belief holds
+            ``found_probability`` within ``found_radius_m`` (m) of its mean.
+        searched_topic: the searched layer out (nav_msgs/OccupancyGrid, 0–100 = the
+            probability a target there would have been seen, in percent).
+        estimate_topic: the target estimate out (geometry_msgs/PoseWithCovarianceStamped:
+            the belief's mean and covariance).
+        progress_period_s: a ``progress`` event (replan rate, found probability) this often (s).
         sense_period_s: fold the robots' fields of view into the maps this often (s).
         goal_tolerance_m: a robot within this distance of its goal has reached it (m).
         pose_timeout_s: a robot with no pose for this long is lost (s).
@@ -217,6 +228,12 @@ class RosParams(_Strict):
     belief_topic: str = "target_belief"
     candidates_topic: str = "candidates"
     replan_period_s: float = Field(default=5.0, gt=0, allow_inf_nan=False)
+    min_replan_interval_s: float = Field(default=0.5, ge=0, allow_inf_nan=False)
+    found_radius_m: float = Field(default=1.0, gt=0, allow_inf_nan=False)
+    found_probability: float = Field(default=0.9, gt=0, le=1)
+    searched_topic: str = "searched"
+    estimate_topic: str = "target_estimate"
+    progress_period_s: float = Field(default=10.0, gt=0, allow_inf_nan=False)
     sense_period_s: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     goal_tolerance_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     pose_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)

@@ -14,11 +14,17 @@ topic                       type                                  QoS
 
 Publishes ``/<r>/plan`` (nav_msgs/Path) and ``/<r>/goal_pose`` (geometry_msgs/PoseStamped, the
 topic Nav2's bt_navigator follows; sent only when the goal changes) for each live robot,
-latched; and for RViz ``entropy_map`` and ``target_belief`` (OccupancyGrid, 0..100 scaled) and
-``candidates`` (visualization_msgs/MarkerArray).
+latched; ``target_estimate`` (geometry_msgs/PoseWithCovarianceStamped: the belief's mean and
+covariance) every sensing cycle; and for RViz ``entropy_map``, ``target_belief`` and
+``searched`` (OccupancyGrid, 0..100 scaled; ``searched`` is the searched layer, the chance a
+target there would have been seen) and ``candidates`` (visualization_msgs/MarkerArray). JSON
+events on stdout: ``plan``, ``found`` (once the belief concentrates, see ``found_radius_m``),
+``progress`` (plans per robot per minute, every ``progress_period_s``), ``lost``.
 
 Every bad message is dropped with one rate-limited warning (topic + reason), the node carries
-on. Replanning follows :meth:`teamsearch.ros.core.SearchCore.replan_reasons`.
+on. Replanning follows :meth:`teamsearch.ros.core.SearchCore.replan_reasons` (the shared
+:class:`~teamsearch.session.SearchSession`'s events, at most once per
+``min_replan_interval_s``).
 """
 
 from __future__ import annotations
@@ -54,6 +60,7 @@ from teamsearch.ros.messages import (
     pose_from_pose_stamped,
     pose_from_pose_with_covariance,
     pose_stamped_msg,
+    pose_with_covariance_msg,
 )
 from teamsearch.ros.params import SERVER_NODE, RobotParams, RosParams
 from teamsearch.ros.ratelimit import RateLimitedLogger
@@ -239,6 +246,15 @@ class SearchServer:
         self._belief_pub = self.node.create_publisher(
             OccupancyGrid, params.belief_topic, latched_qos(1)
         )
+        self._searched_pub = self.node.create_publisher(
+            OccupancyGrid, params.searched_topic, latched_qos(1)
+        )
+        self._estimate_pub = self.node.create_publisher(
+            PoseWithCovarianceStamped, params.estimate_topic, latched_qos(1)
+        )
+        self._progress_s: float | None = None
+        self._plans_at_progress: dict[str, int] = {}
+        self.found_emitted = False
         self._markers_pub = self.node.create_publisher(
             MarkerArray, params.candidates_topic, stream_qos(1)
         )
@@ -265,9 +281,46 @@ class SearchServer:
                 self._emit(event="lost", robot=name, t_s=t)
                 self._published_goal.pop(name, None)
             self.core.sense(t)
+            self._publish_estimate(t)
         reasons = self.core.replan_reasons(t)
         if reasons:
             self.replan(t, reasons)
+        self._progress(t)
+
+    def _publish_estimate(self, t_s: float) -> None:
+        """``target_estimate`` every sensing cycle; the ``found`` event once."""
+        est = self.core.estimate()
+        if est is None:
+            return
+        self._estimate_pub.publish(pose_with_covariance_msg(
+            *est.mean_xy, est.covariance, frame_id=self.params.global_frame, t_s=t_s))
+        if est.found and not self.found_emitted:
+            self.found_emitted = True
+            self.node.get_logger().info(
+                f"target found near ({est.mean_xy[0]:.2f}, {est.mean_xy[1]:.2f}) m "
+                f"(p = {est.probability_within_radius:.2f} within "
+                f"{self.params.found_radius_m:g} m)")
+            self._emit(event="found", t_s=t_s, xy=[round(v, 3) for v in est.mean_xy],
+                       probability=round(est.probability_within_radius, 4))
+
+    def _progress(self, t_s: float) -> None:
+        """The periodic ``progress`` event: plans per robot per minute since the last one."""
+        if self._progress_s is None:
+            self._progress_s = t_s
+            return
+        span = t_s - self._progress_s
+        if span < self.params.progress_period_s:
+            return
+        counts = {r: self.core.plans_of(r) for r in self.params.robots}
+        rate = {r: round(60.0 * (n - self._plans_at_progress.get(r, 0)) / span, 2)
+                for r, n in counts.items()}
+        self._plans_at_progress = counts
+        self._progress_s = t_s
+        est = self.core.estimate()
+        self._emit(event="progress", t_s=t_s, plans_per_min=rate,
+                   live=[r.name for r in self.core.live_robots()],
+                   found_probability=None if est is None else round(
+                       est.probability_within_radius, 4))
 
     def replan(self, t_s: float, reasons: tuple[str, ...]) -> TeamPlan | None:
         """Plan the live team and publish plans, goals and the RViz topics.
@@ -277,7 +330,7 @@ class SearchServer:
         """
         wall0 = time.perf_counter()
         try:
-            team = self.core.plan_team(t_s)
+            team = self.core.plan_team(t_s, reasons)
         except TeamsearchError as err:
             self.core.mark_planned(t_s)
             self.intake.drops.drop("planner", f"no plan this cycle: {err}")
@@ -314,7 +367,7 @@ class SearchServer:
         return team
 
     def publish_viz(self, t_s: float, team: TeamPlan) -> None:
-        """Publish ``entropy_map``, ``target_belief`` and ``candidates``."""
+        """Publish ``entropy_map``, ``target_belief``, ``searched`` and ``candidates``."""
         grid, belief = self.core.grid_map, self.core.belief
         if grid is None or belief is None:
             return
@@ -329,6 +382,10 @@ class SearchServer:
                 belief.frame, belief.probabilities, frame_id=frame_id, t_s=t_s
             )
         )
+        searched = self.core.searched()
+        if searched is not None:
+            self._searched_pub.publish(occupancy_grid_from_values(
+                grid.frame, searched, frame_id=frame_id, t_s=t_s, scale_max=1.0))
         markers: list[CandidateMarker] = []
         for plan in team.plans:
             for i, cand in enumerate(plan.candidates):

@@ -242,7 +242,7 @@ class SimNode:
         wp = waypoints_xy if len(waypoints_xy) else here
         robot.controller.set_path(np.asarray(wp, dtype=np.float64))
         robot.has_plan = True
-        robot.goal_xy = (float(wp[-1, 0]), float(wp[-1, 1]))
+        self.sim.session.set_path(name, np.asarray(wp, dtype=np.float64))
         if from_path:
             self.paths_received[name] += 1
 

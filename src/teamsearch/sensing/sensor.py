@@ -2,9 +2,9 @@
 
 A target whose cell is observed is detected with probability ``Pd``; when no target is
 detected, a false alarm fires with probability ``Pfa`` at a uniformly chosen observed free
-cell. The
-target belief uses the matching likelihood ``P(detect | x) = Pd`` if ``x`` is in view, else
-``Pfa`` (:meth:`teamsearch.belief.TargetBelief.update`).
+cell. With ``detection_sigma_m`` the reported position of a true detection is the target's
+plus isotropic Gaussian noise of that standard deviation. The target belief uses the matching
+likelihood (:meth:`teamsearch.belief.TargetBelief.update`).
 """
 
 from __future__ import annotations
@@ -34,6 +34,12 @@ class SensorSpec:
         detection_probability: ``Pd``, probability of detecting a target in view, in [0, 1].
         false_alarm_probability: ``Pfa``, probability of a detection when none is in view,
             in [0, 1].
+        detection_sigma_m: standard deviation, metres, of the position the detector reports
+            around the true target (isotropic Gaussian), or ``None`` for a detector whose
+            report carries no position (the paper's "the target is somewhere in view"). With a
+            value, :class:`RaySensor` adds that noise to the reported position and
+            :meth:`teamsearch.belief.TargetBelief.update` weighs the report with the matching
+            Gaussian likelihood.
 
     >>> SensorSpec(2.0, 3.0, detection_probability=0.9).detection_probability
     0.9
@@ -47,6 +53,7 @@ class SensorSpec:
     range_m: float
     detection_probability: float = 1.0
     false_alarm_probability: float = 0.0
+    detection_sigma_m: float | None = None
 
     def __post_init__(self) -> None:
         w = float(self.fov_half_width_m)
@@ -62,6 +69,12 @@ class SensorSpec:
             object.__setattr__(self, name, p)
         object.__setattr__(self, "fov_half_width_m", w)
         object.__setattr__(self, "range_m", rng)
+        sigma = self.detection_sigma_m
+        if sigma is not None:
+            sigma = float(sigma)
+            if not (math.isfinite(sigma) and sigma > 0.0):
+                raise ValueError(f"detection_sigma_m must be finite and > 0, got {sigma}")
+            object.__setattr__(self, "detection_sigma_m", sigma)
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,7 +175,8 @@ class RaySensor:
             y_m: agent y, metres.
             targets_xy: ``(T, 2)`` true target positions, metres (``T`` may be 0); targets
                 off the map are never detected.
-            rng: the generator; exactly ``T + 2`` uniforms are drawn per call whatever the
+            rng: the generator; exactly ``T + 2`` uniforms (and, with
+                ``detection_sigma_m``, 2 standard normals) are drawn per call whatever the
                 outcome, so paired runs stay in step.
             agent: the agent's name, copied into the observation.
 
@@ -180,6 +194,8 @@ class RaySensor:
         u_detect = rng.random(targets.shape[0])
         u_false = float(rng.random())
         u_pick = float(rng.random())
+        sigma = self.spec.detection_sigma_m
+        noise = rng.standard_normal(2) * sigma if sigma is not None else np.zeros(2)
         detection_xy: tuple[float, float] | None = None
         false_alarm = False
         if targets.shape[0]:
@@ -191,7 +207,7 @@ class RaySensor:
             in_view = inside & same.any(axis=1)
             hits = np.flatnonzero(in_view & (u_detect < self.spec.detection_probability))
             if hits.size:
-                x, y = targets[hits[0]]
+                x, y = targets[hits[0]] + noise
                 detection_xy = (float(x), float(y))
         if detection_xy is None and u_false < self.spec.false_alarm_probability:
             free_cells = cells[~occupied]

@@ -92,6 +92,7 @@ __all__ = [
     "ControlSpec",
     "MotionSpec",
     "ScenarioSpec",
+    "SearchSpec",
     "TargetSpec",
     "WorldRef",
     "data_dir",
@@ -153,6 +154,7 @@ class AgentDefaultsModel(_Strict):
     range_m: float | None = Field(default=None, gt=0, le=200)
     detection_probability: float | None = Field(default=None, gt=0, le=1)
     false_alarm_probability: float | None = Field(default=None, ge=0, lt=1)
+    detection_sigma_m: float | None = Field(default=None, gt=0, le=100)
 
 
 class AgentModel(AgentDefaultsModel):
@@ -203,6 +205,15 @@ class ControlModel(_Strict):
     goal_tolerance_m: float = Field(default=0.3, gt=0)
 
 
+class SearchModel(_Strict):
+    """The search session's settings (shared with the ROS nodes)."""
+
+    known_map: bool = False
+    min_replan_interval_s: float = Field(default=0.5, ge=0, le=1e4)
+    found_radius_m: float = Field(default=1.0, gt=0, le=1e4)
+    found_probability: float = Field(default=0.9, gt=0, le=1)
+
+
 class ScenarioModel(_Strict):
     """The whole scenario file."""
 
@@ -223,6 +234,7 @@ class ScenarioModel(_Strict):
     decay_half_life_s: float | None = Field(default=None, gt=0)
     planner: dict[str, Any] = Field(default_factory=dict)
     control: ControlModel = Field(default_factory=ControlModel)
+    search: SearchModel = Field(default_factory=SearchModel)
 
     @model_validator(mode="after")
     def _agents(self) -> ScenarioModel:
@@ -244,9 +256,10 @@ AGENT_DEFAULTS: Mapping[str, float] = {
     "range_m": 3.0,
     "detection_probability": 0.95,
     "false_alarm_probability": 0.0,
+    "detection_sigma_m": 0.5,
 }
 """Robot defaults: 1 m/s, 1.5 rad/s, 1 m/s², 3 rad/s², 0.2 m radius, 2 m FOV half-width, 3 m
-range, P_d = 0.95, P_fa = 0."""
+range, P_d = 0.95, P_fa = 0, detections reported with 0.5 m of position noise."""
 
 
 @dataclass(frozen=True)
@@ -264,6 +277,7 @@ class AgentSpec:
         range_m: Euclidean sensing range, m.
         detection_probability: P(detect | target in view).
         false_alarm_probability: P(report a detection | target not in view), per step.
+        detection_sigma_m: standard deviation of the reported detection position, m.
     """
 
     name: str
@@ -279,6 +293,24 @@ class AgentSpec:
     range_m: float
     detection_probability: float
     false_alarm_probability: float
+    detection_sigma_m: float
+
+
+@dataclass(frozen=True)
+class SearchSpec:
+    """The search session's settings (see :class:`teamsearch.session.SessionConfig`).
+
+    Attributes:
+        known_map: the team starts with the true map as a prebuilt map (map_server style),
+            so only the searched layer tells it where to look; False: it maps as it goes.
+        min_replan_interval_s: the team is replanned at most this often, s.
+        found_radius_m, found_probability: the belief's ``found`` event.
+    """
+
+    known_map: bool = False
+    min_replan_interval_s: float = 0.5
+    found_radius_m: float = 1.0
+    found_probability: float = 0.9
 
 
 @dataclass(frozen=True)
@@ -349,6 +381,7 @@ class ScenarioSpec:
         planner: the planner configuration.
         control: DWA tuning.
         resolved: the JSON-ready resolved configuration (written beside results).
+        search: the search session's settings.
     """
 
     id: str
@@ -369,6 +402,7 @@ class ScenarioSpec:
     planner: PlannerConfig
     control: ControlSpec
     resolved: Mapping[str, Any] = field(repr=False, compare=False)
+    search: SearchSpec = SearchSpec()
 
     @property
     def reachable_free_area_m2(self) -> float:
@@ -678,6 +712,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         planner=planner,
         control=ControlSpec(**model.control.model_dump()),
         resolved=resolved,
+        search=SearchSpec(**model.search.model_dump()),
     )
     _check_geometry(source, spec, order)
     if not math.isfinite(spec.max_time_s / spec.dt_s) or spec.max_time_s / spec.dt_s > 1e7:

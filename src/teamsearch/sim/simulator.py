@@ -10,13 +10,16 @@ Each :meth:`Simulator.step` of ``dt_s`` seconds runs, as in the paper's simulati
    random waypoints along shortest paths).
 3. **sense** — every robot's :class:`~teamsearch.sensing.RaySensor` observes the true map and
    the target.
-4. **fuse** — all observations update the shared log-odds map and the target belief:
-   ``b⁻ = predict(b, assumed motion)``, ``b ∝ b⁻ Π_i P(z_i | x)`` (eqs. 1–2); in continuous
-   mode the map certainty decays toward 0.5 with the configured half-life.
+4. **fuse** — the team's :class:`~teamsearch.session.SearchSession` (the same search loop the
+   ROS nodes run) folds all observations into the map, the searched layer and the target
+   belief: ``b⁻ = predict(b, assumed motion)``, ``b ∝ b⁻ Π_i P(z_i | x)`` (eqs. 1–2); in
+   continuous mode map certainty and the searched layer decay with the configured half-life.
+   With ``search: {known_map: true}`` the team starts with the true map (a prebuilt map) and
+   only the searched layer tells it where to look.
 5. **detect** — a true detection ends a one-time search; false alarms are counted.
-6. **replan** — the team is replanned (``planner.plan`` on a
-   :class:`~teamsearch.planning.types.PlanningView`) when a robot reaches its goal, its path
-   becomes blocked on the known map, its controller is stuck, or every ``replan_period_s``.
+6. **replan** — the session replans the team when a robot reaches its goal, its path is
+   blocked by an obstacle unknown when it was planned, its controller is stuck, or every
+   ``replan_period_s`` — never more often than ``search.min_replan_interval_s``.
 
 Randomness: ``SeedSequence(seed)`` spawns the children ``placement``, ``target``, ``sensors``
 (one grandchild per robot) and ``planner``, so the same seed gives the same episode, and
@@ -52,6 +55,7 @@ from teamsearch.control.dwa import (
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
+from teamsearch.session import SearchSession, SessionConfig
 from teamsearch.sim.config import AgentSpec, ScenarioSpec, fits_mask, reachable_region
 from teamsearch.sim.metrics import (
     EpisodeResult,
@@ -220,7 +224,6 @@ class Robot:
     planning_spec: RobotSpec
     path_length_m: float = 0.0
     has_plan: bool = False
-    goal_xy: tuple[float, float] | None = None
 
     @property
     def name(self) -> str:
@@ -358,8 +361,6 @@ class Simulator:
             self._region_count * frame.resolution_m**2,
             [a.fov_half_width_m for a in spec.agents], [a.max_speed_mps for a in spec.agents])
         self._motion = _motion_model(spec)
-        bm = spec.belief_motion
-        self._skip_predict = bm.model == "static" and bm.sigma_m == 0
         self.reset()
 
     # ------------------------------------------------------------------ reset
@@ -377,7 +378,8 @@ class Simulator:
         for agent, pose, s in zip(spec.agents, placement.poses, s_sensors.spawn(len(spec.agents))):
             sensor = RaySensor(SensorSpec(agent.fov_half_width_m, agent.range_m,
                                           agent.detection_probability,
-                                          agent.false_alarm_probability))
+                                          agent.false_alarm_probability,
+                                          agent.detection_sigma_m))
             pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
                               agent.range_m, self._planning_radius_m(agent), agent.rank,
                               agent.detection_probability)
@@ -385,20 +387,25 @@ class Simulator:
                                      self._controller_factory(agent, spec),
                                      np.random.default_rng(s), pspec))
         self._target = _TrueTarget(spec, placement.target_xy, np.random.default_rng(s_target))
-        self.grid_map = OccupancyGridMap(frame)
-        self.belief = TargetBelief.uniform(frame, spec.search_mask)
-        self._obstacles = np.zeros(frame.shape, dtype=bool)
+        search = spec.search
+        self.session = SearchSession(
+            frame, [r.planning_spec for r in self.robots], self.planner, self._planner_rng,
+            motion=self._motion,
+            config=SessionConfig(
+                replan_period_s=spec.replan_period_s,
+                min_replan_interval_s=search.min_replan_interval_s,
+                decay_half_life_s=(spec.decay_half_life_s if spec.mode == "continuous"
+                                   else None),
+                found_radius_m=search.found_radius_m,
+                found_probability=search.found_probability),
+            prior_mask=np.asarray(spec.search_mask),
+            known_map=spec.true_map if search.known_map else None)
         self._seen = np.zeros(frame.shape, dtype=bool)
         self._covered = 0
-        self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
-        self._dirty = False
+        self._clearance = ClearanceField.from_occupied(frame, self.session.obstacles)
         self.time_s = 0.0
         self.steps = 0
-        self.last_plan: TeamPlan | None = None
         self.last_observations: tuple[Observation, ...] = ()
-        self._last_plan_time = -math.inf
-        self._plan_ms: list[float] = []
-        self._no_plan_rounds = 0
         self.collisions = 0
         self.robot_contacts = 0
         self.false_alarms = 0
@@ -445,6 +452,21 @@ class Simulator:
         return agent.radius_m + self.spec.control.safety_margin_m + (math.sqrt(2) - 1) * res / 2
 
     # ------------------------------------------------------------------ properties
+    @property
+    def grid_map(self) -> OccupancyGridMap:
+        """The team's sensed (log-odds) map."""
+        return self.session.grid_map
+
+    @property
+    def belief(self) -> TargetBelief:
+        """The team's target belief."""
+        return self.session.belief
+
+    @property
+    def last_plan(self) -> TeamPlan | None:
+        """The plan the robots follow now."""
+        return self.session.last_plan
+
     @property
     def target_xy(self) -> tuple[float, float]:
         """The true target position (m)."""
@@ -511,14 +533,13 @@ class Simulator:
             self.end_reason = "max-time"
         replanned = False
         if replan and not self.done:
-            if self._dirty:
-                reasons.extend(f"{r.name}:blocked" for r in self.robots if self._path_blocked(r))
-            if self.time_s - self._last_plan_time >= spec.replan_period_s - 1e-9:
-                reasons.append("period")
-            if reasons:
-                self._replan(tuple(reasons))
+            for reason in reasons:
+                self.session.request_replan(reason)
+            due = self.session.replan_reasons(
+                self.time_s, {r.name: (r.state.x_m, r.state.y_m) for r in self.robots})
+            if due:
+                self._replan(due)
                 replanned = True
-        self._dirty = False
         return StepInfo(self.time_s, self._detect_prev, self.false_alarms - false0,
                         self.collisions - collisions0, replanned, self.done)
 
@@ -560,16 +581,9 @@ class Simulator:
                 else:
                     detected = True
         self.last_observations = tuple(obs)
-        # One fused update of everything the team saw this step (each robot's scan counts).
+        fused = self.session.integrate(obs, spec.dt_s if self.steps > 0 else 0.0)
         cells = np.concatenate([o.cells for o in obs])
-        occupied = np.concatenate([o.occupied for o in obs])
-        self.grid_map.update(cells, occupied)
         rows, cols = cells[:, 0], cells[:, 1]
-        occ_cells = cells[occupied]
-        new_cells = occ_cells[~self._obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
-        new_obstacle = bool(len(new_cells))
-        if new_obstacle:
-            self._obstacles[new_cells[:, 0], new_cells[:, 1]] = True
         fresh = ~self._seen[rows, cols]
         if fresh.any():
             fr, fc = rows[fresh], cols[fresh]
@@ -581,17 +595,14 @@ class Simulator:
         t_cell, t_inside = frame.world_to_cell_masked(targets)
         in_view = bool(t_inside[0]) and bool(np.any((rows == t_cell[0, 0]) &
                                                     (cols == t_cell[0, 1])))
-        if spec.mode == "continuous" and spec.decay_half_life_s is not None and self.steps > 0:
-            self.grid_map.decay(spec.dt_s, spec.decay_half_life_s)
-        if self.steps > 0 and not self._skip_predict:
-            self.belief.predict(spec.dt_s, self._motion, self._obstacles)
-        self.belief.update(obs, self._obstacles)
-        if new_obstacle:
+        new_cells = fused.new_obstacle_cells
+        if len(new_cells):
             if len(new_cells) > 0.02 * frame.size:
-                self._clearance = ClearanceField.from_occupied(frame, self._obstacles)
+                self._clearance = ClearanceField.from_occupied(frame, self.session.obstacles)
             else:
                 self._clearance = self._clearance.with_obstacles(new_cells)
-            self._dirty = True
+        if fused.found_now:
+            self.session.mark_found(self.time_s)
         if in_view:
             self._in_view_steps += 1
         if detected:
@@ -606,31 +617,17 @@ class Simulator:
         if self.time_to_95_s is None and self.coverage >= 0.95:
             self.time_to_95_s = self.time_s
 
-    def _path_blocked(self, robot: Robot) -> bool:
-        path = getattr(robot.controller, "remaining_waypoints_xy", None)
-        if path is None or len(path) < 1:
-            return False
-        pts = np.vstack([[robot.state.x_m, robot.state.y_m], path])
-        seg = np.diff(pts, axis=0)
-        n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) /
-                                  (0.5 * self.spec.true_map.frame.resolution_m))).astype(int)
-        samples = np.concatenate([pts[i] + seg[i] * (np.arange(n[i])[:, None] / n[i])
-                                  for i in range(len(seg))] + [pts[-1:]])
-        clear = self._clearance.at(samples[1:])
-        # The planner kept the path a robot radius from the obstacles it knew; a newly seen
-        # one that comes much closer cuts the path.
-        return bool(np.any(clear < 0.5 * robot.spec.radius_m))
-
     def planning_view(self) -> PlanningView:
         """What the team knows now, as the planner's input."""
-        return PlanningView.from_maps(self.grid_map, self.belief)
+        return self.session.planning_view()
+
+    def _poses(self) -> dict[str, tuple[float, float, float]]:
+        return {r.name: (r.state.x_m, r.state.y_m, r.state.theta_rad) for r in self.robots}
 
     def robot_states(self, release: frozenset[str] = frozenset()) -> list[RobotState]:
         """The robots' poses as the planner sees them (rank order), each with the goal it
         follows (for the planner's goal commitment), except the robots named in ``release``."""
-        return [RobotState(r.planning_spec, r.state.x_m, r.state.y_m, r.state.theta_rad,
-                           None if r.name in release else r.goal_xy)
-                for r in self.robots]
+        return self.session.robot_states(self._poses(), [f"{n}:stuck" for n in release])
 
     def replan(self, reason: str = "external") -> TeamPlan:
         """Replan the team now (outside the automatic triggers) and return the plan."""
@@ -643,40 +640,22 @@ class Simulator:
 
         Robots missing from the plan keep their current path.
         """
-        self._apply(plan, (reason,), 0.0)
+        self._apply(self.session.apply(plan, self.time_s), (reason,), 0.0)
 
     def _replan(self, reasons: tuple[str, ...]) -> None:
-        view = self.planning_view()
-        # a robot that is stuck or whose path is blocked is free to give up its goal
-        release = frozenset(r.split(":", 1)[0] for r in reasons
-                            if r.endswith((":stuck", ":blocked")))
-        states = self.robot_states(release)
-        t0 = time.perf_counter()
-        plan: TeamPlan = self.planner.plan(view, states, self._planner_rng)
-        ms = (time.perf_counter() - t0) * 1000.0
-        self._plan_ms.append(ms)
-        self._apply(plan, reasons, ms)
+        plan = self.session.plan(self.time_s, self._poses(), reasons)
+        self._apply(plan, reasons, self.session.plan_ms[-1])
 
     def _apply(self, plan: TeamPlan, reasons: tuple[str, ...], ms: float) -> None:
-        self._last_plan_time = self.time_s
-        self.last_plan = plan
-        any_ok = False
         for robot in self.robots:
             try:
                 rp = plan.for_robot(robot.name)
             except KeyError:
                 continue
-            if rp.ok and len(rp.waypoints_xy):
-                robot.controller.set_path(np.asarray(rp.waypoints_xy))
-                robot.has_plan = True
-                robot.goal_xy = rp.goal_xy
-                any_ok = True
-            else:
-                robot.controller.set_path(np.zeros((0, 2)))
-                robot.has_plan = False
-                robot.goal_xy = None
-        self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
-        if self._no_plan_rounds >= 3 and self.spec.mode == "one-time" and not self.done:
+            ok = rp.ok and len(rp.waypoints_xy) > 0
+            robot.controller.set_path(np.asarray(rp.waypoints_xy) if ok else np.zeros((0, 2)))
+            robot.has_plan = ok
+        if self.session.exhausted and self.spec.mode == "one-time" and not self.done:
             self.end_reason = "exhausted"
         if self._record:
             wps = {r.name: np.asarray(plan.for_robot(r.name).waypoints_xy).copy()
@@ -759,8 +738,8 @@ class Simulator:
             sim_time_s=self.time_s,
             steps=self.steps,
             end_reason=self.end_reason or "running",
-            plan_ms=np.array(self._plan_ms),
-            replans=len(self._plan_ms),
+            plan_ms=np.array(self.session.plan_ms),
+            replans=len(self.session.plan_ms),
             recoveries=recoveries,
             wall_s=time.perf_counter() - self._wall0,
             path_length_m={r.name: r.path_length_m for r in self.robots},

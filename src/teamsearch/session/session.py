@@ -1,0 +1,515 @@
+"""The team-search loop shared by the simulator and the ROS nodes.
+
+A :class:`SearchSession` holds what a search knows and decides, and nothing about where its
+inputs come from:
+
+- **two layers**: the *map* (free / occupied / unknown: a prebuilt map from map_server or
+  slam_toolbox, else what sensing has mapped, as a log-odds grid) and the *searched* layer
+  (:class:`~teamsearch.session.layers.SearchedLayer`: where some field of view has looked,
+  weighted by the detector's Pd). The planner plans on the map's known obstacles (inflated by
+  each robot's radius, unknown cells traversable at a cost) and draws information from what is
+  still unsearched: its value grid is ``max(H(m(x)), 1 − s(x))`` bits (occupancy entropy, or
+  the chance a target there would still have been missed) and its "where to look" region is
+  the map's unknown cells plus the known free cells not yet searched;
+- **the target belief** (eqs. 1–2), predicted over each step and corrected with every robot's
+  observation, detections weighed by their reported position
+  (:meth:`~teamsearch.belief.TargetBelief.update`);
+- **replanning events** that cannot storm: the driver reports events (``"<robot>:arrived"``,
+  ``"<robot>:stuck"``, ``"team-changed"``, …); the session adds ``"start"``, ``"period"`` and
+  ``"<robot>:blocked"`` (the rest of a path passes near an obstacle that was NOT known when the
+  path was planned) and replans the team at most once per ``min_replan_interval_s``; the first
+  plan waits for the first sensing step;
+- **plan application**: each robot's path and goal (goal commitment), with a guard that no
+  path crosses a known wall of the map it was planned on (checked on the dense path).
+
+The simulator (:class:`teamsearch.sim.simulator.Simulator`) feeds it ray-sensor observations
+of its true world; the ROS nodes (:mod:`teamsearch.ros.core`) feed it observations cast on the
+received map, poses and detections from messages.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from teamsearch.belief import MotionModel, StaticMotion, TargetBelief
+from teamsearch.geometry.frame import Frame
+from teamsearch.maps.grid import OccupancyMap
+from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.reparam import densify
+from teamsearch.planning.types import (
+    Planner,
+    PlanningView,
+    RobotPlan,
+    RobotSpec,
+    RobotState,
+    TeamPlan,
+)
+from teamsearch.sensing import Observation
+from teamsearch.session.layers import SearchedLayer, resample_to_frame
+
+__all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses"]
+
+RELEASING_EVENTS = ("stuck", "blocked")
+"""Events after which a robot is free to give up the goal it was committed to."""
+
+
+@dataclass(frozen=True)
+class SessionConfig:
+    """How a session replans and when it calls the target found.
+
+    Attributes:
+        replan_period_s: replan the team at least this often, seconds (> 0; ``inf``: only
+            on events).
+        min_replan_interval_s: never replan the team more often than this, seconds (≥ 0),
+            whatever the events (they wait, they are not lost).
+        decay_half_life_s: continuous search: map certainty and the searched layer decay
+            with this half-life, seconds; None: no decay.
+        found_radius_m: the ``found`` event fires once the belief holds ``found_probability``
+            within this radius of its mean, metres (> 0).
+        found_probability: see ``found_radius_m``, in (0, 1].
+        searched_threshold: a cell counts as searched once ``s(x)`` reaches this, in (0, 1].
+        exhausted_rounds: the search is exhausted after this many consecutive team plans in
+            which no robot got a path (≥ 1).
+    """
+
+    replan_period_s: float = 2.0
+    min_replan_interval_s: float = 0.5
+    decay_half_life_s: float | None = None
+    found_radius_m: float = 1.0
+    found_probability: float = 0.9
+    searched_threshold: float = 0.5
+    exhausted_rounds: int = 3
+
+    def __post_init__(self) -> None:
+        checks = {
+            "replan_period_s": self.replan_period_s > 0,
+            "min_replan_interval_s": self.min_replan_interval_s >= 0,
+            "found_radius_m": self.found_radius_m > 0,
+            "found_probability": 0 < self.found_probability <= 1,
+            "searched_threshold": 0 < self.searched_threshold <= 1,
+            "exhausted_rounds": self.exhausted_rounds >= 1,
+            "decay_half_life_s": self.decay_half_life_s is None or self.decay_half_life_s > 0,
+        }
+        for key, ok in checks.items():
+            value = getattr(self, key)
+            finite = value is None or math.isfinite(value) or key == "replan_period_s"
+            if not ok or not finite:
+                raise ValueError(f"SessionConfig.{key}: bad value {value!r}")
+
+
+@dataclass(frozen=True)
+class TargetEstimate:
+    """The belief summarised for a detector-less consumer (RViz, a mission manager).
+
+    Attributes:
+        mean_xy: the belief's mean position, metres.
+        covariance: ``(2, 2)`` covariance of the position, m².
+        probability_within_radius: belief mass within ``found_radius_m`` of the mean.
+        found: that mass has reached ``found_probability`` (now or before).
+    """
+
+    mean_xy: tuple[float, float]
+    covariance: NDArray[np.float64]
+    probability_within_radius: float
+    found: bool
+
+
+@dataclass(frozen=True)
+class FuseResult:
+    """What one :meth:`SearchSession.integrate` changed.
+
+    Attributes:
+        new_obstacle_cells: ``(K, 2)`` cells observed occupied for the first time.
+        detections: observations in this step whose detector fired.
+        found_now: the ``found`` event fired in this step.
+    """
+
+    new_obstacle_cells: NDArray[np.int64]
+    detections: int
+    found_now: bool
+
+
+class _Track:
+    """What the session remembers of one robot's plan."""
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        self.waypoints_xy: NDArray[np.float64] = np.zeros((0, 2))
+        self.goal_xy: tuple[float, float] | None = None
+        self.obstacles_at_plan: NDArray[np.bool_] | None = None
+        self.obstacle_count_at_plan = 0
+        self.plans = 0
+
+
+def dense_path_crosses(
+    waypoints_xy: NDArray[np.float64], blocked: NDArray[np.bool_], frame: Frame
+) -> bool:
+    """Whether a path, sampled every quarter cell, enters a blocked cell (the first waypoint's
+    cell, where the robot stands, does not count; points off the map count as blocked).
+
+    >>> f = Frame(0, 0, 1.0, 1, 4); b = np.array([[False, False, True, False]])
+    >>> dense_path_crosses(np.array([[0.5, 0.5], [3.5, 0.5]]), b, f)
+    True
+    >>> dense_path_crosses(np.array([[0.5, 0.5], [1.5, 0.5]]), b, f)
+    False
+    """
+    wp = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2)
+    if len(wp) < 2:
+        return False
+    pts = densify(wp, 0.25 * frame.resolution_m)
+    cells, inside = frame.world_to_cell_masked(pts)
+    own = frame.world_to_cell_unchecked(wp[:1])[0]
+    away = ~((cells[:, 0] == own[0]) & (cells[:, 1] == own[1]))
+    if not np.all(inside[away]):
+        return True
+    cells = cells[away & inside]
+    return bool(np.any(blocked[cells[:, 0], cells[:, 1]]))
+
+
+class SearchSession:
+    """Maps, searched layer, target belief and replanning of one team search.
+
+    Args:
+        frame: the grid every layer lives on.
+        robots: the team's planning specs (names are the keys of every per-robot call).
+        planner: the team planner.
+        rng: the planner's generator.
+        motion: the target motion model the belief assumes.
+        config: replanning and found-event settings.
+        prior_mask: where the target may be at the start (default: everywhere on the frame).
+        known_map: a prebuilt map (map_server / slam_toolbox) on ``frame``; None: the map is
+            built by sensing. A later :meth:`set_map` replaces it.
+    """
+
+    def __init__(
+        self,
+        frame: Frame,
+        robots: Sequence[RobotSpec],
+        planner: Planner,
+        rng: np.random.Generator,
+        *,
+        motion: MotionModel,
+        config: SessionConfig | None = None,
+        prior_mask: NDArray[np.bool_] | None = None,
+        known_map: OccupancyMap | None = None,
+    ) -> None:
+        self.planner = planner
+        self.rng = rng
+        self.motion = motion
+        self.config = config or SessionConfig()
+        self._skip_predict = isinstance(motion, StaticMotion) and motion.sigma_m == 0
+        self._tracks = {spec.name: _Track(spec) for spec in robots}
+        self._frame = frame
+        self.grid_map = OccupancyGridMap(frame)
+        self.searched = SearchedLayer(frame)
+        self._prebuilt: OccupancyMap | None = None
+        self._sensed_obstacles = np.zeros(frame.shape, dtype=bool)
+        self.obstacles = np.zeros(frame.shape, dtype=bool)
+        self._obstacle_count = 0
+        if known_map is not None:
+            if known_map.frame != frame:
+                raise ValueError("known_map is not on the session's frame")
+            self._set_prebuilt(known_map)
+        prior = np.ones(frame.shape, dtype=bool) if prior_mask is None else prior_mask
+        self.belief = TargetBelief.uniform(frame, prior & ~self.obstacles)
+        self._sensed = False
+        self._pending: list[str] = []
+        self.last_plan: TeamPlan | None = None
+        self.last_plan_s: float | None = None
+        self.plan_ms: list[float] = []
+        self._no_plan_rounds = 0
+        self.found_s: float | None = None
+        self.rejected_paths = 0
+
+    # ------------------------------------------------------------------ layers
+    @property
+    def frame(self) -> Frame:
+        """The grid of every layer."""
+        return self._frame
+
+    @property
+    def prebuilt_map(self) -> OccupancyMap | None:
+        """The prebuilt map the team plans on, or None when the map comes from sensing."""
+        return self._prebuilt
+
+    def known_map(self) -> OccupancyMap:
+        """The map layer: the prebuilt map, else the sensed map's ternary view."""
+        if self._prebuilt is not None:
+            return self._prebuilt
+        return self.grid_map.to_occupancy_map()
+
+    def _set_prebuilt(self, occupancy_map: OccupancyMap) -> None:
+        self._prebuilt = occupancy_map
+        self._refresh_obstacles()
+
+    def _refresh_obstacles(self) -> None:
+        obstacles = self._sensed_obstacles.copy()
+        if self._prebuilt is not None:
+            obstacles |= self._prebuilt.occupied_mask
+        self.obstacles = obstacles
+        self._obstacle_count = int(obstacles.sum())
+
+    def set_map(self, occupancy_map: OccupancyMap) -> bool:
+        """Take a new prebuilt/received map; True when its frame differs from the session's.
+
+        On a new frame (a SLAM map that grew) every layer is carried over: cells seen or
+        searched before stay so, belief values are resampled at the new cell centres (cells
+        new to the map get the old belief's mean) and renormalised, and a ``map-reframed``
+        replan is requested.
+        """
+        reframed = occupancy_map.frame != self._frame
+        if reframed:
+            self._reframe(occupancy_map.frame)
+            self.request_replan("map-reframed")
+        self._set_prebuilt(occupancy_map)
+        return reframed
+
+    def _reframe(self, frame: Frame) -> None:
+        old = self._frame
+        grid = OccupancyGridMap(frame)
+        seen = resample_to_frame(self.grid_map.seen_mask(), old, frame, False)
+        occ = resample_to_frame(self.grid_map.occupied_mask(), old, frame, False)
+        cells = np.argwhere(seen)
+        grid.update(cells, occ[cells[:, 0], cells[:, 1]])
+        self.grid_map = grid
+        self.searched = self.searched.reframed(frame)
+        self._sensed_obstacles = resample_to_frame(self._sensed_obstacles, old, frame, False)
+        old_p = self.belief.probabilities
+        p = resample_to_frame(old_p, old, frame, float(old_p.mean()))
+        self._frame = frame
+        self._prebuilt = None
+        self._refresh_obstacles()
+        p[self.obstacles] = 0.0
+        self.belief = (TargetBelief(frame, p) if p.sum() > 0
+                       else TargetBelief.uniform(frame, ~self.obstacles))
+        for track in self._tracks.values():
+            track.obstacles_at_plan = None
+
+    # ------------------------------------------------------------------ sensing
+    def integrate(self, observations: Sequence[Observation], dt_s: float) -> FuseResult:
+        """One sensing step: fold every robot's observation into the map, the searched layer
+        and the belief (predicted over ``dt_s`` first, eq. 1, then corrected, eq. 2)."""
+        empty = np.zeros((0, 2), dtype=np.int64)
+        new_cells = empty
+        if observations:
+            cells = np.concatenate([o.cells for o in observations])
+            occupied = np.concatenate([o.occupied for o in observations])
+            self.grid_map.update(cells, occupied)
+            occ_cells = cells[occupied]
+            new_cells = occ_cells[~self._sensed_obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
+            if len(new_cells):
+                self._sensed_obstacles[new_cells[:, 0], new_cells[:, 1]] = True
+                fresh = new_cells[~self.obstacles[new_cells[:, 0], new_cells[:, 1]]]
+                self.obstacles[fresh[:, 0], fresh[:, 1]] = True
+                self._obstacle_count += len(np.unique(fresh, axis=0))
+                new_cells = fresh
+            self._sensed = True
+        half_life = self.config.decay_half_life_s
+        if half_life is not None and dt_s > 0:
+            self.grid_map.decay(dt_s, half_life)
+            self.searched.decay(dt_s, half_life)
+        if dt_s > 0 and not self._skip_predict:
+            self.belief.predict(dt_s, self.motion, self.obstacles)
+        self.belief.update(observations, self.obstacles)
+        self.searched.integrate(observations)
+        detections = sum(1 for o in observations if o.detected)
+        found_now = False
+        if detections and self.found_s is None:
+            found_now = self.estimate().found
+        return FuseResult(np.unique(new_cells, axis=0) if len(new_cells) else empty,
+                          detections, found_now)
+
+    @property
+    def sensed(self) -> bool:
+        """Some observation has been integrated (the first plan waits for it)."""
+        return self._sensed
+
+    def mark_found(self, now_s: float) -> None:
+        """Record the time of the ``found`` event (the first call wins)."""
+        if self.found_s is None:
+            self.found_s = now_s
+
+    def estimate(self) -> TargetEstimate:
+        """Mean, covariance and concentration of the belief."""
+        p = self.belief.probabilities
+        xs, ys = self._frame.cell_centers()
+        mx, my = float((p * xs).sum()), float((p * ys).sum())
+        dx, dy = xs - mx, ys - my
+        cov = np.array([[(p * dx * dx).sum(), (p * dx * dy).sum()],
+                        [(p * dx * dy).sum(), (p * dy * dy).sum()]], dtype=np.float64)
+        near = float(p[dx * dx + dy * dy <= self.config.found_radius_m ** 2].sum())
+        found = self.found_s is not None or near >= self.config.found_probability
+        return TargetEstimate((mx, my), cov, near, found)
+
+    # ------------------------------------------------------------------ planning
+    def unsearched_mask(self, known: OccupancyMap | None = None) -> NDArray[np.bool_]:
+        """Where the team still has to look: unknown map cells and known free cells whose
+        searched probability is below ``searched_threshold``."""
+        known = self.known_map() if known is None else known
+        todo = self.searched.unsearched_mask(self.config.searched_threshold)
+        return np.asarray(known.unknown_mask | (todo & ~known.occupied_mask))
+
+    def planning_view(self) -> PlanningView:
+        """The planner's frozen input: map layer, value ``max(H, 1 − s)``, belief, unsearched."""
+        known = self.known_map()
+        if self._prebuilt is None:
+            entropy = self.grid_map.entropy_bits()
+        else:
+            entropy = known.unknown_mask.astype(np.float64)
+        value = np.maximum(entropy, 1.0 - self.searched.probability)
+        value[known.occupied_mask] = 0.0
+        return PlanningView(self._frame, known, value,
+                            np.asarray(self.belief.probabilities, dtype=np.float64),
+                            unsearched=self.unsearched_mask(known))
+
+    def request_replan(self, reason: str) -> None:
+        """Report an event (``"<robot>:arrived"``, ``"<robot>:stuck"``, ``"team-changed"``…);
+        it is served by the next team plan :meth:`replan_reasons` allows."""
+        if reason not in self._pending:
+            self._pending.append(reason)
+
+    def blocked(self, name: str, xy: tuple[float, float]) -> bool:
+        """Whether the rest of the robot's path, from its nearest waypoint on, passes within
+        half its radius (at least ¾ of a cell) of an obstacle unknown when it was planned."""
+        track = self._tracks[name]
+        at_plan = track.obstacles_at_plan
+        if at_plan is None or len(track.waypoints_xy) == 0:
+            return False
+        if self._obstacle_count == track.obstacle_count_at_plan:
+            return False
+        new = np.argwhere(self.obstacles & ~at_plan)
+        if len(new) == 0:
+            return False
+        wp = track.waypoints_xy
+        d = np.hypot(wp[:, 0] - xy[0], wp[:, 1] - xy[1])
+        rest = np.vstack([[xy], wp[int(np.argmin(d)) + 1:]])
+        if len(rest) < 2:
+            return False
+        res = self._frame.resolution_m
+        pts = densify(rest, 0.5 * res)[1:]
+        centres = self._frame.cell_to_world(new)
+        reach = max(0.5 * track.spec.radius_m, 0.75 * res)
+        lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
+        near = np.all((centres >= lo) & (centres <= hi), axis=1)
+        if not near.any():
+            return False
+        c = centres[near]
+        d2 = (pts[:, None, 0] - c[None, :, 0]) ** 2 + (pts[:, None, 1] - c[None, :, 1]) ** 2
+        return bool(d2.min() < reach * reach)
+
+    def replan_reasons(self, now_s: float, robots_xy: Mapping[str, tuple[float, float]]
+                       ) -> tuple[str, ...]:
+        """Why the team should be replanned now (empty: not now).
+
+        ``start`` (never planned; waits for the first sensing step), ``period``, the events
+        reported with :meth:`request_replan`, and ``<robot>:blocked`` for the robots in
+        ``robots_xy`` whose path is blocked (:meth:`blocked`). Reasons that arrive within
+        ``min_replan_interval_s`` of the last plan wait (they are reported again later).
+        """
+        if not self._sensed or not robots_xy:
+            return ()
+        reasons = list(self._pending)
+        if self.last_plan_s is None:
+            return ("start", *reasons)
+        since = now_s - self.last_plan_s
+        if since < self.config.min_replan_interval_s - 1e-9:
+            return ()
+        if since >= self.config.replan_period_s - 1e-9:
+            reasons.append("period")
+        reasons.extend(f"{name}:blocked" for name, xy in robots_xy.items()
+                       if name in self._tracks and self.blocked(name, xy))
+        return tuple(reasons)
+
+    def robot_states(self, poses: Mapping[str, tuple[float, float, float]],
+                     reasons: Sequence[str] = ()) -> list[RobotState]:
+        """The planner's states of the robots in ``poses``, each with the goal it follows
+        (goal commitment), except robots released by a ``stuck``/``blocked`` reason."""
+        release = {r.split(":", 1)[0] for r in reasons
+                   if ":" in r and r.rsplit(":", 1)[1] in RELEASING_EVENTS}
+        return [RobotState(self._tracks[n].spec, x, y, th,
+                           None if n in release else self._tracks[n].goal_xy)
+                for n, (x, y, th) in poses.items()]
+
+    def plan(self, now_s: float, poses: Mapping[str, tuple[float, float, float]],
+             reasons: Sequence[str] = ("external",)) -> TeamPlan:
+        """Plan the robots in ``poses`` (name → ``(x, y, θ)``) and apply the plan."""
+        view = self.planning_view()
+        t0 = time.perf_counter()
+        plan = self.planner.plan(view, self.robot_states(poses, reasons), self.rng)
+        self.plan_ms.append((time.perf_counter() - t0) * 1000.0)
+        return self.apply(plan, now_s, view.known)
+
+    def checked(self, plan: RobotPlan, known: OccupancyMap) -> RobotPlan:
+        """``plan``, or ``no-plan`` when its dense path crosses a known wall of ``known`` (the
+        map it was planned on; counted in ``rejected_paths``)."""
+        if plan.ok and dense_path_crosses(plan.waypoints_xy, known.occupied_mask, self._frame):
+            self.rejected_paths += 1
+            return RobotPlan(plan.robot, "no-plan", "path crosses a known wall",
+                             candidates=plan.candidates)
+        return plan
+
+    def apply(self, plan: TeamPlan, now_s: float, known: OccupancyMap | None = None) -> TeamPlan:
+        """Make ``plan`` the team's current plan (also for a plan computed elsewhere).
+
+        Every path is checked on its dense samples against the known walls of the map it was
+        planned on (``known``, default the current map layer); a path that crosses one is
+        replaced by ``no-plan`` (counted in ``rejected_paths``). Robots missing from the plan
+        keep their path. Returns the plan as applied.
+        """
+        known = self.known_map() if known is None else known
+        plan = replace(plan, plans=tuple(self.checked(rp, known) for rp in plan.plans))
+        snapshot = self.obstacles.copy()
+        for rp in plan.plans:
+            track = self._tracks.get(rp.robot)
+            if track is None:
+                continue
+            track.waypoints_xy = np.asarray(rp.waypoints_xy, dtype=np.float64).reshape(-1, 2)
+            track.goal_xy = rp.goal_xy if rp.ok else None
+            track.obstacles_at_plan = snapshot
+            track.obstacle_count_at_plan = self._obstacle_count
+            track.plans += 1
+        any_ok = any(rp.ok and len(rp.waypoints_xy) for rp in plan.plans)
+        self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
+        self.last_plan = plan
+        self.last_plan_s = now_s
+        self._pending.clear()
+        return plan
+
+    def mark_planned(self, now_s: float) -> None:
+        """Count a planning cycle at ``now_s`` that produced no plan to apply (a failed plan,
+        or a decentralised agent's own): its events are spent and the rate limit restarts."""
+        self.last_plan_s = now_s
+        self._pending.clear()
+
+    @property
+    def exhausted(self) -> bool:
+        """``exhausted_rounds`` consecutive team plans gave no robot a path."""
+        return self._no_plan_rounds >= self.config.exhausted_rounds
+
+    def goal_of(self, name: str) -> tuple[float, float] | None:
+        """The goal the robot currently follows."""
+        return self._tracks[name].goal_xy
+
+    def waypoints_of(self, name: str) -> NDArray[np.float64]:
+        """The path the robot currently follows."""
+        return self._tracks[name].waypoints_xy
+
+    def plans_of(self, name: str) -> int:
+        """How many team plans have included the robot."""
+        return self._tracks[name].plans
+
+    def set_path(self, name: str, waypoints_xy: NDArray[np.float64]) -> None:
+        """Record a path the robot follows that this session did not plan (a decentralised
+        agent's own plan), for the blocked and goal events."""
+        track = self._tracks[name]
+        track.waypoints_xy = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2)
+        track.goal_xy = ((float(track.waypoints_xy[-1, 0]), float(track.waypoints_xy[-1, 1]))
+                         if len(track.waypoints_xy) else None)
+        track.obstacles_at_plan = self.obstacles.copy()
+        track.obstacle_count_at_plan = self._obstacle_count

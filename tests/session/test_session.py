@@ -1,0 +1,143 @@
+"""The shared search session: two layers, replanning that cannot storm, checked plans."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from teamsearch.belief import StaticMotion
+from teamsearch.geometry import Frame
+from teamsearch.maps import load_map
+from teamsearch.maps.grid import OccupancyMap
+from teamsearch.planning.registry import make_planner
+from teamsearch.planning.types import RobotPlan, RobotSpec, TeamPlan
+from teamsearch.sensing import Observation, SensorSpec, visible_cells
+from teamsearch.session import SearchSession, SessionConfig, dense_path_crosses
+
+DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
+SPEC = RobotSpec("r1", 1.0, 1.0, 1.5, 0.1, 1)
+SENSOR = SensorSpec(1.0, 1.5, 0.9)
+
+
+def _session(frame: Frame, known: OccupancyMap | None = None, **cfg: float) -> SearchSession:
+    return SearchSession(frame, [SPEC], make_planner("hierarchical"), np.random.default_rng(0),
+                         motion=StaticMotion(0.0), config=SessionConfig(**cfg),
+                         known_map=known)
+
+
+def _look(session: SearchSession, walls: np.ndarray, x: float, y: float) -> Observation:
+    cells, occ = visible_cells(walls, session.frame, x, y, SENSOR.fov_half_width_m,
+                               SENSOR.range_m)
+    return Observation("r1", x, y, SENSOR, cells, occ, detected=False)
+
+
+def _corridor() -> tuple[Frame, OccupancyMap]:
+    frame = Frame(0.0, 0.0, 0.25, 12, 40)  # 10 m × 3 m, a wall splits it lengthwise
+    occ = np.zeros(frame.shape, np.int8)
+    occ[6, :32] = 100
+    return frame, OccupancyMap(frame, occ)
+
+
+def test_the_first_plan_waits_for_the_first_sensing_step() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known)
+    assert session.replan_reasons(0.0, {"r1": (0.5, 0.5)}) == ()
+    session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+    assert session.replan_reasons(0.0, {"r1": (0.5, 0.5)}) == ("start",)
+
+
+def test_events_inside_the_minimum_interval_wait_and_are_served_later() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known, min_replan_interval_s=0.5, replan_period_s=100.0)
+    session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+    session.plan(0.0, {"r1": (0.5, 0.5, 0.0)}, ("start",))
+    session.request_replan("r1:arrived")
+    for t in (0.1, 0.2, 0.3, 0.4):
+        assert session.replan_reasons(t, {"r1": (0.5, 0.5)}) == ()
+    assert session.replan_reasons(0.5, {"r1": (0.5, 0.5)}) == ("r1:arrived",)
+    # a storm of events still gives at most one plan per interval
+    plans = 0
+    for k in range(1, 101):
+        t = 0.5 + 0.05 * k
+        session.request_replan("r1:stuck")
+        if session.replan_reasons(t, {"r1": (0.5, 0.5)}):
+            session.plan(t, {"r1": (0.5, 0.5, 0.0)}, ("r1:stuck",))
+            plans += 1
+    assert plans <= 5 * 2 + 1  # 5 s of events, two plans per second at most
+
+
+def test_known_walls_never_block_a_path_but_new_obstacles_do() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known)
+    session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+    path = np.array([[0.5, 0.5], [9.5, 0.5]])
+    session.set_path("r1", path)
+    assert not session.blocked("r1", (0.5, 0.5))  # the known wall runs beside it
+    # a new obstacle seen right on the path
+    cells = np.array([[2, 20]])
+    session.integrate([Observation("r1", 5.0, 0.5, SENSOR, cells, [True], detected=False)], 0.1)
+    assert session.blocked("r1", (0.5, 0.5))
+    assert not session.blocked("r1", (9.4, 0.5))  # behind the robot now
+
+
+def test_a_plan_that_crosses_a_known_wall_between_waypoints_is_rejected() -> None:
+    frame, known = _corridor()
+    walls = known.occupied_mask
+    through = np.array([[1.0, 0.5], [1.0, 2.5]])  # waypoints both free, the segment is not
+    assert dense_path_crosses(through, walls, frame)
+    session = _session(frame, known)
+    plan = TeamPlan("x", (RobotPlan("r1", "ok", "", through, (1.0, 2.5)),))
+    applied = session.apply(plan, 0.0)
+    assert not applied.for_robot("r1").ok and session.rejected_paths == 1
+    around = np.array([[1.0, 0.5], [9.5, 0.5], [9.5, 2.5]])
+    ok = session.apply(TeamPlan("x", (RobotPlan("r1", "ok", "", around, (9.5, 2.5)),)), 1.0)
+    assert ok.for_robot("r1").ok and session.goal_of("r1") == (9.5, 2.5)
+
+
+def test_a_prebuilt_map_is_known_but_not_searched() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known)
+    view = session.planning_view()
+    assert view.unsearched is not None
+    np.testing.assert_array_equal(view.unsearched, known.free_mask)
+    np.testing.assert_array_equal(view.value_grid("occupancy") > 0, known.free_mask)
+    obs = _look(session, known.occupied_mask, 0.5, 0.5)
+    session.integrate([obs, obs], 0.0)
+    view = session.planning_view()
+    seen = obs.cells[~obs.occupied]
+    assert not view.unsearched[seen[:, 0], seen[:, 1]].any()
+    assert view.known == known  # sensing never replaces the prebuilt map
+
+
+def test_a_growing_map_carries_the_searched_layer() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known)
+    obs = _look(session, known.occupied_mask, 0.5, 0.5)
+    session.integrate([obs], 0.0)
+    before = session.searched.probability
+    bigger = Frame(-1.0, -1.0, 0.25, 20, 48)
+    occ = np.full(bigger.shape, -1, np.int8)
+    occ[4:16, 4:44] = known.occupancy
+    assert session.set_map(OccupancyMap(bigger, occ))
+    after = session.searched.probability
+    np.testing.assert_allclose(after[4:16, 4:44], before)
+    assert after.sum() == pytest.approx(before.sum())
+    assert session.belief.probabilities.sum() == pytest.approx(1.0)
+
+
+def test_a_fully_known_real_map_is_swept() -> None:
+    """turtlebot3_world, fully known: the team still gets plans into unsearched free space."""
+    m = load_map(DATA / "rosmaps" / "turtlebot3_world" / "map.yaml")
+    session = _session(m.frame, m)
+    free = np.argwhere(m.free_mask)
+    r, c = free[len(free) // 2]
+    x, y = m.frame.cell_to_world([[r, c]])[0]
+    session.integrate([_look(session, m.occupied_mask, x, y)], 0.0)
+    plan = session.plan(0.0, {"r1": (float(x), float(y), 0.0)}, ("start",))
+    rp = plan.for_robot("r1")
+    assert rp.ok, rp.reason
+    goal = rp.goal_xy
+    assert goal is not None and np.hypot(goal[0] - x, goal[1] - y) > SENSOR.fov_half_width_m
+    assert not dense_path_crosses(rp.waypoints_xy, m.occupied_mask, m.frame)
