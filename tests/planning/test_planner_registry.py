@@ -27,7 +27,7 @@ from teamsearch.planning.baselines import boustrophedon_cells
 from teamsearch.planning.decomposition import vertical_cell_decomposition
 
 BUILTIN = ("coordinated-frontier", "hierarchical", "independent", "lawnmower",
-           "nearest-frontier", "random-frontier")
+           "nearest-frontier", "paper", "random-frontier")
 
 
 def _view() -> PlanningView:

@@ -1,6 +1,7 @@
 """Planners by name, so the simulator, CLI and ROS node can pick one from a config string.
 
-Built in: ``hierarchical`` (the paper's Algorithm 1), ``independent``, ``nearest-frontier``,
+Built in: ``hierarchical`` (the default team planner), ``paper`` (the paper's Algorithm 1 as
+first implemented here: :meth:`PlannerConfig.paper`), ``independent``, ``nearest-frontier``,
 ``coordinated-frontier``, ``random-frontier`` and ``lawnmower``. A user adds their own with
 :func:`register_planner`; any object with a ``name`` and a ``plan(view, robots, rng)`` method
 satisfies the :class:`~teamsearch.planning.types.Planner` protocol.
@@ -80,6 +81,7 @@ def make_planner(name: str, config: PlannerConfig | None = None, *,
 
 def _builtin() -> None:
     register_planner("hierarchical", lambda c: HierarchicalPlanner(c))
+    register_planner("paper", lambda c: HierarchicalPlanner(c.as_paper(), name="paper"))
     register_planner(
         "independent", lambda c: HierarchicalPlanner(c, coordinate=False, name="independent")
     )

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -347,6 +347,30 @@ class PlannerConfig:
         if d is not None and (int(d) != d or d < 1):
             raise ValueError(f"PlannerConfig.search_downsample must be an integer ≥ 1, got {d!r}")
 
+    @classmethod
+    def paper(cls, **overrides: Any) -> PlannerConfig:
+        """The paper preset: Kim, Gupta & Sentis's Algorithm 1 as this project first
+        implemented it (occupancy entropy, IG − c with the rate-priced travel cost, goal
+        commitment 0.05, no team allocation, no fallbacks). The ``paper`` planner uses it;
+        ``overrides`` replace single fields.
+
+        >>> PlannerConfig.paper().objective, PlannerConfig.paper(horizon_s=5.0).horizon_s
+        ('occupancy', 5.0)
+        """
+        return cls(**{**_PAPER_VALUES, **overrides})
+
+    def as_paper(self) -> PlannerConfig:
+        """This config with every field still at its default value set to the paper preset's
+        value (fields given explicitly, e.g. by a scenario's ``planner:`` keys, are kept): what
+        the ``paper`` planner runs with.
+
+        >>> PlannerConfig(horizon_s=5.0).as_paper() == PlannerConfig.paper(horizon_s=5.0)
+        True
+        """
+        changes = {k: v for k, v in _PAPER_VALUES.items()
+                   if getattr(self, k) == _DEFAULT_VALUES[k] and getattr(self, k) != v}
+        return replace(self, **changes) if changes else self
+
     def downsample_for(self, shape: tuple[int, int]) -> int:
         """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
 
@@ -360,6 +384,31 @@ class PlannerConfig:
         while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
             f += 1
         return f if n > self.max_search_cells else 1
+
+
+_PAPER_VALUES: dict[str, Any] = {
+    "objective": "occupancy",
+    "horizon_s": 10.0,
+    "sample_dt_s": 1.0,
+    "travel_cost_weight": 1.0,
+    "goal_hysteresis": 0.05,
+    "min_frontier_cells": 3,
+    "frontier_tile_m": None,
+    "frontier_adjacency": 8,
+    "unknown_cost": 2.0,
+    "inflation_radius_m": None,
+    "max_global_candidates": 16,
+    "max_local_candidates": 16,
+    "max_search_cells": 65_536,
+    "search_downsample": None,
+    "search_radius_factor": 1.5,
+    "frame_is_wall": True,
+    "occlusion": False,
+}
+"""The paper preset (:meth:`PlannerConfig.paper`): every field, at the values the default
+``hierarchical`` planner had before this project's search-quality work (issue 8)."""
+
+_DEFAULT_VALUES: dict[str, Any] = {f.name: f.default for f in fields(PlannerConfig)}
 
 
 @dataclass(frozen=True)
