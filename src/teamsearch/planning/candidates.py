@@ -315,11 +315,12 @@ class PlanContext:
         self._components: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None
         self._components = None
         self.decomposition: Decomposition = vertical_cell_decomposition(
-            view.known.unknown_mask,
+            view.unsearched_mask,
             passable=view.known.passable(unknown_is_free=math.isfinite(config.unknown_cost)),
         )
         self.global_goals = self.decomposition.waypoints()
-        self.frontier = frontier_mask(view.known, adjacency=config.frontier_adjacency)
+        self.frontier = frontier_mask(view.known, adjacency=config.frontier_adjacency,
+                                      unsearched=view.unsearched)
         self.any_frontier = bool(self.frontier.any())
         self.value_per_cell = self._value_per_cell()
 
@@ -627,7 +628,7 @@ class PlanContext:
         """Why a robot has no candidate."""
         x, y = robot.x_m, robot.y_m
         if self.global_goals.shape[0] == 0 and not self.any_frontier:
-            return "no candidate goal: the map has no frontier and no unknown cell left"
+            return "no candidate goal: the map has no frontier and no unsearched cell left"
         return f"no candidate goal is reachable from ({x:.3f}, {y:.3f}) m"
 
 

@@ -40,17 +40,30 @@ class FrontierCluster:
     centroid_rc: tuple[float, float]
 
 
-def frontier_mask(known: OccupancyMap, *, adjacency: int = 8) -> NDArray[np.bool_]:
+def frontier_mask(
+    known: OccupancyMap, *, adjacency: int = 8, unsearched: NDArray[np.bool_] | None = None
+) -> NDArray[np.bool_]:
     """Free cells with an unknown neighbour (4- or 8-adjacency).
+
+    With ``unsearched`` (the cells no field of view has covered yet, on a map that may know
+    them already): the searched free cells with an unsearched neighbour. None: the unknown
+    cells of ``known`` (then "searched" and "known" coincide).
 
     >>> from teamsearch.geometry import Frame
     >>> m = OccupancyMap(Frame(0, 0, 1.0, 1, 4), np.array([[0, 0, -1, 100]], np.int8))
     >>> frontier_mask(m).astype(int).tolist()
     [[0, 1, 0, 0]]
+    >>> full = OccupancyMap(Frame(0, 0, 1.0, 1, 4), np.zeros((1, 4), np.int8))
+    >>> frontier_mask(full, unsearched=np.array([[False, False, True, True]])).astype(int).tolist()
+    [[0, 1, 0, 0]]
     """
     if adjacency not in (4, 8):
         raise ValueError(f"adjacency must be 4 or 8, got {adjacency!r}")
-    return np.asarray(known.free_mask & _dilate(known.unknown_mask, adjacency), dtype=bool)
+    if unsearched is None:
+        return np.asarray(known.free_mask & _dilate(known.unknown_mask, adjacency), dtype=bool)
+    if unsearched.shape != known.shape:
+        raise ValueError(f"unsearched shape {unsearched.shape} != map shape {known.shape}")
+    return np.asarray(known.free_mask & ~unsearched & _dilate(unsearched, adjacency), dtype=bool)
 
 
 def _dilate(mask: NDArray[np.bool_], adjacency: int) -> NDArray[np.bool_]:

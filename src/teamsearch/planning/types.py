@@ -159,6 +159,13 @@ class PlanningView:
             ``occupancy`` objective, eq. 7).
         target_probability: target belief p(x) per cell (sums to ≤ 1), or None; the value of
             the ``target`` objective.
+        unsearched: bool grid of the cells the team still has to look at (no field of view
+            has covered them yet), or None: the known map's unknown cells (``known``'s
+            M[m = 0.5]), which is what the simulator means when the map holds only what the
+            robots have seen. On a prebuilt map (fully known, nothing searched yet) it is the
+            searched layer's complement. The planner draws its goals from it (decomposition
+            region, frontiers, exhaustion: :attr:`unsearched_mask`); passability still comes
+            from ``known``.
 
     >>> f = Frame(0.0, 0.0, 1.0, 2, 2)
     >>> v = PlanningView.from_arrays(f, np.array([[0, -1], [0, 100]]))
@@ -170,6 +177,7 @@ class PlanningView:
     known: OccupancyMap
     entropy_bits: NDArray[np.float64]
     target_probability: NDArray[np.float64] | None = None
+    unsearched: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
         if self.known.frame != self.frame:
@@ -189,6 +197,27 @@ class PlanningView:
             if tp.size and not (np.all(np.isfinite(tp)) and tp.min() >= 0.0):
                 raise ValueError("target_probability must be finite and ≥ 0")
             object.__setattr__(self, "target_probability", tp)
+        if self.unsearched is not None:
+            us = _frozen_array(self.unsearched, np.bool_)
+            if us.shape != self.frame.shape:
+                raise ValueError(f"unsearched shape {us.shape} != frame shape {self.frame.shape}")
+            object.__setattr__(self, "unsearched", us)
+
+    @property
+    def unsearched_mask(self) -> NDArray[np.bool_]:
+        """The cells still to look at: :attr:`unsearched`, else ``known.unknown_mask``.
+
+        >>> f = Frame(0.0, 0.0, 1.0, 1, 3)
+        >>> v = PlanningView.from_arrays(f, np.array([[0, -1, 0]]))
+        >>> v.unsearched_mask.tolist()
+        [[False, True, False]]
+        >>> PlanningView.from_arrays(f, np.zeros((1, 3)), unsearched=[[1, 1, 0]]
+        ...                          ).unsearched_mask.tolist()
+        [[True, True, False]]
+        """
+        if self.unsearched is not None:
+            return self.unsearched
+        return self.known.unknown_mask
 
     @classmethod
     def from_arrays(
@@ -198,16 +227,21 @@ class PlanningView:
         *,
         entropy_bits: ArrayLike | None = None,
         target_probability: ArrayLike | None = None,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
-        """A view from a plain occupancy array; entropy defaults to 1 bit per unknown cell."""
+        """A view from a plain occupancy array; entropy defaults to 1 bit per unsearched cell
+        (``unsearched``, else the unknown cells)."""
         known = OccupancyMap(frame, np.asarray(occupancy, dtype=np.int8), "<planning view>")
-        ent = known.unknown_mask.astype(np.float64) if entropy_bits is None else entropy_bits
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        look = known.unknown_mask if us is None else us
+        ent = look.astype(np.float64) if entropy_bits is None else entropy_bits
         tp = None if target_probability is None else np.asarray(target_probability, np.float64)
-        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp)
+        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp, us)
 
     @classmethod
     def from_maps(
-        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False
+        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
         """Build the view from an ``OccupancyGridMap`` and optionally a ``TargetBelief``.
 
@@ -216,13 +250,15 @@ class PlanningView:
                 ``.entropy_bits() -> float grid`` (``teamsearch.maps.logodds.OccupancyGridMap``).
             belief: anything with ``.probabilities`` on the same frame (``TargetBelief``).
             known_as_zero: give known cells 0 bits (the paper's ternary entropy map).
+            unsearched: the cells still to look at (see the class), or None.
         """
         known = grid_map.to_occupancy_map()
         raw = grid_map.entropy_bits(known_as_zero=True) if known_as_zero else (
             grid_map.entropy_bits())
         ent = np.asarray(raw, dtype=np.float64)
         tp = None if belief is None else np.asarray(belief.probabilities, dtype=np.float64)
-        return cls(known.frame, known, ent, tp)
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        return cls(known.frame, known, ent, tp, us)
 
     def value_grid(self, objective: Objective) -> NDArray[np.float64]:
         """The per-cell value IG sums: entropy (bits) or target probability mass."""
