@@ -50,6 +50,7 @@ __all__ = [
     "UnicycleState",
     "dwa_step",
     "dynamic_window",
+    "turn_speed_cap",
     "unicycle_step",
 ]
 
@@ -482,6 +483,7 @@ def dwa_step(
     others_xy: ArrayLike = (),
     *,
     others_radius_m: float | None = None,
+    speed_cap_mps: float | None = None,
 ) -> DWACommand:
     """One Dynamic Window Approach step: the best admissible ``(v, ω)`` toward ``goal_xy``.
 
@@ -500,6 +502,10 @@ def dwa_step(
         config: limits and weights.
         others_xy: ``(M, 2)`` positions of the other robots, treated as discs.
         others_radius_m: their radius; defaults to ``config.robot_radius_m``.
+        speed_cap_mps: an extra upper bound on the forward speed (e.g. the speed at which the
+            robot can still turn onto the goal, see :func:`turn_speed_cap`), clamped into
+            the window (braking stays limited by the acceleration); with a cap below 5 % of
+            ``max_speed_mps`` a rotation in place toward the goal is not "stuck".
 
     Returns:
         The chosen :class:`DWACommand`, always inside the dynamic window.
@@ -512,6 +518,10 @@ def dwa_step(
     """
     c = config
     v_lo, v_hi, w_lo, w_hi = dynamic_window(state, c)
+    turning = False
+    if speed_cap_mps is not None:
+        v_hi = max(v_lo, min(v_hi, float(speed_cap_mps)))
+        turning = speed_cap_mps < 0.05 * c.max_speed_mps
     others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
     other_r = c.robot_radius_m if others_radius_m is None else float(others_radius_m)
     if len(others):
@@ -534,7 +544,36 @@ def dwa_step(
         return DWACommand(v, w, float("-inf"), True, 0, n)
     # A best command of (about) zero is a local minimum of G: stuck as well.
     idle = abs(v) < 0.05 * c.max_speed_mps and abs(w) < 0.05 * c.max_yaw_rate_rps
-    return DWACommand(v, w, score, (not moving) or idle, n_ok, n)
+    return DWACommand(v, w, score, (not (moving or turning)) or idle, n_ok, n)
+
+
+def turn_speed_cap(
+    state: UnicycleState, target_xy: Sequence[float] | NDArray[np.float64],
+    max_yaw_rate_rps: float, *, behind_rad: float = 0.5 * math.pi,
+) -> float:
+    """The fastest forward speed at which the robot can still turn onto ``target_xy``, m/s.
+
+    The arc from the robot through the target point has curvature κ = 2·sin α / d (α the
+    target's bearing relative to the heading, d its distance): driving it needs
+    |v·κ| ≤ ω_max, so v ≤ ω_max · d / (2 |sin α|). Faster, the robot cannot make the turn
+    and orbits the point (the loops the path follower must not drive). A target more than
+    ``behind_rad`` off the heading gives 0: turn in place first.
+
+    >>> s = UnicycleState(0.0, 0.0, 0.0)
+    >>> turn_speed_cap(s, (1.0, 1.0), 1.5) == 1.5 * math.sqrt(2) / (2 * math.sin(math.pi / 4))
+    True
+    >>> turn_speed_cap(s, (-1.0, 0.1), 1.5), turn_speed_cap(s, (2.0, 0.0), 1.5)
+    (0.0, inf)
+    """
+    dx, dy = float(target_xy[0]) - state.x_m, float(target_xy[1]) - state.y_m
+    d = math.hypot(dx, dy)
+    if d < 1e-9:
+        return 0.0
+    alpha = _wrap(math.atan2(dy, dx) - state.theta_rad)
+    if abs(alpha) > behind_rad:
+        return 0.0
+    sin_a = abs(math.sin(alpha))
+    return math.inf if sin_a < 1e-12 else max_yaw_rate_rps * d / (2.0 * sin_a)
 
 
 @njit(cache=True)  # type: ignore[misc]
@@ -624,6 +663,35 @@ def lookahead_index(
     d = np.hypot(path_xy[index:, 0] - x_m, path_xy[index:, 1] - y_m)
     far = np.nonzero(d > lookahead_m)[0]
     return min(index + (int(far[0]) if len(far) else len(d) - 1), len(path_xy) - 1)
+
+
+def projection_tracking(
+    path_xy: NDArray[np.float64], index: int, x_m: float, y_m: float, lookahead_m: float
+) -> tuple[int, int]:
+    """``(projection, target)`` path indices for a follower at ``(x_m, y_m)``.
+
+    ``projection`` is the path point nearest the robot among those from ``index`` on that lie
+    within 2·``lookahead_m`` of arc length (it never goes back along the path, and it cannot
+    jump across a wall to a later stretch of the path that passes nearby, as "the first
+    point outside the look-ahead circle" can); ``target`` is the first point at least
+    ``lookahead_m`` of arc length beyond it (the last point if none).
+
+    >>> p = np.array([[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.5, 0.0], [1.5, 0.5], [1.0, 0.5]])
+    >>> projection_tracking(p, 0, 0.9, 0.1, 1.0)   # the U-turn's far leg is near, not next
+    (2, 4)
+    """
+    n = len(path_xy)
+    if n == 0:
+        return 0, 0
+    seg = np.hypot(*np.diff(path_xy[index:], axis=0).T)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    window = int(np.searchsorted(arc, 2.0 * lookahead_m, side="right"))
+    near = path_xy[index : index + max(window, 1)]
+    k = int(np.argmin(np.hypot(near[:, 0] - x_m, near[:, 1] - y_m)))
+    proj = index + k
+    ahead = np.flatnonzero(arc[k:] - arc[k] >= lookahead_m - 1e-12)
+    target = proj + int(ahead[0]) if ahead.size else n - 1
+    return proj, target
 
 
 def _densify(path_xy: NDArray[np.float64], spacing_m: float) -> NDArray[np.float64]:
@@ -722,6 +790,13 @@ class DWAController:
         min_progress_m: displacement that counts as progress within the window, m.
         others_radius_m: disc radius of the other robots (default: this robot's); give their
             radius plus how far they may move in one period, since they are treated as still.
+        turn_cap: while tracking, cap the speed at :func:`turn_speed_cap` of the tracked
+            point, so the robot slows (or turns in place) where it could not make the turn
+            and never orbits the point; False: the plain DWA (which drove 1–2 m loops).
+        projection: track the path from the robot's projection on it
+            (:func:`projection_tracking`), at the farthest point within the look-ahead that
+            a straight, clear line reaches; False: the first point outside the look-ahead
+            circle (which can lie across a wall, on a later stretch of the path).
     """
 
     def __init__(
@@ -738,6 +813,8 @@ class DWAController:
         progress_window_steps: int = 60,
         min_progress_m: float = 0.2,
         others_radius_m: float | None = None,
+        turn_cap: bool = True,
+        projection: bool = True,
     ) -> None:
         if lookahead_m <= 0 or goal_tolerance_m <= 0 or backup_speed_mps <= 0:
             raise ValueError("lookahead_m, goal_tolerance_m and backup_speed_mps must be > 0")
@@ -755,6 +832,9 @@ class DWAController:
         self.progress_window_steps = int(progress_window_steps)
         self.min_progress_m = float(min_progress_m)
         self.others_radius_m = others_radius_m
+        self.turn_cap = bool(turn_cap)
+        self.projection = bool(projection)
+        self._tracked = 0
         self._waypoints = np.zeros((0, 2))
         self._index = 0
         self._mode: Mode = "idle"
@@ -803,11 +883,32 @@ class DWAController:
             self._stuck_count = 0
             self._mode_steps = 0
 
-    def _target(self, x: float, y: float) -> tuple[NDArray[np.float64], float]:
+    def _target(
+        self, x: float, y: float, clearance: ClearanceField
+    ) -> tuple[NDArray[np.float64], float]:
         wp = self._waypoints
-        self._index = lookahead_index(wp, self._index, x, y, self.lookahead_m)
         goal = wp[-1]
-        return wp[self._index], float(math.hypot(goal[0] - x, goal[1] - y))
+        goal_dist = float(math.hypot(goal[0] - x, goal[1] - y))
+        if not self.projection:
+            self._index = lookahead_index(wp, self._index, x, y, self.lookahead_m)
+            return wp[self._index], goal_dist
+        proj, target = projection_tracking(wp, self._index, x, y, self.lookahead_m)
+        self._index = proj
+        # track the farthest point up to the look-ahead that the robot sees in a straight,
+        # clear line (a corner of the path may hide the look-ahead point behind a wall)
+        res = clearance.frame.resolution_m
+        need = min(self.config.robot_radius_m,
+                   float(clearance.at([[x, y]])[0])) - 1e-9
+        while target > proj + 1:
+            tx, ty = wp[target]
+            n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
+            f = np.linspace(0.0, 1.0, n + 1)[1:]
+            pts = np.c_[x + f * (tx - x), y + f * (ty - y)]
+            if float(clearance.at(pts).min()) >= need:
+                break
+            target -= 1
+        self._tracked = target
+        return wp[target], goal_dist
 
     def _brake(self, state: UnicycleState, mode: Mode, replan: bool) -> ControlCommand:
         v_lo, v_hi, w_lo, w_hi = dynamic_window(state, self.config)
@@ -860,7 +961,7 @@ class DWAController:
         if self._mode in ("idle", "arrived") or len(self._waypoints) == 0:
             self._anchor = None
             return self._brake(state, self._mode if len(self._waypoints) else "idle", False)
-        target, goal_dist = self._target(state.x_m, state.y_m)
+        target, goal_dist = self._target(state.x_m, state.y_m, clearance)
         if goal_dist <= self.goal_tolerance_m:
             self._mode = "arrived"
             return self._brake(state, "arrived", True)
@@ -903,7 +1004,9 @@ class DWAController:
                 v = max(-self.backup_speed_mps, min(state.v_mps, 0.0) - c.max_accel_mps2 * c.dt_s)
                 return ControlCommand(min(v, v_hi), min(max(0.0, w_lo), w_hi), "backup", False,
                                       False, self._index)
-        cmd = dwa_step(state, target, clearance, c, others, others_radius_m=self._other_r)
+        cap = turn_speed_cap(state, target, c.max_yaw_rate_rps) if self.turn_cap else None
+        cmd = dwa_step(state, target, clearance, c, others, others_radius_m=self._other_r,
+                       speed_cap_mps=cap)
         self._stuck_count = self._stuck_count + 1 if cmd.stuck else 0
         if self._stuck_count >= self.stuck_steps or no_progress:
             self._start_recovery(state, target, clearance, others)
