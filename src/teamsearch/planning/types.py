@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -159,8 +159,13 @@ class PlanningView:
             ``occupancy`` objective, eq. 7).
         target_probability: target belief p(x) per cell (sums to ≤ 1), or None; the value of
             the ``target`` objective.
-        unsearched: cells the team still has to look at (bool), or None for the known map's
-            unknown cells (a map built by sensing, where "known" and "searched" coincide).
+        unsearched: bool grid of the cells the team still has to look at (no field of view
+            has covered them yet), or None: the known map's unknown cells (``known``'s
+            M[m = 0.5]), which is what the simulator means when the map holds only what the
+            robots have seen. On a prebuilt map (fully known, nothing searched yet) it is the
+            searched layer's complement. The planner draws its goals from it (decomposition
+            region, frontiers, exhaustion: :attr:`unsearched_mask`); passability still comes
+            from ``known``.
 
     >>> f = Frame(0.0, 0.0, 1.0, 2, 2)
     >>> v = PlanningView.from_arrays(f, np.array([[0, -1], [0, 100]]))
@@ -175,11 +180,6 @@ class PlanningView:
     unsearched: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
-        if self.unsearched is not None:
-            us = _frozen_array(self.unsearched, np.bool_)
-            if us.shape != self.frame.shape:
-                raise ValueError(f"unsearched shape {us.shape} != frame shape {self.frame.shape}")
-            object.__setattr__(self, "unsearched", us)
         if self.known.frame != self.frame:
             raise ValueError("PlanningView: known.frame differs from frame")
         ent = _frozen_array(self.entropy_bits, np.float64)
@@ -197,6 +197,27 @@ class PlanningView:
             if tp.size and not (np.all(np.isfinite(tp)) and tp.min() >= 0.0):
                 raise ValueError("target_probability must be finite and ≥ 0")
             object.__setattr__(self, "target_probability", tp)
+        if self.unsearched is not None:
+            us = _frozen_array(self.unsearched, np.bool_)
+            if us.shape != self.frame.shape:
+                raise ValueError(f"unsearched shape {us.shape} != frame shape {self.frame.shape}")
+            object.__setattr__(self, "unsearched", us)
+
+    @property
+    def unsearched_mask(self) -> NDArray[np.bool_]:
+        """The cells still to look at: :attr:`unsearched`, else ``known.unknown_mask``.
+
+        >>> f = Frame(0.0, 0.0, 1.0, 1, 3)
+        >>> v = PlanningView.from_arrays(f, np.array([[0, -1, 0]]))
+        >>> v.unsearched_mask.tolist()
+        [[False, True, False]]
+        >>> PlanningView.from_arrays(f, np.zeros((1, 3)), unsearched=[[1, 1, 0]]
+        ...                          ).unsearched_mask.tolist()
+        [[True, True, False]]
+        """
+        if self.unsearched is not None:
+            return self.unsearched
+        return self.known.unknown_mask
 
     @classmethod
     def from_arrays(
@@ -206,16 +227,21 @@ class PlanningView:
         *,
         entropy_bits: ArrayLike | None = None,
         target_probability: ArrayLike | None = None,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
-        """A view from a plain occupancy array; entropy defaults to 1 bit per unknown cell."""
+        """A view from a plain occupancy array; entropy defaults to 1 bit per unsearched cell
+        (``unsearched``, else the unknown cells)."""
         known = OccupancyMap(frame, np.asarray(occupancy, dtype=np.int8), "<planning view>")
-        ent = known.unknown_mask.astype(np.float64) if entropy_bits is None else entropy_bits
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        look = known.unknown_mask if us is None else us
+        ent = look.astype(np.float64) if entropy_bits is None else entropy_bits
         tp = None if target_probability is None else np.asarray(target_probability, np.float64)
-        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp)
+        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp, us)
 
     @classmethod
     def from_maps(
-        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False
+        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
         """Build the view from an ``OccupancyGridMap`` and optionally a ``TargetBelief``.
 
@@ -224,13 +250,15 @@ class PlanningView:
                 ``.entropy_bits() -> float grid`` (``teamsearch.maps.logodds.OccupancyGridMap``).
             belief: anything with ``.probabilities`` on the same frame (``TargetBelief``).
             known_as_zero: give known cells 0 bits (the paper's ternary entropy map).
+            unsearched: the cells still to look at (see the class), or None.
         """
         known = grid_map.to_occupancy_map()
         raw = grid_map.entropy_bits(known_as_zero=True) if known_as_zero else (
             grid_map.entropy_bits())
         ent = np.asarray(raw, dtype=np.float64)
         tp = None if belief is None else np.asarray(belief.probabilities, dtype=np.float64)
-        return cls(known.frame, known, ent, tp)
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        return cls(known.frame, known, ent, tp, us)
 
     def value_grid(self, objective: Objective) -> NDArray[np.float64]:
         """The per-cell value IG sums: entropy (bits) or target probability mass."""
@@ -355,6 +383,30 @@ class PlannerConfig:
         if d is not None and (int(d) != d or d < 1):
             raise ValueError(f"PlannerConfig.search_downsample must be an integer ≥ 1, got {d!r}")
 
+    @classmethod
+    def paper(cls, **overrides: Any) -> PlannerConfig:
+        """The paper preset: Kim, Gupta & Sentis's Algorithm 1 as this project first
+        implemented it (occupancy entropy, IG − c with the rate-priced travel cost, goal
+        commitment 0.05, no team allocation, no fallbacks). The ``paper`` planner uses it;
+        ``overrides`` replace single fields.
+
+        >>> PlannerConfig.paper().objective, PlannerConfig.paper(horizon_s=5.0).horizon_s
+        ('occupancy', 5.0)
+        """
+        return cls(**{**_PAPER_VALUES, **overrides})
+
+    def as_paper(self) -> PlannerConfig:
+        """This config with every field still at its default value set to the paper preset's
+        value (fields given explicitly, e.g. by a scenario's ``planner:`` keys, are kept): what
+        the ``paper`` planner runs with.
+
+        >>> PlannerConfig(horizon_s=5.0).as_paper() == PlannerConfig.paper(horizon_s=5.0)
+        True
+        """
+        changes = {k: v for k, v in _PAPER_VALUES.items()
+                   if getattr(self, k) == _DEFAULT_VALUES[k] and getattr(self, k) != v}
+        return replace(self, **changes) if changes else self
+
     def downsample_for(self, shape: tuple[int, int]) -> int:
         """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
 
@@ -368,6 +420,31 @@ class PlannerConfig:
         while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
             f += 1
         return f if n > self.max_search_cells else 1
+
+
+_PAPER_VALUES: dict[str, Any] = {
+    "objective": "occupancy",
+    "horizon_s": 10.0,
+    "sample_dt_s": 1.0,
+    "travel_cost_weight": 1.0,
+    "goal_hysteresis": 0.05,
+    "min_frontier_cells": 3,
+    "frontier_tile_m": None,
+    "frontier_adjacency": 8,
+    "unknown_cost": 2.0,
+    "inflation_radius_m": None,
+    "max_global_candidates": 16,
+    "max_local_candidates": 16,
+    "max_search_cells": 65_536,
+    "search_downsample": None,
+    "search_radius_factor": 1.5,
+    "frame_is_wall": True,
+    "occlusion": False,
+}
+"""The paper preset (:meth:`PlannerConfig.paper`): every field, at the values the default
+``hierarchical`` planner had before this project's search-quality work (issue 8)."""
+
+_DEFAULT_VALUES: dict[str, Any] = {f.name: f.default for f in fields(PlannerConfig)}
 
 
 @dataclass(frozen=True)
