@@ -11,11 +11,12 @@ messages into its inputs.
 **Two layers.** The received map (map_server, slam_toolbox, or ``teamsearch ros sim``) is the
 session's map layer: the planner plans on its walls. What the team has *searched* is kept
 apart: a robot at ``(x, y)`` looks at the cells :func:`~teamsearch.sensing.visible_cells`
-returns on the map's occupied cells (rays stop at walls). With ``unknown_is_seen = false``
-cells the map does not know are not marked searched by a look (a cell the map has never seen
-cannot have been looked at). On a fully known map the team thus sweeps the free space it has
-not looked at; on a map that only holds what the robots have seen, map and searched layers
-coincide.
+returns on the map's occupied cells (rays stop at walls); every cell it looks at counts as
+searched (with its Pd) and enters the target belief, whether the map knows it or not. With
+``unknown_is_seen = false`` a look does not turn a cell the map does not know into mapped free
+space in the sensed (``entropy_map``) layer. On a fully known map the team thus sweeps the free
+space it has not looked at; on a map that only holds what the robots have seen, map and
+searched layers coincide.
 
 **Detections.** A ``PointStamped`` detection is a measurement at its reported point: the
 belief is weighed with ``Pd · φ_σ(z − x)`` in the robot's view (σ = the robot's
@@ -294,6 +295,7 @@ class SearchCore:
         blocked = self._session.obstacles
         unknown = self._map.unknown_mask
         observations: list[Observation] = []
+        mapped: list[Observation] = []
         for track in self._tracks.values():
             if not track.live or track.pose is None:
                 continue
@@ -305,23 +307,24 @@ class SearchCore:
                 )
             except OutOfBoundsError:
                 continue
-            if not self.params.unknown_is_seen and len(cells):
-                keep = ~unknown[cells[:, 0], cells[:, 1]]
-                cells, occ = cells[keep], occ[keep]
             det = track.detection
             track.detection = None
-            observations.append(
-                Observation(
-                    agent=track.params.name, x_m=p.x_m, y_m=p.y_m,
-                    spec=sensor_spec(track.params), cells=cells, occupied=occ,
-                    detected=det is not None,
-                    detection_xy=None if det is None else (det.x_m, det.y_m),
-                )
+            obs = Observation(
+                agent=track.params.name, x_m=p.x_m, y_m=p.y_m,
+                spec=sensor_spec(track.params), cells=cells, occupied=occ,
+                detected=det is not None,
+                detection_xy=None if det is None else (det.x_m, det.y_m),
             )
+            observations.append(obs)
+            if not self.params.unknown_is_seen and len(cells):
+                keep = ~unknown[cells[:, 0], cells[:, 1]]
+                obs = Observation(obs.agent, obs.x_m, obs.y_m, obs.spec, cells[keep], occ[keep],
+                                  detected=False)
+            mapped.append(obs)
         dt = 0.0 if self._last_sense_s is None else max(0.0, now_s - self._last_sense_s)
         self._last_sense_s = now_s
         if observations or dt > 0:
-            fused = self._session.integrate(observations, dt)
+            fused = self._session.integrate(observations, dt, mapped=mapped)
             if fused.found_now:
                 self._session.mark_found(now_s)
         return len(observations)

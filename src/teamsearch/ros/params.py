@@ -207,8 +207,9 @@ class RosParams(_Strict):
         plan_wait_timeout_s: an agent waits at most this long for higher ranks' plans (s).
         max_map_cells: reject maps larger than this (cells).
         max_map_resolution_m / min_map_resolution_m: accepted map resolutions (m/cell).
-        unknown_is_seen: if true, FOV cells the received map does not know count as seen free
-            (a map built by another sensor); if false only cells the map knows are marked.
+        unknown_is_seen: if true, FOV cells the received map does not know become seen free in
+            the sensed ``entropy_map`` layer (a map built by another sensor); if false they
+            only count as searched. Either way every looked-at cell is searched.
         planner, belief, qos: see :class:`PlannerParams`, :class:`BeliefParams`,
             :class:`QosParams`.
         seed: seed of the planner's random generator.

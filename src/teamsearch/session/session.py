@@ -292,14 +292,20 @@ class SearchSession:
             track.obstacles_at_plan = None
 
     # ------------------------------------------------------------------ sensing
-    def integrate(self, observations: Sequence[Observation], dt_s: float) -> FuseResult:
+    def integrate(self, observations: Sequence[Observation], dt_s: float, *,
+                  mapped: Sequence[Observation] | None = None) -> FuseResult:
         """One sensing step: fold every robot's observation into the map, the searched layer
-        and the belief (predicted over ``dt_s`` first, eq. 1, then corrected, eq. 2)."""
+        and the belief (predicted over ``dt_s`` first, eq. 1, then corrected, eq. 2).
+
+        ``mapped``: the part of the observations that updates the sensed map (default: all of
+        them), e.g. only the cells a prebuilt map knows.
+        """
         empty = np.zeros((0, 2), dtype=np.int64)
         new_cells = empty
-        if observations:
-            cells = np.concatenate([o.cells for o in observations])
-            occupied = np.concatenate([o.occupied for o in observations])
+        to_map = observations if mapped is None else mapped
+        if to_map:
+            cells = np.concatenate([o.cells for o in to_map])
+            occupied = np.concatenate([o.occupied for o in to_map])
             self.grid_map.update(cells, occupied)
             occ_cells = cells[occupied]
             new_cells = occ_cells[~self._sensed_obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
@@ -309,6 +315,7 @@ class SearchSession:
                 self.obstacles[fresh[:, 0], fresh[:, 1]] = True
                 self._obstacle_count += len(np.unique(fresh, axis=0))
                 new_cells = fresh
+        if observations:
             self._sensed = True
         half_life = self.config.decay_half_life_s
         if half_life is not None and dt_s > 0:
