@@ -141,3 +141,20 @@ def test_a_fully_known_real_map_is_swept() -> None:
     goal = rp.goal_xy
     assert goal is not None and np.hypot(goal[0] - x, goal[1] - y) > SENSOR.fov_half_width_m
     assert not dense_path_crosses(rp.waypoints_xy, m.occupied_mask, m.frame)
+
+
+def test_continuous_search_keeps_the_found_target_in_view() -> None:
+    """Issue 9: after the first detection the team converges on the moving target."""
+    from teamsearch.sim.scenarios import resolve_scenario
+    from teamsearch.sim.simulator import Simulator
+
+    spec = resolve_scenario("paper-13m-3r-continuous-v1")
+    fractions = []
+    for seed in range(3):
+        sim = Simulator(spec, "hierarchical", seed, record_history=True)
+        result = sim.run(90.0)
+        assert result.time_to_find_s is not None
+        h = result.history
+        assert h is not None
+        fractions.append(float(h.in_view[h.times_s >= result.time_to_find_s].mean()))
+    assert min(fractions) >= 0.6, fractions

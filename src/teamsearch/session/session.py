@@ -20,7 +20,10 @@ inputs come from:
   path was planned) and replans the team at most once per ``min_replan_interval_s``; the first
   plan waits for the first sensing step;
 - **plan application**: each robot's path and goal (goal commitment), with a guard that no
-  path crosses a known wall of the map it was planned on (checked on the dense path).
+  path crosses a known wall of the map it was planned on (checked on the dense path);
+- **tracking**: in continuous search, once the target is localised (the ``found`` event), the
+  team converges on the belief's mean (:func:`~teamsearch.planning.track.plan_to_point`), as
+  the paper's robots do, for as long as the belief stays concentrated.
 
 The simulator (:class:`teamsearch.sim.simulator.Simulator`) feeds it ray-sensor observations
 of its true world; the ROS nodes (:mod:`teamsearch.ros.core`) feed it observations cast on the
@@ -42,8 +45,10 @@ from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.reparam import densify
+from teamsearch.planning.track import plan_to_point
 from teamsearch.planning.types import (
     Planner,
+    PlannerConfig,
     PlanningView,
     RobotPlan,
     RobotSpec,
@@ -448,9 +453,33 @@ class SearchSession:
         """Plan the robots in ``poses`` (name → ``(x, y, θ)``) and apply the plan."""
         view = self.planning_view()
         t0 = time.perf_counter()
-        plan = self.planner.plan(view, self.robot_states(poses, reasons), self.rng)
+        states = self.robot_states(poses, reasons)
+        plan = self.planner.plan(view, states, self.rng)
+        if self.tracking():
+            plan = self._converge(view, states, plan)
         self.plan_ms.append((time.perf_counter() - t0) * 1000.0)
         return self.apply(plan, now_s, view.known)
+
+    def tracking(self) -> bool:
+        """Continuous search (``decay_half_life_s`` set) with the target localised: the
+        ``found`` event has fired and the belief still holds ``found_probability / 2``
+        within ``found_radius_m`` of its mean. The team then converges on the target."""
+        if self.config.decay_half_life_s is None or self.found_s is None:
+            return False
+        return self.estimate().probability_within_radius >= 0.5 * self.config.found_probability
+
+    def _converge(self, view: PlanningView, states: Sequence[RobotState], plan: TeamPlan
+                  ) -> TeamPlan:
+        """Every robot's shortest path to the belief's mean (the planner's plan where none)."""
+        mean = self.estimate().mean_xy
+        config = getattr(self.planner, "config", None)
+        config = config if isinstance(config, PlannerConfig) else PlannerConfig()
+        by_name = {p.robot: p for p in plan.plans}
+        for state in states:
+            to_target = plan_to_point(view, state, mean, config)
+            if to_target.ok:
+                by_name[state.name] = to_target
+        return replace(plan, plans=tuple(by_name.values()))
 
     def checked(self, plan: RobotPlan, known: OccupancyMap) -> RobotPlan:
         """``plan``, or ``no-plan`` when its dense path crosses a known wall of ``known`` (the
