@@ -3,13 +3,20 @@
 Written against the plain rclpy API available since Humble (``Node``, ``QoSProfile``,
 ``create_timer``, ``SingleThreadedExecutor``, ``parameter_overrides``), so the nodes run on a
 system ROS 2 (Humble, Jazzy, Kilted) and on the PyPI wheels alike.
+
+Before its DDS participant exists, every node points Fast DDS at the participant profile shipped
+with the package (:func:`apply_dds_profile`): it announces the participant every second instead
+of every 3 s, so a late joiner is discovered within about a second (BENCHMARKS.md, "ROS 2
+discovery").
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, MutableMapping
+from pathlib import Path
 from types import FrameType
 
 import rclpy
@@ -20,6 +27,62 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from teamsearch.ros.messages import stamp_to_s
+
+DDS_PROFILE_PATH = Path(__file__).resolve().parent.parent / "data" / "ros" / "fastdds_discovery.xml"
+"""The shipped Fast DDS XML profile: one default participant profile, no topic QoS."""
+
+DDS_PROFILE_OPT_OUT_ENV = "TEAMSEARCH_DDS_PROFILE"
+"""Set to ``0`` (or ``off``, ``false``, ``no``) to leave Fast DDS on its own defaults."""
+
+PROFILE_FILE_ENVS = ("FASTDDS_DEFAULT_PROFILES_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE")
+"""Where Fast DDS 3.x (Kilted, the PyPI wheels) and Fast DDS 2.x (Humble, Jazzy) look for an
+XML profiles file; a user's value of either wins."""
+
+CWD_PROFILE_FILES = ("DEFAULT_FASTDDS_PROFILES.xml", "DEFAULT_FASTRTPS_PROFILES.xml")
+"""Files Fast DDS loads from the working directory of its own accord."""
+
+_FAST_DDS_RMWS = ("", "rmw_fastrtps_cpp", "rmw_fastrtps_dynamic_cpp")
+_FAST_DDS_2_DISTROS = ("humble", "iron", "jazzy")
+
+
+def dds_profile_env(environ: Mapping[str, str], *, cwd: Path) -> dict[str, str]:
+    """The variables that make Fast DDS load :data:`DDS_PROFILE_PATH`; ``{}`` to add none.
+
+    None when the user has configured Fast DDS already — either profiles variable set (even
+    empty), a default profiles file in ``cwd`` — when another RMW is selected, or when
+    :data:`DDS_PROFILE_OPT_OUT_ENV` says no. Otherwise ``FASTDDS_DEFAULT_PROFILES_FILE``, and
+    on a Fast DDS 2.x distro (``ROS_DISTRO`` humble, iron, jazzy) the older
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` too (Kilted's rmw warns that the old name is deprecated).
+
+    >>> dds_profile_env({"FASTDDS_DEFAULT_PROFILES_FILE": "/my/dds.xml"}, cwd=Path("/"))
+    {}
+    >>> list(dds_profile_env({}, cwd=Path("/")))
+    ['FASTDDS_DEFAULT_PROFILES_FILE']
+    """
+    if environ.get(DDS_PROFILE_OPT_OUT_ENV, "").strip().lower() in ("0", "off", "false", "no"):
+        return {}
+    if environ.get("RMW_IMPLEMENTATION", "") not in _FAST_DDS_RMWS:
+        return {}
+    if any(name in environ for name in PROFILE_FILE_ENVS):
+        return {}
+    if any((cwd / name).exists() for name in CWD_PROFILE_FILES):
+        return {}
+    names = PROFILE_FILE_ENVS if environ.get("ROS_DISTRO", "") in _FAST_DDS_2_DISTROS else (
+        PROFILE_FILE_ENVS[0],
+    )
+    return {name: str(DDS_PROFILE_PATH) for name in names}
+
+
+def apply_dds_profile(environ: MutableMapping[str, str] | None = None) -> dict[str, str]:
+    """Add :func:`dds_profile_env` to ``environ`` (default ``os.environ``); returns what it added.
+
+    Fast DDS reads the variable when the process creates its first participant, so this must
+    run before ``rclpy.init``; child processes inherit it.
+    """
+    target = os.environ if environ is None else environ
+    added = dds_profile_env(target, cwd=Path.cwd())
+    target.update(added)
+    return added
 
 
 def latched_qos(depth: int = 1) -> QoSProfile:
@@ -134,8 +197,10 @@ def run_nodes(
     """Init a private rclpy context, build the nodes, spin them, clean up on exit.
 
     The context is initialised without rclpy's own signal handlers (``spin`` installs its own
-    for a clean exit on SIGINT/SIGTERM); SIGKILL of course needs nothing.
+    for a clean exit on SIGINT/SIGTERM); SIGKILL of course needs nothing. Before it, the
+    shipped Fast DDS profile is put in the environment (:func:`apply_dds_profile`).
     """
+    apply_dds_profile()
     context = Context()
     try:
         rclpy.init(context=context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
