@@ -1,4 +1,4 @@
-"""ROS 2 adapter figures: replanning latency, discovery time, bytes per cycle per agent.
+"""ROS 2 adapter figures: replanning latency, bytes per cycle per agent.
 
 Run: ``.venv/bin/python benchmarks/bench_ros.py`` (root: it re-runs itself inside a private
 network namespace, ``unshare -n``, with loopback up; otherwise DDS is confined to localhost).
@@ -10,12 +10,13 @@ Writes ``benchmarks/results/ros.md``.
    goal ("goal-reached"), the time until a new ``nav_msgs/Path`` has arrived for EVERY robot is
    the latency. Split into planning (the server's own ``plan_ms``) and the rest (executor tick,
    serialisation, DDS). For 3 robots (paper-13m-3r-v1) and 10 robots (paper-35m-10r-v1).
-2. Discovery: two DDS participants (two rclpy contexts) until a publisher's first message
-   reaches a new subscriber; and a cold ``teamsearch ros serve`` process (interpreter, imports,
-   numba cache load, planner warm-up) until its first plan arrives.
-3. Bytes per replanning cycle per agent in the decentralised mode (its ``nav_msgs/Path`` plus
+   Also a cold ``teamsearch ros serve`` process (interpreter, imports, numba cache load,
+   planner warm-up) until its first plan arrives.
+2. Bytes per replanning cycle per agent in the decentralised mode (its ``nav_msgs/Path`` plus
    its heartbeats during one replan period, ``rclpy.serialization`` sizes of the real plans of
    in-process episodes) against sharing the full map (the fused ``OccupancyGrid``) each cycle.
+
+Discovery of late joiners, with and without the shipped Fast DDS profile: bench_discovery.py.
 """
 
 from __future__ import annotations
@@ -37,7 +38,6 @@ RESULTS = REPO / "benchmarks" / "results" / "ros.md"
 NETNS_FLAG = "TEAMSEARCH_BENCH_NETNS"
 TRIALS = 12
 TARGETS_MS = {3: 250.0, 10: 1000.0}  # p95 pose-update → all plans published
-DISCOVERY_TARGET_S = 2.0
 
 
 def machine_lines() -> list[str]:
@@ -172,54 +172,6 @@ def latency(scenario: str) -> dict[str, Any]:
     }
 
 
-def discovery(trials: int = 5, *, late_join: bool) -> list[float]:
-    """Seconds from a subscriber's creation to its first message from a publisher.
-
-    ``late_join``: the publisher's participant has been up for a while (a robot joining a
-    running team); otherwise both participants are created together (a fresh launch).
-    """
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from std_msgs.msg import Header
-
-    def participant(name: str) -> tuple[Context, Any]:
-        ctx = Context()
-        rclpy.init(context=ctx)
-        return ctx, rclpy.create_node(name, context=ctx)
-
-    out = []
-    pub_ctx, pub_node = participant("bench_pub")
-    pub = pub_node.create_publisher(Header, "/bench/discovery", 10)
-    time.sleep(4.0)  # past the first participant announcements
-    for i in range(trials):
-        t0 = time.perf_counter()
-        if not late_join:
-            pub_node.destroy_node()
-            pub_ctx.try_shutdown()
-            pub_ctx, pub_node = participant(f"bench_pub_{i}")
-            pub = pub_node.create_publisher(Header, "/bench/discovery", 10)
-        ctx, node = participant(f"bench_sub_{i}")
-        got: list[float] = []
-
-        def on_msg(msg: Header, got: list[float] = got) -> None:
-            got.append(time.perf_counter())
-
-        node.create_subscription(Header, "/bench/discovery", on_msg, 10)
-        ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(node)
-        while not got and time.perf_counter() - t0 < 20:
-            pub.publish(Header(frame_id="x"))
-            ex.spin_once(timeout_sec=0.005)
-        out.append(got[0] - t0 if got else float("nan"))
-        node.destroy_node()
-        ctx.try_shutdown()
-        time.sleep(1.0)
-    pub_node.destroy_node()
-    pub_ctx.try_shutdown()
-    return out
-
-
 def bytes_per_cycle(scenario: str) -> dict[str, Any]:
     """Serialized bytes an agent sends per replanning cycle vs sharing the full map."""
     from rclpy.serialization import serialize_message
@@ -284,14 +236,6 @@ def report() -> str:
             f"| {r['scenario']} | {r['robots']} | {r['cells']} | {med:.0f} / {p95:.0f} | "
             f"{pmed:.0f} | {med - pmed:.0f} | {r['first_plan_s']:.1f} | ≤ {target:.0f} ms | "
             f"{'met' if p95 <= target else 'NOT met'} |")
-    lines += ["", "### Discovery (two DDS participants; 5 trials each)", "",
-              "| what | median s | max s | target | met |", "|---|---|---|---|---|"]
-    for late, what in ((False, "fresh launch: publisher and subscriber start together"),
-                       (True, "late join: new subscriber, publisher up for a while")):
-        disc = discovery(late_join=late)
-        dmed, _ = _stats(disc)
-        lines.append(f"| {what} | {dmed:.2f} | {max(disc):.2f} | ≤ {DISCOVERY_TARGET_S:.0f} s | "
-                     f"{'met' if max(disc) <= DISCOVERY_TARGET_S else 'NOT met'} |")
     lines += ["", "### Bytes per replanning cycle per agent (decentralised) vs the full map", "",
               "| scenario | robots | map cells | Path mean / p95 B | heartbeat B × per cycle | "
               "agent per cycle B | full OccupancyGrid B | map + entropy grid B | "
@@ -307,18 +251,13 @@ def report() -> str:
         "",
         "Targets: a pose update is answered with new plans for every robot within a fraction "
         "of the replanning period — p95 ≤ 250 ms for 3 robots and ≤ 1 s for 10 (the scenarios "
-        "replan every 2 s); a node finds its peers within 2 s. Latency is dominated by the "
+        "replan every 2 s). Latency is dominated by the "
         "planner itself (see bench_planner); the adapter adds the 20 ms event-loop tick at "
         "most, message conversion and DDS. The cold start includes the interpreter, imports, "
         "loading numba's cache and one warm-up plan, so it is paid before the first cycle, "
         "not in it (and `ros sim` holds its clock until every robot has a first path).",
         "",
-        "The late-join case is Fast DDS's participant discovery: a new participant announces "
-        "itself at once, but an established one answers on its next periodic announcement, so a "
-        "robot (re)joining a running team can wait up to about 3 s. It is the middleware's "
-        "default, not teamsearch's; a shorter announcement period (a Fast DDS XML profile) or a "
-        "discovery server shortens it. The agents' heartbeat timeout (2 s) and the server's "
-        "pose timeout (3 s) are not affected: they concern peers already discovered.",
+        "Discovery of late joiners: the next section (`benchmarks/bench_discovery.py`).",
         "",
         "Bytes: an agent sends its Path (≈ 70 B per waypoint: a stamped pose each) and 4 "
         "heartbeats per cycle; the fused OccupancyGrid grows with the area (1 B per cell), and "
@@ -344,18 +283,28 @@ def _reexec_in_netns() -> bool:
     sys.exit(proc.returncode)
 
 
-def main() -> int:
-    """Print the figures and write benchmarks/results/ros.md."""
+def write_report(path: Path, report: Any) -> int:
+    """Run ``report()`` (a ``() -> str``) with ROS on loopback, print it, write it to ``path``.
+
+    As root the script first re-runs itself in a private network namespace; either way DDS
+    discovery is confined to localhost and the domain id is random. The file is written
+    atomically (tmp file + rename).
+    """
     _reexec_in_netns()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     os.environ.setdefault("ROS_DOMAIN_ID", str(int(np.random.default_rng().integers(1, 200))))
     text = report()
     print(text)
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    tmp = RESULTS.with_name(f".{RESULTS.name}.tmp")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, RESULTS)
+    os.replace(tmp, path)
     return 0
+
+
+def main() -> int:
+    """Print the figures and write benchmarks/results/ros.md."""
+    return write_report(RESULTS, report)
 
 
 if __name__ == "__main__":
