@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -158,3 +159,21 @@ def test_continuous_search_keeps_the_found_target_in_view() -> None:
         assert h is not None
         fractions.append(float(h.in_view[h.times_s >= result.time_to_find_s].mean()))
     assert min(fractions) >= 0.6, fractions
+
+
+def test_the_simulator_searches_a_prebuilt_map_with_the_same_two_layers() -> None:
+    """``search: {known_map: true}``: the team starts with the true map; only the searched layer
+    tells it where to look, and it still finds the target every time."""
+    from teamsearch.sim.scenarios import resolve_scenario
+    from teamsearch.sim.simulator import Simulator
+
+    spec = resolve_scenario("turtlebot3-world-2r-v1")
+    known = spec.with_overrides(search=dataclasses.replace(spec.search, known_map=True))
+    for seed in range(3):
+        sim = Simulator(known, "hierarchical", seed)
+        assert sim.session.prebuilt_map is not None
+        view = sim.planning_view()
+        assert view.unsearched is not None and not view.known.unknown_mask.any()
+        result = sim.run()
+        assert result.end_reason == "found", (seed, result.end_reason)
+        assert result.collisions == 0
