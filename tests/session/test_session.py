@@ -177,3 +177,25 @@ def test_the_simulator_searches_a_prebuilt_map_with_the_same_two_layers() -> Non
         result = sim.run()
         assert result.end_reason == "found", (seed, result.end_reason)
         assert result.collisions == 0
+
+
+def test_the_search_is_exhausted_only_when_nothing_is_left_to_search() -> None:
+    frame = Frame(0.0, 0.0, 0.1, 20, 20)  # a 2 m room, fully known
+    known = OccupancyMap(frame, np.zeros(frame.shape, np.int8))
+    spec = RobotSpec("r1", 1.0, 2.0, 3.0, 0.1, 1)
+    session = SearchSession(frame, [spec], make_planner("hierarchical"),
+                            np.random.default_rng(0), motion=StaticMotion(0.0),
+                            config=SessionConfig(exhausted_rounds=3), known_map=known)
+    pose = {"r1": (1.0, 1.0, 0.0)}
+    look = SensorSpec(2.0, 3.0, 0.3)  # one look searches a cell to s = 0.3 < 0.5
+    cells, occ = visible_cells(known.occupied_mask, frame, 1.0, 1.0, 2.0, 3.0)
+    session.integrate([Observation("r1", 1.0, 1.0, look, cells, occ, detected=False)], 0.0)
+    assert session.planning_view().unsearched.any()  # type: ignore[union-attr]
+    session.plan(0.0, pose)
+    assert not session.exhausted
+    session.integrate([Observation("r1", 1.0, 1.0, look, cells, occ, detected=False)], 0.2)
+    assert not session.planning_view().unsearched.any()  # type: ignore[union-attr]
+    for k in range(3):
+        plan = session.plan(1.0 + k, pose)
+        assert not any(p.ok for p in plan.plans)
+    assert session.exhausted

@@ -231,18 +231,19 @@ def test_with_overrides_updates_the_resolved_configuration() -> None:
     assert get_scenario("demo-3r-v1").resolved["max_time_s"] == 300.0
 
 
-def test_search_ends_exhausted_when_no_robot_has_anything_left_to_do() -> None:
+def test_a_weak_detector_does_not_give_up_on_a_room_it_has_only_glanced_at() -> None:
+    # P_d = 0.001: a look barely searches a cell (s = 1 − 0.999^k), so the room stays to be
+    # searched and the robot keeps looking instead of ending 'exhausted' after a glance.
     spec = scenario_from_dict({
         "world": {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 2.0, "y_max_m": 2.0}},
-        "resolution_m": 0.1, "max_time_s": 60.0,
+        "resolution_m": 0.1, "max_time_s": 20.0,
         "agents": [{"name": "r", "start_xy_m": [1.0, 1.0], "detection_probability": 0.001}],
         "target": {"start_xy_m": [1.85, 1.85]},
     }, source="tiny.yaml")
     res = run_episode(spec, "hierarchical", 0)
     assert res.final_coverage == 1.0  # the 2 m room fits in the 2 m half-width view
-    # P_d = 0.001: this seed never detects it; after three empty team plans the search stops
     assert not res.found
-    assert res.end_reason == "exhausted" and res.replans == 3 and res.sim_time_s == 4.0
+    assert res.end_reason == "max-time" and res.replans > 3
 
 
 def test_a_plugged_in_pure_pursuit_controller_finds_the_target() -> None:
