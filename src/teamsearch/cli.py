@@ -128,6 +128,22 @@ def _add_max_time(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_start_and_resolution(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--start",
+        choices=("entry", "random"),
+        help="how the team starts: entry (together at one seeded entry point, target >= 5 m "
+        "away) or random (each robot on its own); default: the scenario's",
+    )
+    p.add_argument(
+        "--resolution",
+        type=_positive_float,
+        metavar="METRES",
+        help="cell side for a map file (needed for plain images; a whole multiple of a "
+        "map's own cells downsamples it)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``teamsearch`` command (used by ``main`` and the docs)."""
     p = _Parser(
@@ -161,6 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", type=Path, help="output folder (default runs/<scenario>-<planner>-s<seed>)"
     )
     _add_max_time(r)
+    _add_start_and_resolution(r)
     r.add_argument("--no-animation", action="store_true", help="skip the animation")
     _add_video(r)
     r.set_defaults(handler=_cmd_run)
@@ -192,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("runs/bench"), help="output folder (default runs/bench)"
     )
     _add_max_time(b)
+    _add_start_and_resolution(b)
     b.add_argument(
         "--workers", type=_positive_int, default=1, help="local worker processes (default 1)"
     )
@@ -332,6 +350,8 @@ def _run_one(
     animation: bool,
     video: str,
     stdout: TextIO,
+    start: str | None = None,
+    resolution_m: float | None = None,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
@@ -341,7 +361,7 @@ def _run_one(
 
         if not ffmpeg_available():
             raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
-    spec = resolve_scenario(ref, agents, max_time_s)
+    spec = resolve_scenario(ref, agents, max_time_s, start, resolution_m)
     _make_dir(out_dir)
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     stdout.flush()
@@ -421,6 +441,8 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         animation=not args.no_animation,
         video=args.video,
         stdout=stdout,
+        start=args.start,
+        resolution_m=args.resolution,
     )
 
 
@@ -456,10 +478,12 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         episodes=args.episodes,
         seed=args.seed,
         max_time_s=args.max_time,
+        start=args.start,
+        resolution_m=args.resolution,
     )
     for ref in settings.scenarios:  # every scenario and team size is valid before any runs
         for n in settings.agents or (None,):
-            resolve_scenario(ref, n, settings.max_time_s)
+            resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m)
     bar: list[Any] = []
 
     def on_start(total: int, done: int) -> None:

@@ -70,6 +70,8 @@ class BenchSettings:
         episodes: episodes per combination (> 0).
         seed: the bench seed (≥ 0).
         max_time_s: simulated time limit of an episode, ``None`` for the scenario's own.
+        start: start mode of every scenario (``entry`` / ``random``), ``None`` for its own.
+        resolution_m: cell side of bare map files, ``None`` for the file's own.
     """
 
     scenarios: tuple[str, ...]
@@ -78,6 +80,8 @@ class BenchSettings:
     episodes: int
     seed: int
     max_time_s: float | None = None
+    start: str | None = None
+    resolution_m: float | None = None
 
     def __post_init__(self) -> None:
         if not self.scenarios:
@@ -92,6 +96,10 @@ class BenchSettings:
             raise InputError("bench", f"team sizes must be > 0, got {self.agents}", key="agents")
         if self.max_time_s is not None and not self.max_time_s > 0:
             raise InputError("bench", f"must be > 0, got {self.max_time_s}", key="max_time_s")
+        if self.start not in (None, "entry", "random"):
+            raise InputError("bench", f"must be entry or random, got {self.start!r}", key="start")
+        if self.resolution_m is not None and not self.resolution_m > 0:
+            raise InputError("bench", f"must be > 0, got {self.resolution_m}", key="resolution_m")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (lists for tuples)."""
@@ -113,6 +121,8 @@ class BenchSettings:
                 episodes=int(d["episodes"]),
                 seed=int(d["seed"]),
                 max_time_s=None if d.get("max_time_s") is None else float(d["max_time_s"]),
+                start=None if d.get("start") is None else str(d["start"]),
+                resolution_m=None if d.get("resolution_m") is None else float(d["resolution_m"]),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(source, f"not a bench settings file ({exc!r})") from None
@@ -130,6 +140,8 @@ class BenchTask:
         seed: the episode seed, :func:`episode_seed` of the bench seed and :attr:`episode`.
         max_time_s: simulated time limit, ``None`` for the scenario's own.
         override_agents: whether :attr:`agents` overrides the scenario's team size.
+        start: start mode override (``entry`` / ``random``), ``None`` for the scenario's own.
+        resolution_m: cell side of a bare map file, ``None`` for the file's own.
     """
 
     scenario: str
@@ -139,6 +151,8 @@ class BenchTask:
     seed: int
     max_time_s: float | None = None
     override_agents: bool = True
+    start: str | None = None
+    resolution_m: float | None = None
 
     @property
     def key(self) -> tuple[str, str, int, int]:
@@ -185,6 +199,8 @@ def bench_tasks(
                             seeds[k],
                             settings.max_time_s,
                             override_agents=settings.agents is not None,
+                            start=settings.start,
+                            resolution_m=settings.resolution_m,
                         )
                     )
     return tuple(tasks)

@@ -74,7 +74,11 @@ def with_max_time(spec: ScenarioSpec, max_time_s: float) -> ScenarioSpec:
 
 @functools.lru_cache(maxsize=32)
 def resolve_scenario(
-    ref: str, agents: int | None = None, max_time_s: float | None = None
+    ref: str,
+    agents: int | None = None,
+    max_time_s: float | None = None,
+    start: str | None = None,
+    resolution_m: float | None = None,
 ) -> ScenarioSpec:
     """The scenario a user means by ``ref``, with an optional team size and time limit.
 
@@ -88,6 +92,9 @@ def resolve_scenario(
         ref: scenario id, scenario YAML file or map file.
         agents: team size override, or ``None`` for the scenario's own.
         max_time_s: simulated time limit override, or ``None``.
+        start: start mode override (``entry`` or ``random``, see
+            :meth:`~teamsearch.sim.config.ScenarioSpec.with_start_mode`), or ``None``.
+        resolution_m: cell side of a bare map (a plain image needs it), or ``None``.
 
     Raises:
         InputError: unknown id and no such file, unreadable or invalid file, bad overrides.
@@ -95,13 +102,17 @@ def resolve_scenario(
     if agents is not None and agents < 1:
         raise InputError("--agents", f"must be >= 1, got {agents}")
     try:  # a bare map gets `agents` default robots; a scenario must already have that many
-        spec = _sim_resolve(ref, agents=agents)
+        spec = _sim_resolve(ref, agents=agents, resolution_m=resolution_m)
     except InputError as exc:
         if exc.key != "--agents" or agents is None:
             raise
         spec = with_team_size(_sim_resolve(ref), agents)
     if max_time_s is not None:
         spec = with_max_time(spec, max_time_s)
+    if start is not None:
+        if start not in ("entry", "random"):
+            raise InputError("--start", f"expected 'entry' or 'random', got {start!r}")
+        spec = spec.with_start_mode("entry" if start == "entry" else "random")
     return spec
 
 
@@ -185,7 +196,11 @@ def run_task(task: BenchTask) -> Row:
     :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`).
     """
     spec = resolve_scenario(
-        task.scenario, task.agents if task.override_agents else None, task.max_time_s
+        task.scenario,
+        task.agents if task.override_agents else None,
+        task.max_time_s,
+        task.start,
+        task.resolution_m,
     )
     result = run_episode(spec, task.planner, task.seed)
     summary: Mapping[str, Any] = result.to_summary()

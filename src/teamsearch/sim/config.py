@@ -41,6 +41,12 @@ reachable free cells)::
     target: {motion: static, start_xy_m: random, speed_mps: 0.3, heading_rad: random,
              min_start_distance_m: null}   # motion: static | constant-velocity |
                                            #   random-waypoints; random starts out of view
+    start: {mode: random, entry_xy_m: random, gap_m: 0.1, min_target_distance_m: 5.0}
+                                 # mode random: each robot at its own random start (or its
+                                 #   start_xy_m); mode entry: the whole team together at one
+                                 #   entry point (seeded, or entry_xy_m), discs gap_m apart,
+                                 #   the target at least min_target_distance_m from the entry
+                                 #   when the world allows
     belief_motion: null          # the robots' ASSUMED model: {model: static |
                                  #   constant-velocity | random-walk, sigma_m, vx_mps, vy_mps,
                                  #   speed_sigma_mps}; default static (random walk if moving)
@@ -92,12 +98,17 @@ __all__ = [
     "ControlSpec",
     "MotionSpec",
     "ScenarioSpec",
+    "SearchRegion",
+    "StartSpec",
     "TargetSpec",
     "WorldRef",
     "data_dir",
     "load_scenario",
+    "planning_footprint_m",
+    "reachable_region",
     "scenario_from_dict",
     "scenario_from_map",
+    "search_region",
 ]
 
 DATA_ENV = "TEAMSEARCH_DATA"
@@ -178,6 +189,23 @@ class TargetModel(_Strict):
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
 
+class StartModel(_Strict):
+    """How the team starts: each robot on its own (``random``) or together (``entry``)."""
+
+    mode: Literal["random", "entry"] = "random"
+    entry_xy_m: list[float] | str = "random"
+    gap_m: float = Field(default=0.1, ge=0, le=5)
+    min_target_distance_m: float = Field(default=5.0, ge=0)
+
+    _xy = field_validator("entry_xy_m")(lambda v: _check_xy(v))
+
+    @model_validator(mode="after")
+    def _entry_only(self) -> StartModel:
+        if self.mode == "random" and self.entry_xy_m != "random":
+            raise ValueError("entry_xy_m applies to mode: entry only")
+        return self
+
+
 class BeliefMotionModel(_Strict):
     """The motion model the robots ASSUME for the target (may differ from the truth)."""
 
@@ -214,6 +242,7 @@ class ScenarioModel(_Strict):
     agents_count: int | None = Field(default=None, ge=1, le=100)
     agent_defaults: AgentDefaultsModel = Field(default_factory=AgentDefaultsModel)
     target: TargetModel = Field(default_factory=TargetModel)
+    start: StartModel = Field(default_factory=StartModel)
     belief_motion: BeliefMotionModel | None = None
     prior: Literal["unknown", "free-and-unknown"] = "free-and-unknown"
     mode: Literal["one-time", "continuous"] = "one-time"
@@ -230,6 +259,11 @@ class ScenarioModel(_Strict):
             raise ValueError("give exactly one of agents (a list) and agents_count (a number)")
         if self.mode == "one-time" and self.decay_half_life_s is not None:
             raise ValueError("decay_half_life_s applies to mode: continuous only")
+        if self.start.mode == "entry":
+            fixed = [i for i, a in enumerate(self.agents or []) if a.start_xy_m != "random"]
+            if fixed:
+                raise ValueError(f"start.mode entry places every robot; agents[{fixed[0]}] "
+                                 "must leave start_xy_m random")
         return self
 
 
@@ -290,6 +324,25 @@ class TargetSpec:
     speed_mps: float
     heading_rad: float | None
     min_start_distance_m: float | None
+
+
+@dataclass(frozen=True)
+class StartSpec:
+    """How the team starts (the scenario's ``start`` key).
+
+    Attributes:
+        mode: ``random`` (each robot at its own random start, or its ``start_xy_m``) or
+            ``entry`` (the team together at one entry point, as real teams are deployed).
+        entry_xy_m: the entry point, or None for one drawn from the episode seed.
+        gap_m: in ``entry`` mode, the free gap between two robots' discs, m.
+        min_target_distance_m: in ``entry`` mode, the least distance of a random target from
+            the entry point, m (when the world has no such cell: the farther half of it).
+    """
+
+    mode: Literal["random", "entry"] = "random"
+    entry_xy_m: tuple[float, float] | None = None
+    gap_m: float = 0.1
+    min_target_distance_m: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -369,19 +422,31 @@ class ScenarioSpec:
     planner: PlannerConfig
     control: ControlSpec
     resolved: Mapping[str, Any] = field(repr=False, compare=False)
+    start: StartSpec = StartSpec()
 
     @property
     def reachable_free_area_m2(self) -> float:
-        """Area of the free region the robots start in (the coverage denominator), m²."""
-        mask = reachable_region(self.true_map, self.agents, self.agents_start_cell_hint())
-        return float(mask.sum()) * self.true_map.frame.resolution_m**2
+        """Area of the free region the robots can see (the coverage denominator), m²."""
+        return float(self.search_region().visible.sum()) * self.true_map.frame.resolution_m**2
 
     def agents_start_cell_hint(self) -> tuple[int, int] | None:
-        """Cell of the first explicit start, if any (selects the connected region)."""
+        """Cell of the fixed entry point or of the first explicit start, if any (selects the
+        connected region)."""
+        if self.start.entry_xy_m is not None:
+            return self.true_map.frame.point_to_cell(*self.start.entry_xy_m)
         for a in self.agents:
             if a.start_xy_m is not None:
                 return self.true_map.frame.point_to_cell(*a.start_xy_m)
         return None
+
+    def search_region(self) -> SearchRegion:
+        """:func:`search_region` of this scenario (its robots, control margin and planner)."""
+        return search_region(
+            self.true_map, self.agents, self.agents_start_cell_hint(),
+            safety_margin_m=self.control.safety_margin_m,
+            inflation_radius_m=self.planner.inflation_radius_m,
+            frame_is_wall=self.planner.frame_is_wall,
+        )
 
     def with_overrides(self, **changes: Any) -> ScenarioSpec:
         """A copy with some fields replaced (e.g. ``max_time_s``), the resolved configuration
@@ -396,6 +461,25 @@ class ScenarioSpec:
                 resolved[key] = value
         return dataclasses.replace(self, **changes, resolved=resolved)
 
+    def with_start_mode(self, mode: Literal["random", "entry"]) -> ScenarioSpec:
+        """A copy whose team starts in ``mode`` (the CLI's ``--start``): every robot's fixed
+        start is dropped (``entry`` places the whole team; ``random`` draws each robot's),
+        a fixed entry point is kept in ``entry`` mode.
+
+        Raises:
+            InputError: an unknown mode (source ``--start``).
+        """
+        if mode not in ("random", "entry"):
+            raise InputError("--start", f"expected 'entry' or 'random', got {mode!r}")
+        start = dataclasses.replace(self.start, mode=mode,
+                                    entry_xy_m=self.start.entry_xy_m if mode == "entry"
+                                    else None)
+        agents = tuple(dataclasses.replace(a, start_xy_m=None) for a in self.agents)
+        resolved = dict(self.resolved)
+        resolved["start"] = _jsonable(dict(start.__dict__))
+        resolved["agents"] = [_jsonable(a.__dict__) for a in agents]
+        return dataclasses.replace(self, start=start, agents=agents, resolved=resolved)
+
 
 # ============================================================================ geometry checks
 def free_clearance_m(true_map: OccupancyMap) -> NDArray[np.float64]:
@@ -407,38 +491,215 @@ def free_clearance_m(true_map: OccupancyMap) -> NDArray[np.float64]:
     return (edt - 0.5) * true_map.frame.resolution_m
 
 
-_EIGHT = np.ones((3, 3), dtype=bool)
-
-
 def fits_mask(true_map: OccupancyMap, radius_m: float) -> NDArray[np.bool_]:
     """Free cells whose centre is at least ``radius_m`` from every obstacle."""
     return true_map.passable() & (free_clearance_m(true_map) >= radius_m)
 
 
-def reachable_region(
-    true_map: OccupancyMap, agents: tuple[AgentSpec, ...], seed_cell: tuple[int, int] | None
-) -> NDArray[np.bool_]:
-    """The connected region (8-connected, of cells the largest robot fits in) searched.
+def planning_footprint_m(agent: AgentSpec, resolution_m: float, safety_margin_m: float,
+                         inflation_radius_m: float | None = None) -> float:
+    """The obstacle inflation the planner uses for ``agent``: ``r + margin + (√2 − 1)·res/2``
+    (or the planner's explicit ``inflation_radius_m``).
 
-    With ``seed_cell`` the region containing it, else the largest one. Cells of the true
-    free space within the sensing reach of that region count too: the robots can see them.
+    The planner blocks cells whose centre is within ``R + res/2`` of an obstacle cell's
+    centre; a square obstacle's nearest point may be ``res/√2`` nearer than its centre, so
+    this ``R`` keeps every path cell centre ``r + margin`` from obstacles, the clearance the
+    DWA controller insists on. The simulator gives the planner exactly this radius.
+
+    >>> a = AgentSpec("a", 1, None, None, 1.0, 1.5, 1.0, 3.0, 0.2, 2.0, 3.0, 0.95, 0.0)
+    >>> round(planning_footprint_m(a, 0.1, 0.05), 4)
+    0.2707
     """
-    radius = max(a.radius_m for a in agents)
-    fits = fits_mask(true_map, radius)
-    labels, n = ndimage.label(fits, structure=_EIGHT)
-    if n == 0:
-        return np.zeros(true_map.shape, dtype=bool)
-    if seed_cell is not None and labels[seed_cell] > 0:
-        lab = labels[seed_cell]
+    if inflation_radius_m is not None:
+        return float(inflation_radius_m)
+    return agent.radius_m + safety_margin_m + (math.sqrt(2) - 1) * resolution_m / 2
+
+
+@dataclass(frozen=True)
+class SearchRegion:
+    """Where a team can go and what it can see, on the TRUE map (read-only masks).
+
+    Attributes:
+        enterable: per robot (rank order), the cells its centre may occupy as the planner
+            inflates obstacles (:func:`planning_footprint_m`, the frame a wall when the
+            planner says so), restricted to the 4-connected component that holds the team
+            (4-connected: the planner's moves never cut a corner, so a diagonal-only contact
+            is no passage).
+        core: the enterable cells of the robot with the largest footprint (every robot can
+            reach them; entry points are drawn here).
+        visible: free cells some robot sees (ray cast on the true map, its own square field
+            of view and range) from some cell it may enter: where a target can be found.
+    """
+
+    enterable: tuple[NDArray[np.bool_], ...]
+    core: NDArray[np.bool_]
+    visible: NDArray[np.bool_]
+
+
+_REGION_CACHE: dict[tuple[Any, ...], SearchRegion] = {}
+_REGION_CACHE_SIZE = 16
+
+
+def _components4(mask: NDArray[np.bool_]) -> tuple[NDArray[np.int32], int]:
+    labels, n = ndimage.label(mask)  # the default structure is 4-connected
+    return np.asarray(labels, dtype=np.int32), int(n)
+
+
+def _enterable_cells(true_map: OccupancyMap, footprint_m: float, frame_is_wall: bool
+                     ) -> NDArray[np.bool_]:
+    """Free cells of finite planning cost: the planner's own ``traversal_cost`` rule."""
+    from teamsearch.planning.paths import traversal_cost
+
+    cost = traversal_cost(true_map, inflation_radius_m=footprint_m, frame_is_wall=frame_is_wall)
+    return true_map.passable() & np.isfinite(cost)
+
+
+def _seen_from(true_map: OccupancyMap, cells: NDArray[np.bool_], footprint_m: float,
+               fov_half_width_m: float, range_m: float) -> NDArray[np.bool_]:
+    """Free cells a sensor (square FOV, range, ray cast on the true map) sees from some cell
+    of ``cells``.
+
+    Free cells within ``footprint + 1.5 cells`` of ``cells`` along free space (the band along
+    the walls) count as seen without a ray cast; every farther free cell of the same free
+    components is tested by a cast from it (sight is symmetric) for a cell of ``cells``.
+    """
+    from teamsearch.sensing import visible_cells
+
+    free = true_map.passable()
+    res = true_map.frame.resolution_m
+    steps = max(1, math.ceil(footprint_m / res + 1.5))
+    near = np.asarray(ndimage.binary_dilation(cells, structure=np.ones((3, 3), dtype=bool),
+                                              iterations=steps, mask=free), dtype=bool)
+    labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+    ids = np.unique(labels[cells])
+    far = np.argwhere(np.isin(labels, ids[ids > 0]) & free & ~near)
+    seen = (near | cells) & free
+    if len(far) and fov_half_width_m > 0:
+        blocked = ~free
+        for (r, c), (x, y) in zip(far, true_map.frame.cell_to_world(far)):
+            vis, occ = visible_cells(blocked, true_map.frame, float(x), float(y),
+                                     fov_half_width_m, range_m)
+            vis = vis[~occ]
+            if cells[vis[:, 0], vis[:, 1]].any():
+                seen[r, c] = True
+    return seen
+
+
+_WORK_RESOLUTION_M = 0.05
+"""Finer maps are searched for their region on a copy downsampled to about this cell side
+(obstacles win), then expanded: a conservative region at a bounded cost."""
+
+
+def search_region(
+    true_map: OccupancyMap,
+    agents: tuple[AgentSpec, ...],
+    seed_cell: tuple[int, int] | None = None,
+    *,
+    safety_margin_m: float = 0.05,
+    inflation_radius_m: float | None = None,
+    frame_is_wall: bool = True,
+) -> SearchRegion:
+    """The cells each robot can enter and the free cells the team can see (cached).
+
+    The team's component is the one holding ``seed_cell`` (a fixed start or entry point) in
+    the largest robot's enterable cells, else the largest such component; if that robot fits
+    nowhere, the smallest robot's. Placement draws starts from :attr:`SearchRegion.enterable`
+    and targets from :attr:`SearchRegion.visible`, and coverage counts the visible cells, so a
+    target never sits where the planner cannot send a robot near enough to see it.
+    """
+    res = true_map.frame.resolution_m
+    feet = tuple(planning_footprint_m(a, res, safety_margin_m, inflation_radius_m)
+                 for a in agents)
+    sensors = tuple((a.fov_half_width_m, a.range_m) for a in agents)
+    import hashlib
+
+    digest = hashlib.blake2b(np.ascontiguousarray(true_map.passable()).tobytes(),
+                             digest_size=16).hexdigest()
+    frame = true_map.frame
+    key = (digest, frame.origin_x_m, frame.origin_y_m, res, true_map.shape, seed_cell, feet,
+           sensors, frame_is_wall)
+    hit = _REGION_CACHE.get(key)
+    if hit is not None:
+        return hit
+    factor = int(_WORK_RESOLUTION_M / res + 1e-9)
+    if factor >= 2:
+        region = _coarse_region(true_map, factor, agents, seed_cell, safety_margin_m,
+                                inflation_radius_m, frame_is_wall)
     else:
-        counts = np.bincount(labels.ravel())
-        counts[0] = 0
-        lab = int(np.argmax(counts))
-    core = labels == lab
-    # Free cells connected to the core through free space (the robots see into them).
-    free_labels, _ = ndimage.label(true_map.passable(), structure=_EIGHT)
-    ids = np.unique(free_labels[core])
-    return np.isin(free_labels, ids[ids > 0])
+        region = _search_region(true_map, feet, sensors, seed_cell, frame_is_wall)
+    if len(_REGION_CACHE) >= _REGION_CACHE_SIZE:
+        _REGION_CACHE.pop(next(iter(_REGION_CACHE)))
+    _REGION_CACHE[key] = region
+    return region
+
+
+def _coarse_region(true_map: OccupancyMap, factor: int, agents: tuple[AgentSpec, ...],
+                   seed_cell: tuple[int, int] | None, safety_margin_m: float,
+                   inflation_radius_m: float | None, frame_is_wall: bool) -> SearchRegion:
+    from teamsearch.maps import ops
+
+    coarse = ops.downsample(true_map, factor)
+    seed = None if seed_cell is None else (seed_cell[0] // factor, seed_cell[1] // factor)
+    cr = search_region(coarse, agents, seed, safety_margin_m=safety_margin_m,
+                       inflation_radius_m=inflation_radius_m, frame_is_wall=frame_is_wall)
+    rows, cols = true_map.shape
+    free = true_map.passable()
+    block = np.ones((factor, factor), dtype=bool)
+
+    def fine(mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        out = np.kron(mask, block)[:rows, :cols] & free
+        out.setflags(write=False)
+        return out
+
+    return SearchRegion(tuple(fine(e) for e in cr.enterable), fine(cr.core), fine(cr.visible))
+
+
+def _search_region(true_map: OccupancyMap, feet: tuple[float, ...],
+                   sensors: tuple[tuple[float, float], ...], seed_cell: tuple[int, int] | None,
+                   frame_is_wall: bool) -> SearchRegion:
+    masks: dict[float, NDArray[np.bool_]] = {f: _enterable_cells(true_map, f, frame_is_wall)
+                                             for f in sorted(set(feet))}
+    order = sorted(set(feet), reverse=True)
+    core = np.zeros(true_map.shape, dtype=bool)
+    for f in order:  # the largest footprint that fits somewhere
+        labels, n = _components4(masks[f])
+        if n == 0:
+            continue
+        if seed_cell is not None and labels[seed_cell] > 0:
+            lab = int(labels[seed_cell])
+        else:
+            counts = np.bincount(labels.ravel())
+            counts[0] = 0
+            lab = int(np.argmax(counts))
+        core = labels == lab
+        break
+    per: dict[float, NDArray[np.bool_]] = {}
+    for f in order:
+        labels, _ = _components4(masks[f])
+        ids = np.unique(labels[core])
+        per[f] = np.isin(labels, ids[ids > 0]) if core.any() else np.zeros_like(core)
+    visible = np.zeros(true_map.shape, dtype=bool)
+    for f, (w, r) in sorted(set(zip(feet, sensors))):
+        visible |= _seen_from(true_map, per[f], f, w, r)
+    for a in (core, visible, *per.values()):
+        a.setflags(write=False)
+    return SearchRegion(tuple(per[f] for f in feet), core, visible)
+
+
+def reachable_region(
+    true_map: OccupancyMap,
+    agents: tuple[AgentSpec, ...],
+    seed_cell: tuple[int, int] | None,
+    *,
+    safety_margin_m: float = 0.05,
+    inflation_radius_m: float | None = None,
+    frame_is_wall: bool = True,
+) -> NDArray[np.bool_]:
+    """The free cells the team can see from where it can go: :attr:`SearchRegion.visible`
+    of :func:`search_region` (the coverage denominator and the target's support)."""
+    return search_region(true_map, agents, seed_cell, safety_margin_m=safety_margin_m,
+                         inflation_radius_m=inflation_radius_m,
+                         frame_is_wall=frame_is_wall).visible
 
 
 # ============================================================================ loading
@@ -543,8 +804,16 @@ def _check_agents(source: str, agents: tuple[AgentSpec, ...]) -> tuple[AgentSpec
 def _check_geometry(source: str, spec: ScenarioSpec, order: list[int]) -> None:
     m = spec.true_map
     frame = m.frame
-    seed = spec.agents_start_cell_hint()
-    region = reachable_region(m, spec.agents, seed)
+    found = spec.search_region()
+    region = found.visible
+    entry = spec.start.entry_xy_m
+    if entry is not None:
+        key = "start.entry_xy_m"
+        if not bool(frame.contains_world([entry])[0]):
+            raise InputError(source, f"{list(entry)} is outside the map {frame.extent}", key=key)
+        if not found.core[frame.point_to_cell(*entry)]:
+            raise InputError(source, f"{list(entry)} is not a cell every robot can enter (too "
+                             "close to an obstacle for the planner's footprint)", key=key)
     if not region.any():
         raise InputError(source, f"no free cell fits a robot of radius "
                          f"{max(a.radius_m for a in spec.agents)} m", key="world")
@@ -642,6 +911,14 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         None if t.heading_rad == "random" else float(t.heading_rad),
         t.min_start_distance_m,
     )
+    st = model.start
+    start = StartSpec(
+        st.mode,
+        None if st.entry_xy_m == "random" else (float(st.entry_xy_m[0]),
+                                                float(st.entry_xy_m[1])),
+        float(st.gap_m),
+        float(st.min_target_distance_m),
+    )
     if model.prior == "unknown":
         search_mask = np.ones(true_map.shape, dtype=bool)
     else:
@@ -657,6 +934,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
     resolved["planner"] = _jsonable(dict(planner.__dict__))
     resolved["belief_motion"] = _jsonable(dict(motion.__dict__))
     resolved["decay_half_life_s"] = decay
+    resolved["start"] = _jsonable(dict(start.__dict__))
     resolved["map"] = {"shape": list(true_map.shape), "resolution_m": true_map.frame.resolution_m,
                        "origin_m": [true_map.frame.origin_x_m, true_map.frame.origin_y_m]}
     spec = ScenarioSpec(
@@ -678,6 +956,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         planner=planner,
         control=ControlSpec(**model.control.model_dump()),
         resolved=resolved,
+        start=start,
     )
     _check_geometry(source, spec, order)
     if not math.isfinite(spec.max_time_s / spec.dt_s) or spec.max_time_s / spec.dt_s > 1e7:

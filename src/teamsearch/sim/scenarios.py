@@ -136,15 +136,24 @@ def get_scenario(scenario_id: str) -> ScenarioSpec:
     return spec
 
 
-def resolve_scenario(name: str, *, agents: int | None = None) -> ScenarioSpec:
+def resolve_scenario(name: str, *, agents: int | None = None,
+                     resolution_m: float | None = None) -> ScenarioSpec:
     """A registered id, a scenario YAML file, or any map file (random placement).
 
     This is what ``teamsearch run SCENARIO|MAP|FILE.yaml`` accepts. ``agents`` sets the team
     size for a bare map (default 3); for a scenario it must be None or match.
+    ``resolution_m`` is the cell side for a bare map (needed for a plain image; for other
+    maps a whole multiple of their cells, to downsample); a scenario sets its own.
     """
     from teamsearch.sim.config import scenario_from_map
 
+    def no_resolution() -> None:
+        if resolution_m is not None:
+            raise InputError("--resolution", f"applies to a map file, not to the scenario "
+                             f"{name!r} (set resolution_m in a scenario file instead)")
+
     if name in _entries:
+        no_resolution()
         spec = get_scenario(name)
     else:
         p = Path(name)
@@ -159,7 +168,9 @@ def resolve_scenario(name: str, *, agents: int | None = None) -> ScenarioSpec:
                 head = None
             is_scenario = isinstance(head, dict) and "world" in head
         if not is_scenario:
-            return scenario_from_map(p, agents=3 if agents is None else agents)
+            return scenario_from_map(p, agents=3 if agents is None else agents,
+                                     resolution_m=resolution_m)
+        no_resolution()
         spec = load_scenario(p)
     if agents is not None and agents != len(spec.agents):
         raise InputError(name, f"the scenario defines {len(spec.agents)} agents, not {agents}",
