@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -16,9 +15,6 @@ import pytest
 from teamsearch.cli import main
 from teamsearch.experiments.bench import WALL_CLOCK_COLUMNS
 from teamsearch.experiments.results import ResultsTable
-
-# one xdist worker runs this module, so the serial reference is computed once
-pytestmark = pytest.mark.xdist_group("cli-bench")
 
 BENCH = [
     "bench",
@@ -35,10 +31,6 @@ BENCH = [
     "5",
 ]
 TOTAL = 2 * 2 * 3
-# interrupted runs need enough episodes left after the first rows to be caught mid-run
-LONG = [*BENCH[:5], "hierarchical,nearest-frontier,coordinated-frontier", *BENCH[6:]]
-LONG[LONG.index("--episodes") + 1] = "8"
-LONG_TOTAL = 2 * 3 * 8
 
 
 def _rows(out: Path) -> list[dict[str, Any]]:
@@ -50,13 +42,6 @@ def _rows(out: Path) -> list[dict[str, Any]]:
 def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("bench") / "serial"
     assert main([*BENCH, "--out", str(out)]) == 0
-    return out
-
-
-@pytest.fixture(scope="module")
-def reference_long(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("bench") / "serial-long"
-    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
     return out
 
 
@@ -94,55 +79,41 @@ def test_two_workers_and_dask_give_the_serial_rows(reference: Path, tmp_path: Pa
     assert _rows(dask) == _rows(reference)
 
 
-def _start(out: Path) -> subprocess.Popen[bytes]:
-    return subprocess.Popen(
-        [sys.executable, "-m", "teamsearch", *LONG, "--out", str(out), "--no-plots"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
+CHILD = Path(__file__).with_name("bench_child.py")
+
+
+def _interrupted(out: Path, after_rows: int, signum: int) -> subprocess.CompletedProcess[str]:
+    """The bench in a child process that gets ``signum`` right after row ``after_rows``."""
+    argv = [sys.executable, str(CHILD), str(after_rows), str(signum), *BENCH]
+    return subprocess.run(
+        [*argv, "--out", str(out), "--no-plots"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, timeout=600,
     )
 
 
-def _wait_for_rows(proc: subprocess.Popen[bytes], csv: Path, n: int) -> None:
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        if csv.exists() and len(csv.read_text().splitlines()) >= n + 1:
-            return
-        if proc.poll() is not None:
-            pytest.fail(f"bench ended before {n} rows: {proc.stderr.read() if proc.stderr else ''}")
-        time.sleep(0.005)
-    pytest.fail("bench made no progress")
-
-
-def test_resume_after_kill_9(reference_long: Path, tmp_path: Path) -> None:
+def test_resume_after_kill_9(reference: Path, tmp_path: Path) -> None:
     out = tmp_path / "killed"
-    proc = _start(out)
-    _wait_for_rows(proc, out / "results.csv", 2)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
-    if proc.stderr:
-        proc.stderr.close()
-    kept = len(ResultsTable.open(out / "results.csv").rows)
-    assert 2 <= kept < LONG_TOTAL, "the bench must have been interrupted mid-run"
+    proc = _interrupted(out, 2, signal.SIGKILL)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    # every row on disk before the kill survives it, and nothing after it was written
+    assert len(ResultsTable.open(out / "results.csv").rows) == 2
     assert not (out / "summary.json").exists()
-    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
-    assert _rows(out) == _rows(reference_long)
+    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference)
 
 
-def test_ctrl_c_exits_130_and_resumes(reference_long: Path, tmp_path: Path) -> None:
+def test_ctrl_c_exits_130_and_resumes(reference: Path, tmp_path: Path) -> None:
     out = tmp_path / "interrupted"
-    proc = _start(out)
-    _wait_for_rows(proc, out / "results.csv", 1)
-    proc.send_signal(signal.SIGINT)
-    rc = proc.wait(timeout=60)
-    err = proc.stderr.read().decode() if proc.stderr else ""
-    assert rc == 130, err
-    assert "Traceback" not in err and "interrupted" in err, err
+    proc = _interrupted(out, 1, signal.SIGINT)
+    assert proc.returncode == 130, proc.stderr
+    assert "Traceback" not in proc.stderr and "interrupted" in proc.stderr, proc.stderr
     csv = (out / "results.csv").read_text()
     assert csv.endswith("\n"), csv[-200:]  # no torn line after a Ctrl-C
-    assert len(ResultsTable.open(out / "results.csv").rows) < LONG_TOTAL
+    assert len(ResultsTable.open(out / "results.csv").rows) == 1
+    assert not (out / "summary.json").exists()
     assert not [p for p in os.listdir(out) if p.startswith(".")]
-    assert main([*LONG, "--out", str(out), "--no-plots"]) == 0
-    assert _rows(out) == _rows(reference_long)
+    assert main([*BENCH, "--out", str(out), "--no-plots"]) == 0
+    assert _rows(out) == _rows(reference)
 
 
 def test_other_settings_in_the_same_out_are_refused(

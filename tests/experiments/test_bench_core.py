@@ -55,6 +55,25 @@ def failing_runner(task: BenchTask) -> Mapping[str, Any]:
     return fake_runner(task)
 
 
+def sleeping_runner(task: BenchTask) -> Mapping[str, Any]:
+    """An episode that never ends on its own: it says it started (a file named by its pid in
+    the folder ``task.scenario``), then sleeps."""
+    import os
+    import time
+
+    (Path(task.scenario) / f"started-{os.getpid()}").write_text("")
+    time.sleep(600)
+    (Path(task.scenario) / "finished").write_text("")
+    return fake_runner(task)
+
+
+def keyless_runner(task: BenchTask) -> Mapping[str, Any]:
+    """A broken runner: its row lacks the seed column."""
+    row = dict(fake_runner(task))
+    del row["seed"]
+    return row
+
+
 SETTINGS = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=3, seed=11)
 
 
@@ -76,13 +95,26 @@ def test_seeds_are_paired_across_planners_and_team_sizes() -> None:
     assert len({t.seed for t in tasks}) == 3
 
 
-def test_episode_seed_is_the_spawned_child() -> None:
-    child = np.random.SeedSequence(5).spawn(3)[2]
-    expected = int(child.generate_state(1, dtype=np.uint64)[0]) >> 1
-    assert episode_seed(5, 2) == expected
-    # the same as the sequence with spawn_key=(2,): independent of how many were spawned
-    alt = np.random.SeedSequence(5, spawn_key=(2,))
-    assert episode_seed(5, 2) == int(alt.generate_state(1, dtype=np.uint64)[0]) >> 1
+@given(st.integers(0, 2**32 - 1), st.integers(0, 200))
+def test_episode_seeds_are_63_bit_and_distinct_across_episodes(seed: int, episode: int) -> None:
+    value = episode_seed(seed, episode)
+    assert 0 <= value < 2**63  # fits a signed 64-bit CSV cell and any int seed argument
+    assert value == episode_seed(seed, episode)
+    assert value != episode_seed(seed, episode + 1)
+    # another bench seed gives other episodes, not the same ones shifted
+    assert value != episode_seed(seed + 1, episode)
+    assert episode_seed(seed, episode + 1) != episode_seed(seed + 1, episode)
+
+
+def test_episode_seed_does_not_depend_on_how_many_episodes_the_bench_has() -> None:
+    # The k-th child of SeedSequence(s): the same whether 3 or 300 episodes are spawned, so a
+    # bench extended with more episodes keeps the seeds of the first ones.
+    three = BenchSettings(("a",), ("p",), (1,), episodes=3, seed=5)
+    many = BenchSettings(("a",), ("p",), (1,), episodes=300, seed=5)
+    assert [t.seed for t in bench_tasks(three)] == [t.seed for t in bench_tasks(many)][:3]
+    # and episode k's generator is independent of episode j's: their first draws differ
+    draws = {np.random.default_rng(episode_seed(5, k)).integers(2**62) for k in range(50)}
+    assert len(draws) == 50
 
 
 def test_default_team_size_comes_from_the_scenario() -> None:
@@ -224,6 +256,57 @@ def test_process_pool_gives_the_serial_rows(tmp_path: Path) -> None:
     assert _rows(tmp_path / "pool") == _rows(tmp_path / "serial")
 
 
+def test_close_stops_a_worker_in_the_middle_of_an_episode(tmp_path: Path) -> None:
+    import os
+    import threading
+    import time
+
+    pool = ProcessBackend(1)
+    task = BenchTask(str(tmp_path), "p", 1, 0, 0)
+    errors: list[BaseException] = []
+
+    def consume() -> None:
+        try:
+            list(pool.map_unordered(sleeping_runner, [task]))
+        except BaseException as exc:  # the pool breaks when its worker is stopped
+            errors.append(exc)
+
+    consumer = threading.Thread(target=consume, daemon=True)
+    consumer.start()
+    deadline = time.monotonic() + 120  # generous: a loaded machine starts the worker slowly
+    while not list(tmp_path.glob("started-*")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    started = list(tmp_path.glob("started-*"))
+    assert started, "the worker never started the episode"
+    pid = int(started[0].name.split("-")[1])
+    pool.close()  # must not wait for the 600 s episode
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)  # the worker is gone (terminated and reaped)
+    consumer.join(timeout=60)
+    assert not consumer.is_alive() and errors, "the caller was not released"
+    assert not (tmp_path / "finished").exists()
+
+
+def test_rows_of_another_bench_in_results_csv_are_refused(tmp_path: Path) -> None:
+    small = BenchSettings(("s1",), ("p",), (1,), episodes=2, seed=11)
+    run_bench(SETTINGS, tmp_path / "big", runner=fake_runner)
+    # a results table whose rows do not all belong to the bench (settings file lost)
+    (tmp_path / "small").mkdir()
+    big_csv = (tmp_path / "big" / "results.csv").read_text()
+    (tmp_path / "small" / "results.csv").write_text(big_csv)
+    with pytest.raises(InputError, match="holds 22 episodes that are not in this bench"):
+        run_bench(small, tmp_path / "small", runner=fake_runner)
+    assert (tmp_path / "small" / "results.csv").read_text() == big_csv  # left as it was
+
+
+def test_a_runner_row_without_the_key_columns_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"row without \['seed'\]"):
+        run_bench(SETTINGS, tmp_path, runner=keyless_runner)
+    assert not (tmp_path / "results.csv").exists() or not ResultsTable.open(
+        tmp_path / "results.csv"
+    ).rows
+
+
 # ---------------------------------------------------------------- statistics
 def test_t_interval_by_hand() -> None:
     s = summarize([2.0, 4.0, 9.0, float("nan"), None])
@@ -240,12 +323,39 @@ def test_interval_is_undefined_below_two_values() -> None:
     assert (one.mean, one.median, one.ci_low, one.ci_high) == (3.0, 3.0, None, None)
 
 
-@given(st.lists(st.floats(-1e6, 1e6), min_size=2, max_size=40))
-def test_interval_contains_the_mean(values: list[float]) -> None:
+def test_t_interval_covers_the_true_mean_95_percent_of_the_time() -> None:
+    # 10000 samples of 5 values from N(3, 2): the 95 % Student t interval of each sample's
+    # mean must cover 3 in 95 % of them (binomial sd 0.22 %). Too narrow an interval is caught:
+    # the normal quantile covers about 88 %, the n-denominator std about 93 %. A fixed seed:
+    # the figure is the same on every run.
+    rng = np.random.default_rng(20240611)
+    covered = 0
+    trials = 10_000
+    for _ in range(trials):
+        s = summarize(list(rng.normal(3.0, 2.0, size=5)))
+        assert s.ci_low is not None and s.ci_high is not None
+        covered += s.ci_low <= 3.0 <= s.ci_high
+    assert 0.94 <= covered / trials <= 0.96, covered / trials
+
+
+@given(
+    st.lists(st.floats(-1e3, 1e3), min_size=2, max_size=30),
+    st.floats(0.01, 100.0),
+    st.floats(-1e3, 1e3),
+)
+def test_interval_moves_and_scales_with_the_data(
+    values: list[float], scale: float, shift: float
+) -> None:
+    # summarize(a*x + b) = a*summarize(x) + b for a > 0: the interval is a property of the
+    # data's location and spread, not of its units
     s = summarize(values)
-    assert s.ci_low is not None and s.ci_high is not None and s.mean is not None
-    tol = 1e-9 * (1 + abs(s.mean))
-    assert s.ci_low - tol <= s.mean <= s.ci_high + tol
+    t = summarize([scale * v + shift for v in values])
+    assert s.ci_low is not None and s.ci_high is not None and s.std is not None
+    assert t.ci_low is not None and t.ci_high is not None and t.std is not None
+    tol = 1e-6 * (1 + scale * max(abs(v) for v in values) + abs(shift))
+    assert t.ci_low == pytest.approx(scale * s.ci_low + shift, abs=tol)
+    assert t.ci_high == pytest.approx(scale * s.ci_high + shift, abs=tol)
+    assert t.std == pytest.approx(scale * s.std, abs=tol)
 
 
 def test_group_statistics_by_hand() -> None:
@@ -304,6 +414,7 @@ def test_an_existing_scheduler_by_address(tmp_path: Path) -> None:
 
     from teamsearch.experiments.distributed import DaskBackend
 
+    handler_before = signal.getsignal(signal.SIGINT)  # SIG_IGN when pytest runs in background
     run_bench(SETTINGS, tmp_path / "serial", runner=fake_runner)
     with distributed.LocalCluster(
         n_workers=1, processes=False, protocol="tcp", host="127.0.0.1", dashboard_address=None
@@ -316,7 +427,7 @@ def test_an_existing_scheduler_by_address(tmp_path: Path) -> None:
             backend.close()
     assert _rows(tmp_path / "remote") == _rows(tmp_path / "serial")
     # the in-process workers did not take Ctrl-C away from this process
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is handler_before
 
 
 def test_an_input_error_in_a_worker_reaches_the_caller_intact(tmp_path: Path) -> None:

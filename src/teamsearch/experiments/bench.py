@@ -260,13 +260,14 @@ class ProcessBackend:
 
     def close(self) -> None:
         """Cancel pending items and stop the workers without waiting for running ones."""
+        # ProcessPoolExecutor has no public terminate before Python 3.14; shutdown() forgets
+        # its processes, so take them first.
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
         self._pool.shutdown(wait=False, cancel_futures=True)
-        # ProcessPoolExecutor has no public terminate before Python 3.14.
-        procs = getattr(self._pool, "_processes", None) or {}
-        for p in list(procs.values()):
+        for p in procs:
             if p.is_alive():
                 p.terminate()
-        for p in list(procs.values()):
+        for p in procs:
             p.join(timeout=5)
 
 
