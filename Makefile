@@ -22,8 +22,11 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# One file per xdist worker (--dist loadfile): a file's module fixtures are built once, and the
+# ROS node tests (one file) never run beside each other. Coverage: a summary, no threshold.
 unit: $(STAMP)
-	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadfile
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadfile \
+		--cov=teamsearch --cov-report=term:skip-covered
 
 test: lint typecheck unit
 

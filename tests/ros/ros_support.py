@@ -1,12 +1,13 @@
 """Shared checks of the ROS tests: whether rclpy and a private network namespace are usable.
 
 When ``CI=true`` a missing piece is a FAILURE (the ROS tests must run in CI); elsewhere the
-tests are skipped with the reason.
+tests are skipped with the reason. Without the ROS message packages the files that import them
+are not collected at all (tests/ros/conftest.py); test_ros_extra.py then reports the reason.
 """
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import os
 import shutil
 import subprocess
@@ -14,6 +15,7 @@ import subprocess
 import pytest
 
 IN_CI = os.environ.get("CI") == "true"
+ROS_MODULES = ("rclpy", "nav_msgs", "geometry_msgs", "std_msgs", "visualization_msgs")
 
 
 def _unavailable(reason: str) -> None:
@@ -22,11 +24,21 @@ def _unavailable(reason: str) -> None:
     pytest.skip(reason)
 
 
+def missing_ros_module() -> str | None:
+    """The first ROS 2 Python package that does not import, or None if all do."""
+    for module in ROS_MODULES:
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            return module
+    return None
+
+
 def require_ros_messages() -> None:
     """The ROS 2 Python message packages must import."""
-    for module in ("rclpy", "nav_msgs", "geometry_msgs", "std_msgs", "visualization_msgs"):
-        if importlib.util.find_spec(module) is None:
-            _unavailable(f"{module} is not installed (pip install 'teamsearch[ros]')")
+    module = missing_ros_module()
+    if module is not None:
+        _unavailable(f"{module} is not installed (pip install 'teamsearch[ros]')")
 
 
 def netns_problem() -> str | None:

@@ -5,13 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from ros_support import require_ros_messages
 
-require_ros_messages()
-
-from teamsearch.cli import main  # noqa: E402
-from teamsearch.ros.cli import demo_commands  # noqa: E402
-from teamsearch.ros.params import SERVER_NODE, load_params  # noqa: E402
+from teamsearch.cli import main
+from teamsearch.ros.cli import demo_commands
+from teamsearch.ros.params import SERVER_NODE, load_params
 
 
 def test_bad_params_file_is_one_line_and_exit_2(

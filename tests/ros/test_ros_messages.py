@@ -7,21 +7,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from hypothesis import given
 from hypothesis import strategies as st
-from ros_support import require_ros_messages
+from nav_msgs.msg import OccupancyGrid
+from std_msgs.msg import Header
 
-require_ros_messages()
-
-from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped  # noqa: E402
-from nav_msgs.msg import OccupancyGrid  # noqa: E402
-from std_msgs.msg import Header  # noqa: E402
-
-from teamsearch.errors import InputError  # noqa: E402
-from teamsearch.geometry.frame import Frame  # noqa: E402
-from teamsearch.maps import load_map  # noqa: E402
-from teamsearch.maps.grid import OccupancyMap  # noqa: E402
-from teamsearch.ros.messages import (  # noqa: E402
+from teamsearch.errors import InputError
+from teamsearch.geometry.frame import Frame
+from teamsearch.maps import load_map
+from teamsearch.maps.grid import OccupancyMap
+from teamsearch.ros.messages import (
     MapLimits,
     Pose2D,
     detection_from_point,

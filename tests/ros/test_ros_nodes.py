@@ -19,7 +19,7 @@ import pytest
 import yaml
 from ros_support import require_netns
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.xdist_group("ros")]
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 REPO = Path(__file__).resolve().parents[2]
 HARNESS = REPO / "tests" / "ros" / "ros_harness.py"

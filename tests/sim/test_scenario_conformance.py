@@ -3,8 +3,8 @@
 For each: it loads through the public schema; placements from several seeds put every robot
 on a free cell its disc fits in, all in one connected region with the target; a short run has
 no collision, keeps every robot in free space of the true map and only ever gains coverage.
-Scenarios on the real maps in ../shared/data are skipped only when that folder is absent AND
-CI is not set; with CI=true they must run.
+Scenarios on the real maps in ../shared/data FAIL when that folder is missing (it is part of the
+test set-up, as for every real-data test), with or without CI.
 """
 
 from __future__ import annotations

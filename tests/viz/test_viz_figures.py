@@ -28,8 +28,6 @@ from teamsearch.viz.episode_plots import (
 )
 from teamsearch.viz.palette import TARGET_COLOR, robot_color, robot_colors
 
-pytestmark = pytest.mark.xdist_group("viz-recorded")
-
 
 def test_palette_is_stable_and_distinct() -> None:
     colors = robot_colors(30)
