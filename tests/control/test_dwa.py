@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from teamsearch.control import (
     ClearanceField,
+    ControlCommand,
     Controller,
     DWAConfig,
     DWAController,
@@ -223,23 +224,65 @@ def test_robot_facing_a_wall_recovers_and_asks_for_a_new_plan() -> None:
     assert math.hypot(s.x_m - start[0], s.y_m - start[1]) > 0.8
 
 
-def test_no_progress_watchdog_triggers_recovery() -> None:
-    """A goal the DWA can only orbit (inside a U-shaped pocket) trips the watchdog."""
-    occ = np.zeros(FRAME.shape, bool)
-    occ[15:25, 30] = True  # a wall segment between robot and goal
-    field = _field(occ)
+def _pinned(ctrl: DWAController, state: UnicycleState, field: ClearanceField, steps: int,
+            others: np.ndarray | None = None, resend: np.ndarray | None = None,
+            ) -> list[ControlCommand]:
+    """Commands to a robot that does not move (its wheels slip): the state never changes.
+    With ``resend`` the same path is sent again every 5 steps, as periodic replans do."""
+    cmds = []
+    for k in range(steps):
+        if resend is not None and k and k % 5 == 0:
+            ctrl.set_path(resend)
+        cmds.append(ctrl.command(state, field, np.zeros((0, 2)) if others is None else others))
+    return cmds
+
+
+def test_no_progress_watchdog_starts_a_recovery_when_dwa_sees_no_obstacle() -> None:
+    """In open space DWA never reports ``stuck``; a robot that does not move anyway (wheels
+    slipping) is caught by the watchdog after ``progress_window_steps`` steps, and only then,
+    however often the same path is sent again."""
+    field = _field(np.zeros(FRAME.shape, bool))
+    path = np.array([[1.0, 2.0], [4.0, 2.0]])
+    s = UnicycleState(1.0, 2.0, 0.0)
+    for resend in (None, path):
+        ctrl = DWAController(DWAConfig(), progress_window_steps=40, stuck_steps=5)
+        ctrl.set_path(path)
+        cmds = _pinned(ctrl, s, field, 60, resend=resend)
+        first = next(k for k, c in enumerate(cmds) if c.replan)
+        assert 39 <= first <= 41, first  # at the end of the 40-step window, not before
+        assert all(c.mode == "track" and c.v_mps > 0 for c in cmds[:first])  # DWA drives on
+        assert ctrl.recoveries == 1 and not cmds[first].arrived
+        assert cmds[first + 1].mode in ("rotate", "escape", "backup")
+
+
+def test_a_robot_that_creeps_forward_does_not_trip_the_watchdog() -> None:
+    field = _field(np.zeros(FRAME.shape, bool))
     ctrl = DWAController(DWAConfig(), progress_window_steps=40, stuck_steps=5)
-    ctrl.set_path(np.array([[1.5, 2.0], [4.0, 2.0]]))
-    s = UnicycleState(1.5, 2.0, 0.0)
-    replans = 0
-    for _ in range(400):
-        cmd = ctrl.command(s, field, np.zeros((0, 2)))
-        replans += cmd.replan
-        if cmd.arrived:
-            break
-        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)
-    # Either the DWA found its way around the short wall, or it asked for help.
-    assert cmd.arrived or replans >= 1
+    ctrl.set_path(np.array([[1.0, 2.0], [5.0, 2.0]]))
+    for k in range(200):  # 0.25 m every 30 steps: more than min_progress_m per window
+        cmd = ctrl.command(UnicycleState(1.0 + 0.25 * (k // 30), 2.0, 0.0), field, np.zeros((0, 2)))
+        assert not cmd.replan and cmd.mode == "track", k
+    assert ctrl.recoveries == 0
+
+
+def test_an_escape_blocked_by_another_robot_backs_up() -> None:
+    """Recovery: the escape heading is clear when chosen; when another robot then stands in
+    the way, the escape drive is stuck and the robot backs up instead."""
+    field = _field(np.zeros(FRAME.shape, bool))
+    cfg = DWAConfig(robot_radius_m=0.2)
+    ctrl = DWAController(cfg, progress_window_steps=5, stuck_steps=5)
+    ctrl.set_path(np.array([[1.0, 2.0], [4.0, 2.0]]))
+    s = UnicycleState(1.0, 2.0, 0.0)
+    cmds = _pinned(ctrl, s, field, 7)
+    assert any(c.replan for c in cmds) and ctrl.recoveries == 1
+    # it already faces the escape heading (the path's bearing, clear), so it escapes...
+    assert ctrl.command(s, field, np.zeros((0, 2))).mode == "escape"
+    # ...until a robot steps in front of it
+    blocker = np.array([[1.0 + 0.42, 2.0]])
+    cmd = ctrl.command(s, field, blocker)
+    assert cmd.mode == "backup" and cmd.v_mps < 0.0
+    behind = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+    assert math.hypot(behind.x_m - 1.42, behind.y_m - 2.0) > math.hypot(s.x_m - 1.42, 0.0)
 
 
 @given(first=obstacle_grids, second=obstacle_grids)
