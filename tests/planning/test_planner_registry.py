@@ -63,6 +63,32 @@ def test_every_builtin_planner_plans_every_robot(name: str) -> None:
         assert p.utility == pytest.approx(p.information_gain_bits - p.cost)
 
 
+@pytest.mark.parametrize("name", BUILTIN)
+def test_a_robot_walled_in_gets_no_plan_and_the_others_still_plan(name: str) -> None:
+    occ = np.full((20, 24), -1, dtype=np.int8)
+    occ[6:14, 0:8] = 0
+    occ[9:11, 4:6] = 100
+    occ[13:18, 13:18] = 100  # a known 3 x 3 cell pocket with walls all round
+    occ[14:17, 14:17] = 0
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 20, 24), occ)
+    robots = [RobotState(RobotSpec("a", 1.0, 1.0, 2.0, 0.2, rank=1), 1.25, 4.25),
+              RobotState(RobotSpec("b", 0.5, 0.5, 2.0, 0.1, rank=2), 7.75, 7.75)]
+    a, b = make_planner(name).plan(view, robots, np.random.default_rng(0)).plans
+    assert a.ok and a.goal_xy is not None
+    assert (b.status, b.goal_xy) == ("no-plan", None)
+    assert b.reason == "no candidate goal is reachable from (7.750, 7.750) m"
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_nothing_left_to_search_is_no_plan_with_the_reason(name: str) -> None:
+    occ = np.zeros((20, 24), dtype=np.int8)  # every cell known
+    occ[0, :] = 100
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 20, 24), occ)
+    (plan,) = make_planner(name).plan(view, _robots()[:1], np.random.default_rng(0)).plans
+    assert (plan.status, plan.goal_xy) == ("no-plan", None)
+    assert plan.reason == "no candidate goal: the map has no frontier and no unknown cell left"
+
+
 def test_registry_lists_builtins_and_rejects_unknown_names() -> None:
     assert set(BUILTIN) <= set(available_planners())
     with pytest.raises(InputError, match=r"unknown planner 'nope'; available: .*hierarchical"):
