@@ -12,6 +12,7 @@ import pytest
 
 from teamsearch.control import ControlCommand, UnicycleState
 from teamsearch.control.dwa import ClearanceField
+from teamsearch.planning.types import RobotPlan, TeamPlan
 from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import coverage_lower_bound_s
@@ -121,16 +122,36 @@ def test_continuous_search_runs_to_the_time_limit_with_decay() -> None:
     res = Simulator(spec, "hierarchical", 0, record_history=True).run()
     assert res.mode == "continuous" and res.end_reason == "max-time"
     assert res.sim_time_s == pytest.approx(40.0)
-    assert 0.0 <= res.fraction_in_view <= 1.0
-    assert res.detections >= (1 if res.found else 0)
-    if res.detections >= 2:
-        assert res.mean_time_between_detections_s is not None
     assert res.history is not None
     moved = np.hypot(*(res.history.target_xy[-1] - res.history.target_xy[0]))
     assert moved > 0.5  # 0.3 m/s for 40 s, reflecting off walls
     ent = res.entropy_curve[:, 1]
     assert np.any(np.diff(ent) > 0)  # certainty decays back toward unknown
     assert res.collisions == 0 and res.robot_contacts == 0
+
+
+def test_continuous_search_counts_each_sighting_once() -> None:
+    """With a perfect detector (P_d = 1, no false alarm) a detection event is a step where the
+    target comes into view after a step where it was not: the counts, the fraction of time in
+    view and the mean gap follow from the recorded in-view flags."""
+    spec = scenario_from_dict({
+        "world": ROOM, "resolution_m": 0.1, "mode": "continuous", "max_time_s": 40.0,
+        "agents": [{"name": "r", "start_xy_m": [0.5, 0.5], "detection_probability": 1.0,
+                    "false_alarm_probability": 0.0, "fov_half_width_m": 1.0, "range_m": 1.5}],
+        "target": {"motion": "random-waypoints", "speed_mps": 0.6, "start_xy_m": [5.0, 3.0]},
+    }, source="sightings.yaml")
+    res = Simulator(spec, "hierarchical", 3, record_history=True).run()
+    h = res.history
+    assert h is not None and res.end_reason == "max-time"
+    view = h.in_view
+    rising = np.flatnonzero(view & ~np.concatenate([[False], view[:-1]]))
+    assert len(rising) >= 2, "the setup must give several sightings"
+    assert res.detections == len(rising)
+    assert res.found and res.time_to_find_s == pytest.approx(h.times_s[rising[0]])
+    assert res.fraction_in_view == pytest.approx(view.mean())
+    assert 0.0 < res.fraction_in_view < 1.0
+    assert res.mean_time_between_detections_s == pytest.approx(
+        float(np.diff(h.times_s[rising]).mean()))
 
 
 class _Blind:
@@ -221,8 +242,40 @@ def test_moving_targets_stay_in_free_space_and_move(motion: str) -> None:
     steps = np.hypot(*np.diff(path, axis=0).T)
     assert steps.max() <= 0.8 * spec.dt_s + 1e-9  # never faster than its speed
     assert steps.sum() > 0.5 * 0.8 * 30.0  # and it keeps moving (reflects, re-targets)
-    # it crossed the wall's x at least once: it got around it, not through it
-    assert (path[:, 0] < 2.9).any() or motion == "constant-velocity"
+    moving = steps > 1e-9
+    vx = np.sign(np.diff(path[:, 0])[moving])
+    vy = np.sign(np.diff(path[:, 1])[moving])
+    if motion == "constant-velocity":
+        # straight lines between reflections: the heading changes only at a wall, where a
+        # velocity component flips sign, and it does flip (the room is 6 m, 24 m are driven)
+        assert np.count_nonzero(np.diff(vx)) + np.count_nonzero(np.diff(vy)) >= 2
+    else:
+        # it starts right of the wall (x 2.9..3.1 m, open above y = 3 m) and gets to its left:
+        # round the wall's end, never through it
+        assert path[0, 0] > 3.1 and (path[:, 0] < 2.9).any()
+        crossing = np.flatnonzero((path[:-1, 0] >= 2.9) & (path[1:, 0] < 2.9))
+        assert (path[crossing, 1] > 3.0).all()
+
+
+def test_a_constant_velocity_target_reflects_off_a_wall_like_a_billiard_ball() -> None:
+    spec = scenario_from_dict({
+        "world": ROOM, "resolution_m": 0.1, "mode": "continuous", "max_time_s": 4.0,
+        "agents": [{"name": "r", "start_xy_m": [0.5, 3.5], "detection_probability": 0.5}],
+        "target": {"motion": "constant-velocity", "speed_mps": 1.0, "heading_rad": 0.5,
+                   "start_xy_m": [4.5, 1.0]},
+    }, source="billiard.yaml")
+    h = Simulator(spec, "nearest-frontier", 0, record_history=True).run().history
+    assert h is not None
+    d = np.diff(h.target_xy, axis=0)
+    d = d[np.hypot(d[:, 0], d[:, 1]) > 1e-9]
+    before = d[0] / np.hypot(*d[0])
+    np.testing.assert_allclose(before, [math.cos(0.5), math.sin(0.5)], atol=1e-9)
+    turned = np.flatnonzero(np.abs(d[:, 0] / np.hypot(d[:, 0], d[:, 1]) - before[0]) > 1e-6)
+    assert len(turned), "it never reached the wall x = 6 m"
+    # the first wall it meets is x = 6 m (at y of about 1.8 m): vx flips, vy is kept
+    after = d[turned[-1]] / np.hypot(*d[turned[-1]])
+    np.testing.assert_allclose(after, [-before[0], before[1]], atol=1e-9)
+    assert h.target_xy[:, 0].max() < 6.0
 
 
 def test_with_overrides_updates_the_resolved_configuration() -> None:
@@ -257,3 +310,77 @@ def test_a_plugged_in_pure_pursuit_controller_finds_the_target() -> None:
     spec = get_scenario("paper-13m-3r-v1")
     res = Simulator(spec, "hierarchical", 0, controller_factory=pure_pursuit).run()
     assert res.found and res.collisions == 0
+
+
+def _room_team(n_robots: int = 2) -> ScenarioSpec:
+    # (almost) no detection and no periodic replanning: the plans are the test's
+    agents = [{"name": "r1", "start_xy_m": [1.0, 1.0], "detection_probability": 1e-9},
+              {"name": "r2", "start_xy_m": [1.0, 3.0], "detection_probability": 1e-9}]
+    return scenario_from_dict({
+        "world": ROOM, "resolution_m": 0.1, "max_time_s": 60.0, "replan_period_s": 1000.0,
+        "agents": agents[:n_robots], "target": {"start_xy_m": [5.5, 0.5]},
+    }, source="room.yaml")
+
+
+def _xy(sim: Simulator) -> dict[str, tuple[float, float]]:
+    poses = sim.result().history
+    assert poses is not None
+    return {name: (float(poses.poses[-1, i, 0]), float(poses.poses[-1, i, 1]))
+            for i, name in enumerate(poses.agents)}
+
+
+def test_apply_plan_drives_the_planned_robots_and_leaves_the_others_on_their_paths() -> None:
+    sim = Simulator(_room_team(), "nearest-frontier", 0, record_history=True)
+    for _ in range(5):
+        sim.step()
+    r2_moving = _xy(sim)["r2"]
+    # a remote planner sends r1 to (4.5, 1.0) and says nothing about r2
+    here = _xy(sim)["r1"]
+    goal = (4.5, 1.0)
+    sim.apply_plan(TeamPlan("remote", (RobotPlan("r1", "ok", "", np.array([here, goal]), goal),)),
+                   reason="remote")
+    h = sim.result().history
+    assert h is not None and h.plans[-1].reasons == ("remote",)
+    assert set(h.plans[-1].waypoints_xy) == {"r1"}
+    for _ in range(60):  # 3.5 m at 1 m/s, with room to accelerate and brake
+        sim.step()
+        if math.dist(_xy(sim)["r1"], goal) <= 0.3:
+            break
+    assert math.dist(_xy(sim)["r1"], goal) <= 0.3, _xy(sim)
+    assert math.dist(_xy(sim)["r2"], r2_moving) > 0.5  # r2 kept following its own path
+    # a "no-plan" for r2 stops it where it is
+    sim.apply_plan(TeamPlan("remote", (RobotPlan("r2", "no-plan", "told to stop"),)))
+    for _ in range(10):  # braking
+        sim.step()
+    stopped = _xy(sim)["r2"]
+    for _ in range(20):
+        sim.step()
+    assert math.dist(_xy(sim)["r2"], stopped) < 1e-6
+
+
+def test_replan_plans_the_team_now_and_the_robot_follows_the_new_plan() -> None:
+    sim = Simulator(_room_team(1), "nearest-frontier", 0, record_history=True)
+    sim.step()
+    # sent off by hand toward the top-left corner, then replanned by the planner
+    detour = (1.0, 3.5)
+    sim.apply_plan(TeamPlan("remote", (RobotPlan("r1", "ok", "", np.array([_xy(sim)["r1"], detour]),
+                                                 detour),)))
+    for _ in range(3):
+        sim.step()
+    h = sim.result().history
+    assert h is not None
+    n_before = len(h.plans)
+    plan = sim.replan("operator")
+    h = sim.result().history
+    assert h is not None and len(h.plans) == n_before + 1
+    assert h.plans[-1].reasons == ("operator",) and h.plans[-1].time_s == pytest.approx(sim.time_s)
+    (p,) = plan.plans
+    assert p.robot == "r1" and p.ok and p.goal_xy is not None
+    assert math.dist(p.goal_xy, detour) > 1.0  # the planner's goal, not the hand-sent one
+    closest = math.inf
+    for _ in range(150):
+        sim.step()
+        closest = min(closest, math.dist(_xy(sim)["r1"], p.goal_xy))
+        if h.plans[-1] is not sim.result().history.plans[-1]:  # type: ignore[union-attr]
+            break  # the robot arrived (or got stuck) and the simulator replanned
+    assert closest <= 0.35, (closest, p.goal_xy)
