@@ -39,6 +39,23 @@ def _summary(out: Path) -> dict[str, Any]:
     return data
 
 
+def _table_value(text: str, label: str) -> str:
+    """The value column of the printed table's row ``label``."""
+    rows = [line for line in text.splitlines() if line.startswith(label + "  ")]
+    assert len(rows) == 1, (label, text)
+    return rows[0][len(label):].strip()
+
+
+def _result_table_says_what_the_summary_says(text: str, s: dict[str, Any]) -> None:
+    assert _table_value(text, "target found") == ("yes" if s["found"] else "no")
+    t = s["time_to_find_s"]
+    assert _table_value(text, "time to find") == ("-" if t is None else f"{t:.1f} s (simulated)")
+    eff = s["coverage_efficiency"]
+    assert _table_value(text, "coverage efficiency").split(" ")[0] == (
+        "-" if eff is None else f"{eff:.2f}")
+    assert _table_value(text, "collisions") == str(s["collisions"])
+
+
 def _no_temp_files(out: Path) -> None:
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
 
@@ -65,7 +82,8 @@ def test_run_writes_summary_figures_and_animation(
         assert gif.format == "GIF" and gif.n_frames > 3
     _no_temp_files(out)
     text = capsys.readouterr().out
-    assert "summary.json" in text and "target found" in text
+    assert f"wrote {out}/: " in text and "summary.json" in text
+    _result_table_says_what_the_summary_says(text, s)
 
 
 def test_run_is_deterministic_and_agents_override(tmp_path: Path) -> None:
@@ -97,10 +115,17 @@ def test_demo_prints_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--no-animation"]) == 0
     text = capsys.readouterr().out
-    for word in ("scout", "rover", "crawler", "m/s", "target found", "coverage efficiency"):
-        assert word in text
     s = _summary(out)
     assert s["scenario"] == "demo-3r-v1" and set(s) >= REQUIRED
+    # one row per robot of the scenario, with its rank, speed and distance driven
+    for agent in s["config"]["agents"]:
+        name = agent["name"]
+        cols = _table_value(text, name).split()
+        assert cols[0] == str(agent["rank"])
+        assert cols[1:3] == [f"{agent['max_speed_mps']:.2f}", "m/s"]
+        assert cols[-2:] == [f"{s['path_length_m'][name]:.1f}", "m"]
+    assert {a["name"] for a in s["config"]["agents"]} == {"scout", "rover", "crawler"}
+    _result_table_says_what_the_summary_says(text, s)
     assert (out / "trajectories.png").exists() and (out / "curves.png").exists()
 
 
