@@ -86,7 +86,7 @@ def test_nothing_left_to_search_is_no_plan_with_the_reason(name: str) -> None:
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 20, 24), occ)
     (plan,) = make_planner(name).plan(view, _robots()[:1], np.random.default_rng(0)).plans
     assert (plan.status, plan.goal_xy) == ("no-plan", None)
-    assert plan.reason == "no candidate goal: the map has no frontier and no unknown cell left"
+    assert plan.reason == "no candidate goal: the map has no frontier and no unsearched cell left"
 
 
 def test_registry_lists_builtins_and_rejects_unknown_names() -> None:

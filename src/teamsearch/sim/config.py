@@ -540,7 +540,7 @@ def planning_footprint_m(agent: AgentSpec, resolution_m: float, safety_margin_m:
     this ``R`` keeps every path cell centre ``r + margin`` from obstacles, the clearance the
     DWA controller insists on. The simulator gives the planner exactly this radius.
 
-    >>> a = AgentSpec("a", 1, None, None, 1.0, 1.5, 1.0, 3.0, 0.2, 2.0, 3.0, 0.95, 0.0)
+    >>> a = AgentSpec("a", 1, None, None, 1.0, 1.5, 1.0, 3.0, 0.2, 2.0, 3.0, 0.95, 0.0, 0.5)
     >>> round(planning_footprint_m(a, 0.1, 0.05), 4)
     0.2707
     """

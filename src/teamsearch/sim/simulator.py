@@ -56,7 +56,13 @@ from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
 from teamsearch.session import SearchSession, SessionConfig
-from teamsearch.sim.config import AgentSpec, ScenarioSpec, fits_mask, reachable_region
+from teamsearch.sim.config import (
+    AgentSpec,
+    ScenarioSpec,
+    fits_mask,
+    planning_footprint_m,
+    reachable_region,
+)
 from teamsearch.sim.metrics import (
     EpisodeResult,
     History,
@@ -441,7 +447,9 @@ class Simulator:
                                           agent.false_alarm_probability,
                                           agent.detection_sigma_m))
             pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
-                              agent.range_m, self._planning_radius_m(agent), agent.rank,
+                              agent.range_m, planning_footprint_m(
+                                  agent, frame.resolution_m, spec.control.safety_margin_m),
+                              agent.rank,
                               agent.detection_probability)
             self.robots.append(Robot(agent, UnicycleState(*(float(p) for p in pose)), sensor,
                                      self._controller_factory(agent, spec),
@@ -499,17 +507,6 @@ class Simulator:
             return StepInfo(0.0, True, self.false_alarms, 0, False, True)
         self._replan(("start",))
         return StepInfo(0.0, self._detect_prev, self.false_alarms, 0, True, self.done)
-
-    def _planning_radius_m(self, agent: AgentSpec) -> float:
-        """The footprint the planner inflates obstacles by: ``r + margin + (√2 − 1)·res/2``.
-
-        The planner blocks cells whose centre is within ``R + res/2`` of an obstacle cell's
-        centre; a square obstacle's nearest point may be ``res/√2`` nearer than its centre,
-        so this ``R`` keeps every path cell centre ``r + margin`` from obstacles, the
-        clearance the DWA controller itself insists on.
-        """
-        res = self.spec.true_map.frame.resolution_m
-        return agent.radius_m + self.spec.control.safety_margin_m + (math.sqrt(2) - 1) * res / 2
 
     # ------------------------------------------------------------------ properties
     @property
