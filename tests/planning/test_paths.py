@@ -135,6 +135,14 @@ def _enterable(passable: np.ndarray, cost: np.ndarray | None, cell: tuple[int, i
 @given(problems())
 def test_astar_length_equals_reference_dijkstra(problem) -> None:
     passable, _, start, goal = problem
+    assert_shortest_path_equals_reference(passable, start, goal)
+
+
+def assert_shortest_path_equals_reference(
+    passable: np.ndarray, start: tuple[int, int], goal: tuple[int, int]
+) -> None:
+    """:func:`shortest_path` (jump point search) finds the reference Dijkstra's length along a
+    valid path, or ``None`` exactly when there is none, and leaves ``passable`` untouched."""
     ref = reference_distances(passable, start)[goal]
     before = passable.copy()
     path = shortest_path(passable, start, goal)
@@ -527,3 +535,38 @@ def test_threads_do_not_share_search_buffers() -> None:
         results = list(pool.map(lengths, [None, ones, None, ones]))
     for r in results:
         np.testing.assert_allclose(r, expected, atol=1e-9)
+
+
+# --------------------------------------------------------------------------- block-based JPS
+@st.composite
+def wide_problems(draw: st.DrawFn) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+    """Grids longer than a 64-cell word along rows or columns (the packed scans' carries)."""
+    long_side = draw(st.integers(60, 140))
+    short_side = draw(st.integers(1, 9))
+    shape = (short_side, long_side) if draw(st.booleans()) else (long_side, short_side)
+    density = draw(st.sampled_from([0.0, 0.1, 0.3]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    passable = np.random.default_rng(seed).random(shape) >= density
+    rows, cols = shape
+    start = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    goal = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    return passable, start, goal
+
+
+@settings(max_examples=200)
+@given(wide_problems())
+def test_jump_point_search_across_word_boundaries_equals_reference(problem) -> None:
+    assert_shortest_path_equals_reference(*problem)
+
+
+def test_a_grid_changed_in_place_is_searched_as_it_is_now() -> None:
+    # The packed grid of the last query is reused only while the grid is equal to it.
+    passable = np.ones((5, 70), dtype=bool)
+    first = shortest_path(passable, (2, 0), (2, 69))
+    assert first is not None and first.length == pytest.approx(69.0)
+    passable[:4, 35] = False  # a wall with a gap in the last row
+    second = shortest_path(passable, (2, 0), (2, 69))
+    ref = reference_distances(passable, (2, 0))[2, 69]
+    assert second is not None and second.length == pytest.approx(ref, abs=TOL)
+    assert second.length > first.length
+    assert_valid_path(second, passable, (2, 0), (2, 69))

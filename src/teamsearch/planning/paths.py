@@ -340,13 +340,14 @@ def shortest_path(
         )
     # Unit costs: jump point search, the same optimal lengths with far fewer heap operations.
     gen = ws.next_generation(grid.rows * grid.cols, False)
+    hb, vb = ws.packed(grid.enterable, grid.rows, grid.cols)
     _kernels.search_jps(
-        grid.enterable, grid.rows, grid.cols, grid.start_flat, goal_flat, ws.g, ws.parent,
-        ws.mark, gen,
+        grid.enterable, hb, vb, grid.rows, grid.cols, grid.start_flat, goal_flat, ws.g, ws.parent,
+        ws.via, ws.mark, gen,
     )
     if ws.mark[goal_flat] != 2 * gen + 1:
         return None
-    cells, n_diag = _kernels.trace_jps(ws.parent, grid.cols, grid.start_flat, goal_flat)
+    cells, n_diag = _kernels.trace_jps(ws.parent, ws.via, grid.cols, grid.start_flat, goal_flat)
     length = (cells.shape[0] - 1 - n_diag) + n_diag * SQRT2
     return GridPath(cells, length, length)
 
@@ -626,6 +627,16 @@ def _path(
     return GridPath(cells, (n_steps - n_diag) + n_diag * SQRT2, cost)
 
 
+def _same_cells(a: NDArray[np.bool_], b: NDArray[np.bool_]) -> bool:
+    """Whether two contiguous flat bool arrays of one size are equal, compared 8 cells at a
+    time."""
+    n8 = a.size - a.size % 8
+    return bool(
+        _kernels.equal_words(a[:n8].view(np.uint64), b[:n8].view(np.uint64))
+        and np.array_equal(a[n8:], b[n8:])
+    )
+
+
 class _Workspace(threading.local):
     """Per-thread search buffers reused across queries (see :func:`_kernels.search`).
 
@@ -639,16 +650,39 @@ class _Workspace(threading.local):
     def __init__(self) -> None:
         self.g = np.empty(0, dtype=np.float64)
         self.parent = np.empty(0, dtype=np.int32)
+        self.via = np.empty(0, dtype=np.int32)
         self.mark = np.empty(0, dtype=np.int32)
         self.goal_mark = np.empty(0, dtype=np.int32)
         self.order = np.empty(0, dtype=np.int32)
         self.gen = 0
+        self._packed_of = np.empty(0, dtype=np.bool_)
+        self._packed: tuple[NDArray[np.uint64], NDArray[np.uint64]] = (
+            np.empty((0, 0), np.uint64), np.empty((0, 0), np.uint64))
+
+    def packed(
+        self, enterable: NDArray[np.bool_], rows: int, cols: int
+    ) -> tuple[NDArray[np.uint64], NDArray[np.uint64]]:
+        """The flat grid ``enterable`` packed along rows and along columns for the block-based
+        jumps (:func:`_kernels.pack_lines`); the last packing is reused while the grid it was
+        made from is equal, cell for cell, to this one (one pass of word compares)."""
+        key = self._packed_of
+        if key.size == enterable.size and self._packed[0].shape[0] == rows + 2 and (
+            _same_cells(key, enterable)
+        ):
+            return self._packed
+        hb = np.zeros((rows + 2, (cols + 2 + 63) // 64), dtype=np.uint64)
+        vb = np.zeros((cols + 2, (rows + 2 + 63) // 64), dtype=np.uint64)
+        _kernels.pack_lines(enterable, rows, cols, hb, vb)
+        self._packed_of = enterable.copy()
+        self._packed = (hb, vb)
+        return self._packed
 
     def next_generation(self, n: int, with_goals: bool) -> int:
         """Make room for ``n`` cells and return a fresh generation number."""
         if self.mark.size < n:
             self.g = np.empty(n, dtype=np.float64)
             self.parent = np.empty(n, dtype=np.int32)
+            self.via = np.empty(n, dtype=np.int32)
             self.mark = np.zeros(n, dtype=np.int32)
             self.order = np.empty(n, dtype=np.int32)
             self.goal_mark = np.empty(0, dtype=np.int32)
