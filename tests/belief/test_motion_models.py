@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -129,3 +131,29 @@ def test_models_satisfy_protocol_and_validate() -> None:
         RandomWalkMotion(float("nan"))
     with pytest.raises(ValueError):
         _point_belief(1, 1).predict(-1.0, StaticMotion(0.1))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(1, 30), st.integers(1, 30), st.floats(0.05, 3.0), st.integers(0, 2**32 - 1)
+)
+def test_fused_wall_blur_equals_the_step_by_step_moves(rows, cols, sigma_cells, seed) -> None:
+    # The fused kernel must give exactly what the per-axis normalised three-tap moves give.
+    from teamsearch.belief.motion import _StencilStep
+
+    rng = np.random.default_rng(seed)
+    allowed = rng.random((rows, cols)) > 0.3
+    allowed[0, 0] = True
+    allowed[-1, -1] = False  # some wall, so the walls path runs
+    p = np.where(allowed, rng.random((rows, cols)), 0.0)
+    variance = sigma_cells * sigma_cells
+    n_blur = math.ceil(variance / (2.0 / 3.0))
+    w = variance / n_blur / 2.0
+    a = allowed.astype(np.float64)
+    moves = [_StencilStep(a, [-1, 0, 1], [w, 1.0 - 2.0 * w, w], axis) for axis in (0, 1)]
+    expected = p
+    for _ in range(n_blur):
+        for move in moves:
+            expected = move(expected)
+    got = gaussian_shift_transition(p, allowed, 0.0, 0.0, sigma_cells)
+    np.testing.assert_array_equal(got, expected)

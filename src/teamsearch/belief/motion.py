@@ -15,6 +15,7 @@ never tunnels through a wall.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -163,6 +164,141 @@ def _stencil_step(
     return moved
 
 
+@njit(cache=True)
+def _blur_normalisers(
+    allowed: NDArray[np.bool_], w: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # pragma: no cover - compiled
+    """``1[allowed] / Z`` of the three-tap blur ``[w, 1 − 2w, w]`` along rows and along columns
+    (``1 / Z`` as :class:`_StencilStep` computes it; 0 where ``Z ≤`` :data:`_Z_MIN` or the
+    cell is not allowed)."""
+    rows, cols = allowed.shape
+    inv0 = np.empty((rows, cols))
+    inv1 = np.empty((rows, cols))
+    mid = 1.0 - 2.0 * w
+    for axis in range(2):
+        for r in range(rows):
+            for c in range(cols):
+                # the adjoint taps in _stencil's order: offsets +1, 0, -1 (weights w, mid, w)
+                z = 0.0
+                if axis == 0:
+                    if r >= 1:
+                        z += w * allowed[r - 1, c]
+                    z += mid * allowed[r, c]
+                    if r + 1 < rows:
+                        z += w * allowed[r + 1, c]
+                    inv0[r, c] = 1.0 / z if z > _Z_MIN and allowed[r, c] else 0.0
+                else:
+                    if c >= 1:
+                        z += w * allowed[r, c - 1]
+                    z += mid * allowed[r, c]
+                    if c + 1 < cols:
+                        z += w * allowed[r, c + 1]
+                    inv1[r, c] = 1.0 / z if z > _Z_MIN and allowed[r, c] else 0.0
+    return inv0, inv1
+
+
+@njit(cache=True)
+def _blur_walls(
+    p: NDArray[np.float64],
+    allowed: NDArray[np.bool_],
+    b0: NDArray[np.float64],
+    b1: NDArray[np.float64],
+    w: float,
+    n_blur: int,
+    u: NDArray[np.float64],
+    nxt: NDArray[np.float64],
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """``n_blur`` times: the normalised three-tap move along rows, then along columns.
+
+    Each pass computes what :class:`_StencilStep` computes, with the same floating-point
+    operations in the same order (so the same numbers), fused into one sweep over the rows per
+    iteration. What makes the fusion cheap:
+
+    * the vertical move of row ``r`` needs ``src · (1 / Z)`` of rows ``r − 1 .. r + 1`` only,
+      and each iteration stores exactly that product for the next one (in ``u``/``nxt``,
+      ``(rows + 2, cols)`` work arrays whose zero first and last rows stand for the missing
+      neighbours: they add ``w · 0``);
+    * its horizontal move needs row ``r`` only (a padded one-row buffer);
+    * the restriction to the allowed cells is folded into ``b0``/``b1`` (``1[allowed] / Z``,
+      :func:`_blur_normalisers`): ``(m · a) / Z == m · (a / Z)`` exactly for ``a ∈ {0, 1}``;
+    * the "keep the mass of a source that cannot move" term is always 0 here: an allowed cell
+      has ``Z ≥ 1 − 2w > 0``, and a cell that is not allowed holds no mass.
+    """
+    rows, cols = p.shape
+    mid = 1.0 - 2.0 * w
+    out = np.empty_like(p)
+    q = np.zeros(cols + 2)  # column c + 1: the vertical result / Z of row r
+    u[0, :] = 0.0
+    u[rows + 1, :] = 0.0
+    nxt[0, :] = 0.0
+    nxt[rows + 1, :] = 0.0
+    for r in range(rows):
+        for c in range(cols):
+            u[r + 1, c] = p[r, c] * b0[r, c]
+    for it in range(n_blur):
+        last = it == n_blur - 1
+        for r in range(rows):
+            for c in range(cols):
+                q[c + 1] = (w * u[r + 2, c] + mid * u[r + 1, c] + w * u[r, c]) * b1[r, c]
+            if last:
+                for c in range(cols):
+                    a = 1.0 if allowed[r, c] else 0.0
+                    out[r, c] = (w * q[c + 2] + mid * q[c + 1] + w * q[c]) * a
+            else:
+                for c in range(cols):
+                    nxt[r + 1, c] = (w * q[c + 2] + mid * q[c + 1] + w * q[c]) * b0[r, c]
+        u, nxt = nxt, u
+    return out
+
+
+class _NormaliserCache(threading.local):
+    """The last :func:`_blur_normalisers` of this thread, reused while the allowed cells and
+    the tap weight are the same (a belief is predicted on the same map step after step), and
+    the work arrays of :func:`_blur_walls`."""
+
+    def __init__(self) -> None:
+        self._key: tuple[NDArray[np.bool_], float] | None = None
+        self._value: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        self.work: tuple[NDArray[np.float64], NDArray[np.float64]] = (np.empty((0, 0)),) * 2
+
+    def work_arrays(
+        self, shape: tuple[int, int]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Two ``(rows + 2, cols)`` scratch arrays (reused: any content)."""
+        if self.work[0].shape != (shape[0] + 2, shape[1]):
+            self.work = (np.empty((shape[0] + 2, shape[1])), np.empty((shape[0] + 2, shape[1])))
+        return self.work
+
+    def get(
+        self, allowed: NDArray[np.bool_], w: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        key = self._key
+        if (
+            key is not None
+            and self._value is not None
+            and key[1] == w
+            and key[0].shape == allowed.shape
+            and _equal_masks(key[0], allowed)
+        ):
+            return self._value
+        self._value = _blur_normalisers(allowed, w)
+        self._key = (allowed.copy(), w)
+        return self._value
+
+
+def _equal_masks(a: NDArray[np.bool_], b: NDArray[np.bool_]) -> bool:
+    """Whether two C-contiguous bool arrays of one shape are equal (8 cells per compare)."""
+    fa, fb = a.reshape(-1), b.reshape(-1)
+    n8 = fa.size - fa.size % 8
+    return bool(
+        np.array_equal(fa[:n8].view(np.uint64), fb[:n8].view(np.uint64))
+        and np.array_equal(fa[n8:], fb[n8:])
+    )
+
+
+_NORMALISERS = _NormaliserCache()
+
+
 class _StencilStep:
     """A move of at most one cell along one axis, restricted and normalised (compiled)."""
 
@@ -183,11 +319,6 @@ class _StencilStep:
         k = math.floor(d)
         f = d - k
         return cls(allowed, [k, k + 1], [1.0 - f, f], axis)
-
-    @classmethod
-    def blur(cls, allowed: NDArray[np.float64], w: float, axis: int) -> _StencilStep:
-        """Three-tap kernel ``[w, 1 − 2w, w]`` (variance ``2w``)."""
-        return cls(allowed, [-1, 0, 1], [w, 1.0 - 2.0 * w, w], axis)
 
     def __call__(self, p: NDArray[np.float64]) -> NDArray[np.float64]:
         result: NDArray[np.float64] = _stencil_step(
@@ -234,15 +365,15 @@ def gaussian_shift_transition(
     >>> gaussian_shift_transition(p, np.ones((1, 5), bool), 0.0, 1.5, 0.0).round(3).tolist()
     [[0.0, 0.0, 0.5, 0.5, 0.0]]
     """
-    a = allowed.astype(np.float64)
     p = np.where(allowed, probabilities, 0.0)
     if allowed.all():
         # Adjoint of "shift then blur" is "blur then shift back" (symmetric kernel).
         return _Step(
-            a,
+            allowed.astype(np.float64),
             lambda x: _blur(_shift(x, d_rows, d_cols), sigma_cells),
             lambda x: _shift(_blur(x, sigma_cells), -d_rows, -d_cols),
         )(p)
+    a = allowed.astype(np.float64)
     for axis, d in ((0, d_rows), (1, d_cols)):
         steps: dict[float, _StencilStep] = {}
         for step in _unit_steps(d):
@@ -253,10 +384,11 @@ def gaussian_shift_transition(
     if variance > 0.0:
         n_blur = math.ceil(variance / (2.0 / 3.0))
         w = variance / n_blur / 2.0
-        blurs = [_StencilStep.blur(a, w, axis) for axis in (0, 1)]
-        for _ in range(n_blur):
-            for blur_step in blurs:
-                p = blur_step(p)
+        mask = np.ascontiguousarray(allowed, dtype=np.bool_)
+        b0, b1 = _NORMALISERS.get(mask, w)
+        u, nxt = _NORMALISERS.work_arrays(mask.shape)
+        p = _blur_walls(np.ascontiguousarray(p, dtype=np.float64), mask, b0, b1, w, n_blur, u,
+                        nxt)
     return p
 
 
