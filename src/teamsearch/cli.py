@@ -209,6 +209,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(handler=_cmd_scenarios)
     pl = sub.add_parser("planners", help="list the registered planners")
     pl.set_defaults(handler=_cmd_planners)
+    w = sub.add_parser(
+        "warm-up", help="compile every numba kernel into its on-disk cache (run after install)"
+    )
+    w.set_defaults(handler=_cmd_warm_up)
 
     ros = sub.add_parser(
         "ros", help="ROS 2 nodes: serve | agent | sim | demo | params (needs rclpy)", add_help=False
@@ -557,6 +561,18 @@ def _cmd_planners(args: argparse.Namespace, stdout: TextIO) -> int:
 
     for name in available_planners():
         stdout.write(name + "\n")
+    return 0
+
+
+def _cmd_warm_up(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.experiments.warmup import warm_up
+
+    sys.stderr.write("warm-up: compiling numba kernels (about 20-60 s after an install)...\n")
+    report = warm_up()
+    stdout.write(
+        f"warm-up: {report.compiled} kernel specialisations compiled, {report.episodes} short "
+        f"episodes, {report.seconds:.1f} s\n"
+    )
     return 0
 
 

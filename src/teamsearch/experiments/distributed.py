@@ -6,6 +6,9 @@ interface, without a dashboard. Results do not depend on the cluster: each episo
 own seed (see :mod:`teamsearch.experiments.bench`). On a SLURM or PBS cluster, start workers
 with ``dask-jobqueue`` and pass the scheduler's address.
 
+Every worker warms up when it joins (:func:`warm_up_plugin`): it compiles, or loads from numba's
+cache, every kernel before it is sent an episode, so no episode's plan times include compiling.
+
 Workers of a remote cluster need teamsearch installed (same version) and must see any scenario
 or map FILE at the same path as the client (a shared file system); registered scenario ids and
 built-in worlds need nothing else.
@@ -33,6 +36,22 @@ def _worker_init() -> None:
 
     if threading.current_thread() is threading.main_thread():  # not for in-process workers
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def warm_up_plugin() -> Any:
+    """A ``distributed.WorkerPlugin`` whose ``setup`` runs
+    :func:`teamsearch.experiments.warmup.warm_up` on each worker (present and joining later)."""
+    distributed: Any = importlib.import_module("distributed")
+
+    class WarmUpPlugin(distributed.WorkerPlugin):  # type: ignore[misc]
+        name = "teamsearch-warm-up"
+
+        def setup(self, worker: Any) -> None:
+            from teamsearch.experiments.warmup import warm_up
+
+            warm_up()
+
+    return WarmUpPlugin()
 
 
 class DaskBackend:
@@ -82,6 +101,7 @@ class DaskBackend:
                     "--scheduler", f"cannot reach the Dask scheduler at {scheduler} ({exc})"
                 ) from None
         self._client.run(_worker_init)
+        self._client.register_plugin(warm_up_plugin())
 
     def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
         """Submit every item as a task (``pure=False``); yield results as they complete."""

@@ -28,6 +28,7 @@ import numpy as np
 from teamsearch.errors import InputError
 from teamsearch.experiments.bench import BenchTask
 from teamsearch.experiments.results import Row, flatten_summary
+from teamsearch.experiments.warmup import warm_up
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import EpisodeResult, Snapshot
 from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
@@ -134,6 +135,7 @@ def run_recorded(
             simulated time reached (for a progress bar); it must not touch the simulator.
         poll_s: its period, s.
     """
+    warm_up()  # compile/load every kernel before the clock starts: none of it in plan_ms
     per_snapshot = 5 * spec.true_map.frame.size
     cap = int(max(2, min(150, SNAPSHOT_BUDGET_BYTES // max(per_snapshot, 1))))
     sim = Simulator(
@@ -187,6 +189,7 @@ def run_task(task: BenchTask) -> Row:
     spec = resolve_scenario(
         task.scenario, task.agents if task.override_agents else None, task.max_time_s
     )
+    warm_up()  # once per worker process, before its first episode's clock starts
     result = run_episode(spec, task.planner, task.seed)
     summary: Mapping[str, Any] = result.to_summary()
     row: Row = {
