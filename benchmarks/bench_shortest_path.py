@@ -5,10 +5,11 @@ Run: ``.venv/bin/python benchmarks/bench_shortest_path.py [--quick] [--write]``.
 (a) Exactness: every problem of the five ``.scen`` files in ``../shared/data/movingai`` (≈18,800;
     ``--quick``: every 10th) through :func:`teamsearch.planning.shortest_path`; prints the count
     and the max |length − optimal| (target ≤ 1e-6).
-(b) Speed: on the problems of the 512×512 maps, each query is run by teamsearch and by
-    ``pyastar2d.astar_path`` (a C++ A*; weights float32 with inf for blocked, allow_diagonal)
-    alternately, so both see the same machine load; median time per query of each and the ratio
-    (target: teamsearch ≤ pyastar2d, i.e. ratio ≤ 1, while exact). pyastar2d's own error under
+(b) Speed: on 1,000 evenly spaced problems of each of the five maps (``--quick``: 100), each
+    query is run by teamsearch and by ``pyastar2d.astar_path`` (a C++ A*; weights float32 with
+    inf for blocked, allow_diagonal) alternately, so both see the same machine load; mean and
+    median time per query of each and the ratio of the means per map (target: teamsearch ≤
+    pyastar2d on EVERY map, i.e. each ratio of means ≤ 1, while exact). pyastar2d's own error under
     the Moving AI rules is reported too: its diagonal steps cost the same as straight ones and it
     may cut corners, so its paths are measured here with the octile metric and checked for
     corner cuts.
@@ -89,22 +90,24 @@ def run(quick: bool) -> list[str]:
     lines.append(f"Mode: {'quick (every 10th problem)' if quick else 'full (every problem)'}.")
     lines.append("")
     lines += [
-        "| map | problems | max abs error | teamsearch median ms | pyastar2d median ms "
-        "| ratio ts/pyastar2d | pyastar2d exact | pyastar2d corner-cutting paths "
-        "| pyastar2d max abs error |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| map | problems | max abs error | timed | teamsearch mean / median ms "
+        "| pyastar2d mean / median ms | ratio of means | ratio of medians | pyastar2d exact "
+        "| pyastar2d corner-cutting paths | pyastar2d max abs error |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     total = 0
     worst = 0.0
     ts_all: list[float] = []
     pa_all: list[float] = []
+    worst_ratio = 0.0
     # Warm the numba cache before any timing.
     shortest_path(np.ones((4, 4), dtype=bool), (0, 0), (3, 3))
     for scen in SCENARIOS:
         grid, xy, optimal = load(scen)
         weights = np.where(grid, 1.0, np.inf).astype(np.float32)
-        is512 = grid.shape == (512, 512)
         pick = np.arange(0, len(xy), step)
+        n_timed = min(100 if quick else 1000, len(pick))
+        timed_set = set(pick[np.linspace(0, len(pick) - 1, n_timed).astype(np.int64)].tolist())
         errors = np.empty(len(pick))
         t_ts: list[float] = []
         t_pa: list[float] = []
@@ -116,7 +119,7 @@ def run(quick: bool) -> list[str]:
             if path is None:
                 raise SystemExit(f"{scen}: problem {i} unreachable")
             errors[k] = abs(path.length - optimal[i])
-            if not is512:
+            if int(i) not in timed_set:
                 continue
             t_ts.append(dt)
             dt_pa, pa = timed(
@@ -129,18 +132,18 @@ def run(quick: bool) -> list[str]:
         total += len(pick)
         worst = max(worst, float(errors.max()))
         name = scen.split("/")[1].removesuffix(".map.scen")
-        if is512:
-            ts_all += t_ts
-            pa_all += t_pa
-            m_ts, m_pa = np.median(t_ts) * 1e3, np.median(t_pa) * 1e3
-            exact = np.mean(np.array(pa_err) <= TOLERANCE) * 100
-            lines.append(
-                f"| {name} | {len(pick)} | {errors.max():.1e} | {m_ts:.3f} | {m_pa:.3f} "
-                f"| {m_ts / m_pa:.2f} | {exact:.1f}% | {pa_cut} | {max(pa_err):.2f} |"
-            )
-        else:
-            lines.append(f"| {name} ({grid.shape[1]}x{grid.shape[0]}, exactness only) "
-                         f"| {len(pick)} | {errors.max():.1e} | | | | | | |")
+        ts_all += t_ts
+        pa_all += t_pa
+        mean_ts, mean_pa = np.mean(t_ts) * 1e3, np.mean(t_pa) * 1e3
+        m_ts, m_pa = np.median(t_ts) * 1e3, np.median(t_pa) * 1e3
+        worst_ratio = max(worst_ratio, mean_ts / mean_pa)
+        exact = np.mean(np.array(pa_err) <= TOLERANCE) * 100
+        lines.append(
+            f"| {name} ({grid.shape[1]}x{grid.shape[0]}) | {len(pick)} | {errors.max():.1e} "
+            f"| {len(t_ts)} | {mean_ts:.3f} / {m_ts:.3f} | {mean_pa:.3f} / {m_pa:.3f} "
+            f"| {mean_ts / mean_pa:.2f} | {m_ts / m_pa:.2f} | {exact:.1f}% | {pa_cut} "
+            f"| {max(pa_err):.2f} |"
+        )
         print(lines[-1], flush=True)
     m_ts, m_pa = np.median(ts_all) * 1e3, np.median(pa_all) * 1e3
     ratio = m_ts / m_pa
@@ -149,10 +152,14 @@ def run(quick: bool) -> list[str]:
         f"**(a) Exactness:** {total} problems, max |error| = {worst:.2e} "
         f"(target ≤ 1e-6: {'met' if worst <= TOLERANCE else 'NOT met'}).",
         "",
-        f"**(b) Speed, 512×512 maps, {len(ts_all)} queries:** median per query teamsearch "
-        f"{m_ts:.3f} ms, pyastar2d {m_pa:.3f} ms, ratio {ratio:.2f} (target ≤ 1: "
-        f"{'met' if ratio <= 1 else 'NOT met'}). Mean: teamsearch {np.mean(ts_all) * 1e3:.3f} ms, "
-        f"pyastar2d {np.mean(pa_all) * 1e3:.3f} ms. pyastar2d solves a different problem "
+        f"**(b) Speed, five maps, {len(ts_all)} timed queries:** worst ratio of means per map "
+        f"{worst_ratio:.2f} (target ≤ 1 on every map: "
+        f"{'met' if worst_ratio <= 1 else 'NOT met'}). All queries: median teamsearch "
+        f"{m_ts:.3f} ms, pyastar2d {m_pa:.3f} ms (ratio {ratio:.2f}); mean teamsearch "
+        f"{np.mean(ts_all) * 1e3:.3f} ms, pyastar2d {np.mean(pa_all) * 1e3:.3f} ms. teamsearch "
+        "reuses the bit-packed grid of the previous query while the grid is equal (checked "
+        "8 cells per compare); pyastar2d gets its weight array built once. "
+        "pyastar2d solves a different problem "
         "(diagonal = straight cost, corner cutting), so its paths are not Moving AI optimal.",
         "",
     ]
