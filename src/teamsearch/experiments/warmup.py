@@ -117,6 +117,28 @@ def _plan_hugging_walls(planners: tuple[str, ...]) -> None:
     shortest_paths_from(passable, (9, 1), np.array([[20, 3], [0, 0]]), cost=cost)
 
 
+def _predict_with_walls() -> None:
+    """Belief predictions of every motion model through walls (a short episode may end before
+    its robots have seen any wall, and the blur takes another kernel without walls)."""
+    import numpy as np
+
+    from teamsearch.belief import (
+        ConstantVelocityMotion,
+        RandomWalkMotion,
+        StaticMotion,
+        TargetBelief,
+    )
+    from teamsearch.geometry import Frame
+
+    frame = Frame(0.0, 0.0, 0.25, 24, 24)
+    walls = np.zeros(frame.shape, dtype=bool)
+    walls[12, 2:20] = True
+    for motion in (StaticMotion(0.2), RandomWalkMotion(0.3),
+                   ConstantVelocityMotion(0.2, 0.1, 0.1)):
+        belief = TargetBelief.uniform(frame, ~walls)
+        belief.predict(0.2, motion, walls)
+
+
 class _CompileCounter:
     """Counts numba compilations while installed (numba's event API)."""
 
@@ -169,5 +191,6 @@ def warm_up() -> WarmUpReport:
                     Simulator(spec, planner, 0).run()
                     episodes += 1
             _plan_hugging_walls(warm_up_scenarios()[0][1])
+            _predict_with_walls()
         _DONE = WarmUpReport(time.perf_counter() - t0, counter.count, episodes)
         return _DONE
