@@ -5,7 +5,9 @@ Subcommands::
     teamsearch demo [--out DIR]                      3 heterogeneous robots on demo-3r-v1
     teamsearch run SCENARIO|MAP|FILE.yaml [...]      one episode: summary.json + figures
     teamsearch bench SCENARIO|MAP... [...]           Monte Carlo comparison, resumable
+    teamsearch bench --suite quality-v1 [--quick]    a versioned benchmark suite
     teamsearch scenarios                             the registered scenarios
+    teamsearch suites                                the benchmark suites
     teamsearch planners                              the registered planners
     teamsearch ros serve|agent|sim ...               ROS 2 nodes (needs rclpy)
 
@@ -185,9 +187,26 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
     b.add_argument(
         "scenarios",
-        nargs="+",
+        nargs="*",
         metavar="SCENARIO|MAP",
-        help="registered scenario ids (see `teamsearch scenarios`), scenario YAML files or maps",
+        help="registered scenario ids (see `teamsearch scenarios`), suite cells "
+        "SUITE/WORLD/START, scenario YAML files or maps (or --suite)",
+    )
+    b.add_argument(
+        "--suite",
+        metavar="ID",
+        help="run a versioned suite (see `teamsearch suites`): its worlds, team sizes, start "
+        "modes and planners; --agents, --start and --planners narrow it",
+    )
+    b.add_argument(
+        "--split",
+        choices=("tune", "report"),
+        help="with --suite: only the worlds of this half (default: both)",
+    )
+    b.add_argument(
+        "--quick",
+        action="store_true",
+        help="with --suite: its small tuning variant (a few tune worlds, few episodes)",
     )
     b.add_argument(
         "--agents",
@@ -198,13 +217,14 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--planners",
         type=_name_list,
-        default=("hierarchical",),
-        help="comma-separated planner names, or 'all' (default hierarchical)",
+        help="comma-separated planner names, or 'all' (default hierarchical; a suite's own)",
     )
     b.add_argument(
-        "--episodes", type=_positive_int, default=10, help="episodes per combination (default 10)"
+        "--episodes",
+        type=_positive_int,
+        help="episodes per combination (default 10; a suite's own)",
     )
-    b.add_argument("--seed", type=_seed, default=0, help="bench seed (default 0)")
+    b.add_argument("--seed", type=_seed, help="bench seed (default 0; a suite's own)")
     b.add_argument(
         "--out", type=Path, default=Path("runs/bench"), help="output folder (default runs/bench)"
     )
@@ -225,6 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("scenarios", help="list the registered scenarios")
     s.set_defaults(handler=_cmd_scenarios)
+    su = sub.add_parser("suites", help="list the benchmark suites, their worlds and halves")
+    su.set_defaults(handler=_cmd_suites)
     pl = sub.add_parser("planners", help="list the registered planners")
     pl.set_defaults(handler=_cmd_planners)
 
@@ -461,28 +483,13 @@ def _bench_backend(args: argparse.Namespace) -> Any:
 def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     from tqdm import tqdm
 
-    from teamsearch.experiments.bench import BenchSettings, run_bench
+    from teamsearch.experiments.bench import run_bench
     from teamsearch.experiments.episode import resolve_scenario, run_task, team_size
 
-    planners = tuple(args.planners)
-    if planners == ("all",):
-        from teamsearch.planning.registry import available_planners
-
-        planners = available_planners()
-    for name in planners:
-        _check_planner(name, "--planners")
-    settings = BenchSettings(
-        scenarios=tuple(args.scenarios),
-        planners=planners,
-        agents=args.agents,
-        episodes=args.episodes,
-        seed=args.seed,
-        max_time_s=args.max_time,
-        start=args.start,
-        resolution_m=args.resolution,
-    )
-    for ref in settings.scenarios:  # every scenario and team size is valid before any runs
-        for n in settings.agents or (None,):
+    settings = _bench_settings(args, stdout)
+    for i, ref in enumerate(settings.scenarios):  # every scenario and size valid before any runs
+        sizes = settings.team_sizes[i] if settings.team_sizes else settings.agents or (None,)
+        for n in sizes:
             resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m)
     bar: list[Any] = []
 
@@ -556,6 +563,93 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
     _say_written(written, stdout)
     return 0
+
+
+def _bench_settings(args: argparse.Namespace, stdout: TextIO) -> Any:
+    """The :class:`BenchSettings` of a ``bench`` command line (a suite's, or the flags')."""
+    from teamsearch.experiments.bench import BenchSettings
+    from teamsearch.planning.registry import available_planners
+
+    planners = None if args.planners is None else tuple(args.planners)
+    if planners == ("all",):
+        planners = available_planners()
+    for name in planners or ():
+        _check_planner(name, "--planners")
+    if args.suite is None:
+        if args.quick or args.split:
+            raise InputError("--quick" if args.quick else "--split", "needs --suite")
+        if not args.scenarios:
+            raise InputError("bench", "give SCENARIO|MAP arguments (scenario ids, suite "
+                             "cells, files or maps) or --suite ID")
+        return BenchSettings(
+            scenarios=tuple(args.scenarios),
+            planners=planners or ("hierarchical",),
+            agents=args.agents,
+            episodes=10 if args.episodes is None else args.episodes,
+            seed=0 if args.seed is None else args.seed,
+            max_time_s=args.max_time,
+            start=args.start,
+            resolution_m=args.resolution,
+        )
+    from teamsearch.experiments.suites import get_suite
+
+    if args.scenarios:
+        raise InputError("--suite", "give scenarios or --suite, not both")
+    if args.resolution is not None:
+        raise InputError("--resolution", "a suite's worlds set their own resolution")
+    suite = get_suite(args.suite)
+    sel = suite.select(split=args.split, quick=args.quick, agents=args.agents,
+                       starts=None if args.start is None else (args.start,))
+    if planners is None:
+        known = set(available_planners())
+        missing = [p for p in sel.planners if p not in known]
+        for p in missing:
+            stdout.write(f"note: planner {p!r} of {suite.id} is not registered: left out\n")
+        planners = tuple(p for p in sel.planners if p in known)
+        if not planners:
+            raise InputError("--suite", f"none of the planners of {suite.id} is registered")
+    return BenchSettings(
+        scenarios=tuple(c.ref for c in sel.cells),
+        planners=planners,
+        agents=None,
+        episodes=sel.episodes if args.episodes is None else args.episodes,
+        seed=suite.seed if args.seed is None else args.seed,
+        max_time_s=args.max_time,
+        team_sizes=tuple(c.agents for c in sel.cells),
+        suite=suite.id,
+        split=args.split,
+        quick=bool(args.quick),
+    )
+
+
+def _cmd_suites(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.experiments.suites import get_suite, list_suites
+
+    for sid in list_suites():
+        s = get_suite(sid)
+        stdout.write(f"{s.id}: {s.description}\n")
+        stdout.write(f"  planners: {', '.join(s.planners)}; reference: best of "
+                     f"{', '.join(s.frontier_baselines) or '-'}\n")
+        stdout.write(f"  starts: {', '.join(s.starts)}; {s.episodes} episodes per cell, "
+                     f"seed {s.seed}\n")
+        rows = [["world", "half", "robots", "scenario"]]
+        for w in s.worlds:
+            scen = w.scenario if isinstance(w.scenario, str) else _world_label(w.scenario)
+            rows.append([w.name, w.split, ",".join(map(str, w.agents)), scen])
+        _table(rows, stdout)
+        quick = s.select(quick=True)
+        stdout.write(f"  --quick: {', '.join(c.ref for c in quick.cells)}; robots "
+                     f"{','.join(map(str, quick.cells[0].agents))}; {quick.episodes} episodes; "
+                     f"{', '.join(quick.planners)}\n\n")
+    return 0
+
+
+def _world_label(scenario: Any) -> str:
+    world = scenario.get("world", {}) if isinstance(scenario, dict) else {}
+    for key in ("data_map", "map", "builtin"):
+        if isinstance(world, dict) and key in world:
+            return str(world[key])
+    return "inline"
 
 
 def _cmd_scenarios(args: argparse.Namespace, stdout: TextIO) -> int:

@@ -72,6 +72,9 @@ class BenchSettings:
         max_time_s: simulated time limit of an episode, ``None`` for the scenario's own.
         start: start mode of every scenario (``entry`` / ``random``), ``None`` for its own.
         resolution_m: cell side of bare map files, ``None`` for the file's own.
+        team_sizes: per scenario, its team sizes (a suite's cells; overrides ``agents``).
+        suite: the suite these scenarios are the cells of, with its ``split`` and ``quick``
+            (a record of what was asked for).
     """
 
     scenarios: tuple[str, ...]
@@ -82,6 +85,10 @@ class BenchSettings:
     max_time_s: float | None = None
     start: str | None = None
     resolution_m: float | None = None
+    team_sizes: tuple[tuple[int, ...], ...] | None = None
+    suite: str | None = None
+    split: str | None = None
+    quick: bool = False
 
     def __post_init__(self) -> None:
         if not self.scenarios:
@@ -100,6 +107,12 @@ class BenchSettings:
             raise InputError("bench", f"must be entry or random, got {self.start!r}", key="start")
         if self.resolution_m is not None and not self.resolution_m > 0:
             raise InputError("bench", f"must be > 0, got {self.resolution_m}", key="resolution_m")
+        if self.team_sizes is not None and (
+            len(self.team_sizes) != len(self.scenarios)
+            or any(not s or min(s) <= 0 for s in self.team_sizes)
+        ):
+            raise InputError("bench", "one non-empty tuple of sizes > 0 per scenario",
+                             key="team_sizes")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (lists for tuples)."""
@@ -107,6 +120,7 @@ class BenchSettings:
         d["scenarios"] = list(self.scenarios)
         d["planners"] = list(self.planners)
         d["agents"] = None if self.agents is None else list(self.agents)
+        d["team_sizes"] = None if self.team_sizes is None else [list(t) for t in self.team_sizes]
         return d
 
     @classmethod
@@ -123,6 +137,11 @@ class BenchSettings:
                 max_time_s=None if d.get("max_time_s") is None else float(d["max_time_s"]),
                 start=None if d.get("start") is None else str(d["start"]),
                 resolution_m=None if d.get("resolution_m") is None else float(d["resolution_m"]),
+                team_sizes=None if d.get("team_sizes") is None
+                else tuple(tuple(int(n) for n in t) for t in d["team_sizes"]),
+                suite=None if d.get("suite") is None else str(d["suite"]),
+                split=None if d.get("split") is None else str(d["split"]),
+                quick=bool(d.get("quick", False)),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(source, f"not a bench settings file ({exc!r})") from None
@@ -167,7 +186,8 @@ def bench_tasks(
 
     Args:
         settings: the bench.
-        team_size: the scenario's own team size, used when ``settings.agents`` is ``None``.
+        team_size: the scenario's own team size, used when neither ``settings.agents`` nor
+            ``settings.team_sizes`` is set.
 
     Raises:
         ValueError: if ``settings.agents`` is ``None`` and no ``team_size`` is given.
@@ -180,13 +200,16 @@ def bench_tasks(
     """
     seeds = [episode_seed(settings.seed, k) for k in range(settings.episodes)]
     tasks: list[BenchTask] = []
-    for scenario in settings.scenarios:
-        if settings.agents is None:
+    for i, scenario in enumerate(settings.scenarios):
+        sizes: tuple[int, ...]
+        if settings.team_sizes is not None:
+            sizes, override = settings.team_sizes[i], True
+        elif settings.agents is None:
             if team_size is None:
                 raise ValueError("team_size is needed when settings.agents is None")
-            sizes: tuple[int, ...] = (team_size(scenario),)
+            sizes, override = (team_size(scenario),), False
         else:
-            sizes = settings.agents
+            sizes, override = settings.agents, True
         for n in sizes:
             for k in range(settings.episodes):
                 for planner in settings.planners:
@@ -198,7 +221,7 @@ def bench_tasks(
                             k,
                             seeds[k],
                             settings.max_time_s,
-                            override_agents=settings.agents is not None,
+                            override_agents=override,
                             start=settings.start,
                             resolution_m=settings.resolution_m,
                         )

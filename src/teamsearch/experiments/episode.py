@@ -2,6 +2,8 @@
 
 A *scenario reference* is what ``teamsearch run`` and ``teamsearch bench`` accept:
 
+0. a suite cell ``<suite>/<world>/<entry|random>`` (:mod:`teamsearch.experiments.suites`),
+   e.g. ``quality-v1/house-5c4be7/entry``;
 1. a registered scenario id (``teamsearch scenarios`` lists them), e.g. ``paper-13m-3r-v1``;
 2. a scenario YAML file (a mapping with a ``world`` key; :func:`teamsearch.sim.load_scenario`);
 3. any map file the loader reads (ROS map YAML, Moving AI ``.map``, floor-plan image, world
@@ -99,14 +101,24 @@ def resolve_scenario(
     Raises:
         InputError: unknown id and no such file, unreadable or invalid file, bad overrides.
     """
+    from teamsearch.experiments.suites import cell_scenario, parse_cell_ref
+
     if agents is not None and agents < 1:
         raise InputError("--agents", f"must be >= 1, got {agents}")
-    try:  # a bare map gets `agents` default robots; a scenario must already have that many
-        spec = _sim_resolve(ref, agents=agents, resolution_m=resolution_m)
-    except InputError as exc:
-        if exc.key != "--agents" or agents is None:
-            raise
-        spec = with_team_size(_sim_resolve(ref), agents)
+    if parse_cell_ref(ref) is not None:  # a suite cell <suite>/<world>/<start>
+        if resolution_m is not None:
+            raise InputError("--resolution", f"applies to a map file, not to the suite cell "
+                             f"{ref!r}")
+        spec = cell_scenario(ref)
+        if agents is not None:
+            spec = with_team_size(spec, agents)
+    else:
+        try:  # a bare map gets `agents` default robots; a scenario must already have them
+            spec = _sim_resolve(ref, agents=agents, resolution_m=resolution_m)
+        except InputError as exc:
+            if exc.key != "--agents" or agents is None:
+                raise
+            spec = with_team_size(_sim_resolve(ref), agents)
     if max_time_s is not None:
         spec = with_max_time(spec, max_time_s)
     if start is not None:

@@ -31,6 +31,9 @@ reachable free cells)::
       obstacles: [{x_min_m: 4, y_min_m: 0, x_max_m: 4.5, y_max_m: 6}]
       unknown_as_occupied: true  # unknown cells of the map are walls of the true world
       crop_to_known: true        # drop unknown padding around a SLAM map
+      crop: {x_min_m: 0, y_min_m: 0, x_max_m: 33, y_max_m: 33}   # keep this window of a
+                                 #   map file (metres, in the map's frame), e.g. part of a
+                                 #   large Moving AI map
     resolution_m: null           # cell side: inline worlds (default 0.1), images, Moving AI
                                  #   cells; a whole multiple of a map file's to downsample it
     agents:                      # or `agents_count: N` (+ `agent_defaults: {...}`)
@@ -130,6 +133,7 @@ class WorldModel(_Strict):
     obstacles: list[Rect] = Field(default_factory=list)
     unknown_as_occupied: bool = True
     crop_to_known: bool = True
+    crop: Rect | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> WorldModel:
@@ -140,6 +144,8 @@ class WorldModel(_Strict):
             )
         if self.obstacles and self.boundary is None:
             raise ValueError("obstacles need an inline boundary")
+        if self.crop is not None and self.boundary is not None:
+            raise ValueError("crop applies to a map file (an inline world sets its boundary)")
         return self
 
 
@@ -758,6 +764,8 @@ def _load_world(model: WorldModel, resolution_m: float | None, base: Path, sourc
             raise InputError(str(path), f"cannot read map: {e}") from None
     if model.crop_to_known and ref.kind in ("map", "data_map"):
         m = ops.crop_to_known(m, margin_cells=1)
+    if model.crop is not None:
+        m = _crop(m, model.crop, source)
     if resolution_m is not None and ref.kind != "inline":
         factor = resolution_m / m.frame.resolution_m
         k = round(factor)
@@ -769,6 +777,22 @@ def _load_world(model: WorldModel, resolution_m: float | None, base: Path, sourc
     if model.unknown_as_occupied:
         m = ops.unknown_as_occupied(m)
     return m, ref
+
+
+def _crop(m: OccupancyMap, box: Rect, source: str) -> OccupancyMap:
+    """The cells of ``m`` whose centres lie inside ``box`` (metres, the map's frame)."""
+    f = m.frame
+    c0 = max(0, math.ceil((box.x_min_m - f.origin_x_m) / f.resolution_m - 0.5))
+    r0 = max(0, math.ceil((box.y_min_m - f.origin_y_m) / f.resolution_m - 0.5))
+    c1 = min(f.cols, math.floor((box.x_max_m - f.origin_x_m) / f.resolution_m - 0.5) + 1)
+    r1 = min(f.rows, math.floor((box.y_max_m - f.origin_y_m) / f.resolution_m - 0.5) + 1)
+    if c1 - c0 < 2 or r1 - r0 < 2:
+        raise InputError(source, f"the window holds fewer than 2 x 2 cells of the map "
+                         f"{f.extent}", key="world.crop")
+    occ = np.array(m.occupancy[r0:r1, c0:c1])
+    if not (occ == 0).any():
+        raise InputError(source, "the window holds no free cell", key="world.crop")
+    return OccupancyMap(f.subframe(r0, c0, r1 - r0, c1 - c0), occ, source=m.source)
 
 
 def _resolve_agents(model: ScenarioModel) -> tuple[AgentSpec, ...]:
