@@ -138,6 +138,13 @@ def _add_start_and_resolution(p: argparse.ArgumentParser) -> None:
         "away) or random (each robot on its own); default: the scenario's",
     )
     p.add_argument(
+        "--mode",
+        choices=("one-time", "continuous", "coverage"),
+        help="search mode: one-time (until found), continuous (a moving target, decaying map) "
+        "or coverage (no target: until 95 %% of the reachable free area was seen); default: "
+        "the scenario's",
+    )
+    p.add_argument(
         "--resolution",
         type=_positive_float,
         metavar="METRES",
@@ -374,6 +381,7 @@ def _run_one(
     stdout: TextIO,
     start: str | None = None,
     resolution_m: float | None = None,
+    mode: str | None = None,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
@@ -383,7 +391,7 @@ def _run_one(
 
         if not ffmpeg_available():
             raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
-    spec = resolve_scenario(ref, agents, max_time_s, start, resolution_m)
+    spec = resolve_scenario(ref, agents, max_time_s, start, resolution_m, mode)
     _make_dir(out_dir)
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     stdout.flush()
@@ -465,6 +473,7 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         stdout=stdout,
         start=args.start,
         resolution_m=args.resolution,
+        mode=args.mode,
     )
 
 
@@ -490,7 +499,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     for i, ref in enumerate(settings.scenarios):  # every scenario and size valid before any runs
         sizes = settings.team_sizes[i] if settings.team_sizes else settings.agents or (None,)
         for n in sizes:
-            resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m)
+            resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m,
+                             settings.mode)
     bar: list[Any] = []
 
     def on_start(total: int, done: int) -> None:
@@ -526,43 +536,59 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         backend.close()
     written = [args.out / "results.csv", args.out / "summary.json"]
     if not args.no_plots:
-        from teamsearch.viz.bench_plots import plot_coverage_efficiency, plot_time_to_find
+        from teamsearch.experiments.results import ResultsTable
+        from teamsearch.viz.bench_plots import (
+            plot_coverage_efficiency,
+            plot_survival,
+            plot_time_to_find,
+        )
 
         written.append(plot_time_to_find(outcome.groups, args.out / "time_to_find.png"))
         written.append(
             plot_coverage_efficiency(outcome.groups, args.out / "coverage_efficiency.png")
         )
-    rows = [
-        [
-            "scenario",
-            "planner",
-            "robots",
-            "found",
-            "time to find (s) mean [95 % CI]",
-            "median",
-            "coverage eff.",
-            "plan ms (median)",
-        ]
-    ]
-    for g in outcome.groups:
-        t = g["time_to_find_s"]
-        ci = f"[{_fmt(t['ci_low'])}, {_fmt(t['ci_high'])}]" if t["ci_low"] is not None else ""
-        rows.append(
-            [
-                g["scenario"],
-                g["planner"],
-                str(g["agents"]),
-                f"{g['found']}/{g['episodes']}",
-                f"{_fmt(t['mean'])} {ci}".strip(),
-                _fmt(t["median"]),
-                _fmt(g["coverage_efficiency"]["mean"], ".2f"),
-                _fmt(g["plan_ms"]["median"]),
-            ]
-        )
-    _table(rows, stdout)
+        rows_all = ResultsTable.open(args.out / "results.csv").rows
+        written.append(plot_survival(rows_all, args.out / "survival.png"))
+    _print_bench(outcome.groups, settings, stdout)
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
     _say_written(written, stdout)
     return 0
+
+
+def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
+    """The per (world, start, team, planner) table and, with baselines, the aggregate one."""
+    from teamsearch.experiments.bench import reference_baselines
+    from teamsearch.experiments.quality import aggregate, cell_labels
+
+    coverage = settings.mode == "coverage"
+    rows = [["world", "start", "robots", "planner", "found" if not coverage else "covered",
+             "mean [95 % CI] s", "median", "p90", "worst", "exh.", "find eff.",
+             "cov. eff.", "driven/planned", "plan ms"]]
+    for g in groups:
+        world, start = cell_labels(str(g["scenario"]), settings.start)
+        t = g["time_to_find_s"] if not coverage else g["time_to_95_coverage_s"]
+        ci = f"[{_fmt(t['ci_low'])}, {_fmt(t['ci_high'])}]" if t["ci_low"] is not None else ""
+        done = g["covered"] if coverage else g["found"]
+        rows.append([
+            world, start, str(g["agents"]), g["planner"], f"{done}/{g['episodes']}",
+            f"{_fmt(t['mean'])} {ci}".strip(), _fmt(t["median"]), _fmt(t.get("p90")),
+            _fmt(t.get("worst")), str(g.get("exhausted", 0)), _fmt(g.get("find_efficiency"), ".2f"),
+            _fmt(g["coverage_efficiency"]["mean"], ".2f"), _fmt(g["path_ratio"]["mean"], ".2f"),
+            _fmt(g["plan_ms"]["median"]),
+        ])
+    _table(rows, stdout)
+    baselines = reference_baselines(settings)
+    if coverage or not baselines:
+        return
+    stdout.write(f"\nover worlds, against the best of {', '.join(baselines)} per world "
+                 "(geometric mean of the per-world ratios; < 1 = faster):\n")
+    agg = [["start", "robots", "planner", "worlds", "mean ratio", "p90 ratio", "success",
+            "exhausted"]]
+    for a in aggregate(groups, baselines, settings.start):
+        agg.append([a["start"], str(a["agents"]), a["planner"], str(a["worlds"]),
+                    _fmt(a["ratio_of_means"], ".2f"), _fmt(a["p90_ratio"], ".2f"),
+                    _fmt(100 * (a["success_rate"] or 0.0), ".0f", " %"), str(a["exhausted"])])
+    _table(agg, stdout)
 
 
 def _bench_settings(args: argparse.Namespace, stdout: TextIO) -> Any:
@@ -590,6 +616,7 @@ def _bench_settings(args: argparse.Namespace, stdout: TextIO) -> Any:
             max_time_s=args.max_time,
             start=args.start,
             resolution_m=args.resolution,
+            mode=args.mode,
         )
     from teamsearch.experiments.suites import get_suite
 
@@ -615,6 +642,7 @@ def _bench_settings(args: argparse.Namespace, stdout: TextIO) -> Any:
         episodes=sel.episodes if args.episodes is None else args.episodes,
         seed=suite.seed if args.seed is None else args.seed,
         max_time_s=args.max_time,
+        mode=args.mode,
         team_sizes=tuple(c.agents for c in sel.cells),
         suite=suite.id,
         split=args.split,

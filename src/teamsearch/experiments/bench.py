@@ -17,6 +17,7 @@ The driver :func:`run_bench` writes into one folder:
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -25,6 +26,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from teamsearch.errors import InputError
+from teamsearch.experiments.quality import aggregate, compare, time_quantiles
 from teamsearch.experiments.results import (
     KEY_COLUMNS,
     ResultsTable,
@@ -72,6 +74,8 @@ class BenchSettings:
         max_time_s: simulated time limit of an episode, ``None`` for the scenario's own.
         start: start mode of every scenario (``entry`` / ``random``), ``None`` for its own.
         resolution_m: cell side of bare map files, ``None`` for the file's own.
+        mode: search mode of every scenario (``one-time`` / ``continuous`` / ``coverage``),
+            ``None`` for its own.
         team_sizes: per scenario, its team sizes (a suite's cells; overrides ``agents``).
         suite: the suite these scenarios are the cells of, with its ``split`` and ``quick``
             (a record of what was asked for).
@@ -85,6 +89,7 @@ class BenchSettings:
     max_time_s: float | None = None
     start: str | None = None
     resolution_m: float | None = None
+    mode: str | None = None
     team_sizes: tuple[tuple[int, ...], ...] | None = None
     suite: str | None = None
     split: str | None = None
@@ -107,6 +112,9 @@ class BenchSettings:
             raise InputError("bench", f"must be entry or random, got {self.start!r}", key="start")
         if self.resolution_m is not None and not self.resolution_m > 0:
             raise InputError("bench", f"must be > 0, got {self.resolution_m}", key="resolution_m")
+        if self.mode not in (None, "one-time", "continuous", "coverage"):
+            raise InputError("bench", f"must be one-time, continuous or coverage, got "
+                             f"{self.mode!r}", key="mode")
         if self.team_sizes is not None and (
             len(self.team_sizes) != len(self.scenarios)
             or any(not s or min(s) <= 0 for s in self.team_sizes)
@@ -137,6 +145,7 @@ class BenchSettings:
                 max_time_s=None if d.get("max_time_s") is None else float(d["max_time_s"]),
                 start=None if d.get("start") is None else str(d["start"]),
                 resolution_m=None if d.get("resolution_m") is None else float(d["resolution_m"]),
+                mode=None if d.get("mode") is None else str(d["mode"]),
                 team_sizes=None if d.get("team_sizes") is None
                 else tuple(tuple(int(n) for n in t) for t in d["team_sizes"]),
                 suite=None if d.get("suite") is None else str(d["suite"]),
@@ -161,6 +170,7 @@ class BenchTask:
         override_agents: whether :attr:`agents` overrides the scenario's team size.
         start: start mode override (``entry`` / ``random``), ``None`` for the scenario's own.
         resolution_m: cell side of a bare map file, ``None`` for the file's own.
+        mode: search mode override, ``None`` for the scenario's own.
     """
 
     scenario: str
@@ -172,6 +182,7 @@ class BenchTask:
     override_agents: bool = True
     start: str | None = None
     resolution_m: float | None = None
+    mode: str | None = None
 
     @property
     def key(self) -> tuple[str, str, int, int]:
@@ -224,6 +235,7 @@ def bench_tasks(
                             override_agents=override,
                             start=settings.start,
                             resolution_m=settings.resolution_m,
+                            mode=settings.mode,
                         )
                     )
     return tuple(tasks)
@@ -341,6 +353,8 @@ def summarize_rows(
     out: list[dict[str, Any]] = []
     for (scenario, planner, agents), rs in groups.items():
         found = [bool(r.get("found")) for r in rs]
+        times = [float(r["time_to_find_s"]) if f and r.get("time_to_find_s") is not None
+                 else math.inf for r, f in zip(rs, found)]
 
         def col(name: str, rs: list[Mapping[str, Any]] = rs) -> list[float | None]:
             return [None if r.get(name) is None else float(r[name]) for r in rs]
@@ -356,11 +370,14 @@ def summarize_rows(
                 "episodes": len(rs),
                 "found": sum(found),
                 "success_rate": success_rate(found),
-                "time_to_find_s": summarize(
-                    [t if f else None for t, f in zip(col("time_to_find_s"), found)],
-                    confidence=confidence,
-                    bounds=(0.0, None),
-                ).to_dict(),
+                "time_to_find_s": {
+                    **summarize(
+                        [t if f else None for t, f in zip(col("time_to_find_s"), found)],
+                        confidence=confidence,
+                        bounds=(0.0, None),
+                    ).to_dict(),
+                    **{k: v for k, v in time_quantiles(times).items() if k != "median"},
+                },
                 "time_to_95_coverage_s": summarize(
                     col("time_to_95_coverage_s"), confidence=confidence, bounds=(0.0, None)
                 ).to_dict(),
@@ -382,9 +399,24 @@ def summarize_rows(
                 "detections": summarize(
                     col("detections"), confidence=confidence, bounds=(0.0, None)
                 ).to_dict(),
+                "exhausted": sum(r.get("end_reason") == "exhausted" for r in rs),
+                "covered": sum(r.get("end_reason") == "covered" for r in rs),
+                "find_efficiency": _find_efficiency(times, col("find_bound_s")),
+                "path_ratio": {
+                    **summarize(col("path_ratio"), confidence=confidence).to_dict(),
+                    "max": max((v for v in col("path_ratio") if v is not None), default=None),
+                },
             }
         )
     return out
+
+
+def _find_efficiency(times: Sequence[float], bounds: Sequence[float | None]) -> float | None:
+    """mean(find bound) / mean(time to find), defined when every episode found the target."""
+    b = [v for v in bounds if v is not None]
+    if not times or len(b) != len(times) or not all(np.isfinite(times)):
+        return None
+    return float(np.mean(b) / max(float(np.mean(times)), 1e-12))
 
 
 @dataclass(frozen=True)
@@ -404,6 +436,21 @@ class BenchOutcome:
     skipped: int
     ran: int
     groups: tuple[dict[str, Any], ...]
+
+
+FRONTIER_BASELINES: tuple[str, ...] = ("nearest-frontier", "coordinated-frontier")
+"""The frontier baselines a bench outside a suite compares against (those it ran)."""
+
+
+def reference_baselines(settings: BenchSettings) -> tuple[str, ...]:
+    """The baselines of the bench's ratios: its suite's ``frontier_baselines``, else the
+    :data:`FRONTIER_BASELINES` it ran."""
+    names: tuple[str, ...] = FRONTIER_BASELINES
+    if settings.suite is not None:
+        from teamsearch.experiments.suites import get_suite
+
+        names = get_suite(settings.suite).frontier_baselines
+    return tuple(b for b in names if b in settings.planners)
 
 
 def _check_settings(out_dir: Path, settings: BenchSettings) -> None:
@@ -488,15 +535,28 @@ def run_bench(
             on_row(row)
     table.finalize([t.key for t in tasks])
     groups = summarize_rows(table.rows)
+    baselines = reference_baselines(settings)
     summary = {
         "format": "teamsearch-bench-summary-1",
         "settings": settings.to_dict(),
         "statistics": {
             "interval": "Student t interval of the mean, 95 % confidence, clipped to the "
             "quantity's range (times >= 0, efficiencies and fractions in [0, 1])",
-            "time_to_find_s": "over the episodes that found the target; see success_rate",
+            "time_to_find_s": "mean, median, interval over the episodes that found the "
+            "target (see success_rate); p90 and worst count an unfound episode as never "
+            "found (None when they reach one)",
+            "find_efficiency": "mean find bound 1/2 A / sum(2 a_i v_i) over mean time to "
+            "find, when every episode found",
+            "comparisons": "paired (same episode seed) difference planner - baseline of the "
+            "time to find over the episodes both found, and the ratio of means, each with a "
+            "95 % percentile bootstrap interval (2000 resamples, seed 0)",
+            "aggregate": "geometric mean over worlds of the per-world ratio of the mean (p90) "
+            "time to find to the best frontier baseline's",
         },
+        "baselines": list(baselines),
         "groups": groups,
+        "comparisons": compare(table.rows, baselines),
+        "aggregate": aggregate(groups, baselines, settings.start),
     }
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))

@@ -31,9 +31,9 @@ from teamsearch.errors import InputError
 from teamsearch.experiments.bench import BenchTask
 from teamsearch.experiments.results import Row, flatten_summary
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
-from teamsearch.sim.metrics import EpisodeResult, Snapshot
+from teamsearch.sim.metrics import COVERAGE_GOAL, EpisodeResult, Snapshot, path_following
 from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
-from teamsearch.sim.simulator import Simulator, run_episode
+from teamsearch.sim.simulator import Simulator
 
 
 def with_team_size(spec: ScenarioSpec, n: int) -> ScenarioSpec:
@@ -81,6 +81,7 @@ def resolve_scenario(
     max_time_s: float | None = None,
     start: str | None = None,
     resolution_m: float | None = None,
+    mode: str | None = None,
 ) -> ScenarioSpec:
     """The scenario a user means by ``ref``, with an optional team size and time limit.
 
@@ -97,6 +98,8 @@ def resolve_scenario(
         start: start mode override (``entry`` or ``random``, see
             :meth:`~teamsearch.sim.config.ScenarioSpec.with_start_mode`), or ``None``.
         resolution_m: cell side of a bare map (a plain image needs it), or ``None``.
+        mode: search mode override (``one-time``, ``continuous`` or ``coverage``, see
+            :meth:`~teamsearch.sim.config.ScenarioSpec.with_mode`), or ``None``.
 
     Raises:
         InputError: unknown id and no such file, unreadable or invalid file, bad overrides.
@@ -125,6 +128,11 @@ def resolve_scenario(
         if start not in ("entry", "random"):
             raise InputError("--start", f"expected 'entry' or 'random', got {start!r}")
         spec = spec.with_start_mode("entry" if start == "entry" else "random")
+    if mode is not None:
+        if mode not in ("one-time", "continuous", "coverage"):
+            raise InputError("--mode", f"expected one-time, continuous or coverage, got {mode!r}")
+        spec = spec.with_mode("coverage" if mode == "coverage" else
+                              "continuous" if mode == "continuous" else "one-time")
     return spec
 
 
@@ -205,7 +213,11 @@ def run_task(task: BenchTask) -> Row:
     """Run one bench episode and return its results row (picklable, for worker processes).
 
     The row holds the task's key columns and seed, then the flattened
-    :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`).
+    :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`),
+    then ``find_bound_s`` (:func:`~teamsearch.sim.metrics.find_time_lower_bound_s` of the
+    team on the reachable free area), and the team's ``path_driven_m``, ``path_planned_m``
+    and ``path_ratio`` = driven / planned (:func:`~teamsearch.sim.metrics.path_following`;
+    the episode records its poses and plans for it, which does not change the episode).
     """
     spec = resolve_scenario(
         task.scenario,
@@ -213,8 +225,11 @@ def run_task(task: BenchTask) -> Row:
         task.max_time_s,
         task.start,
         task.resolution_m,
+        task.mode,
     )
-    result = run_episode(spec, task.planner, task.seed)
+    sim = Simulator(spec, task.planner, task.seed, record_history=True,
+                    snapshot_every_steps=1 << 40, max_snapshots=2)
+    result = sim.run()
     summary: Mapping[str, Any] = result.to_summary()
     row: Row = {
         "scenario": task.scenario,
@@ -226,4 +241,10 @@ def run_task(task: BenchTask) -> Row:
     for key, value in flatten_summary(summary).items():
         if key not in row:
             row[key] = value
+    row["find_bound_s"] = result.t_lb_s / (2 * COVERAGE_GOAL)
+    if result.history is not None:
+        follow = path_following(result.history).values()
+        driven, planned = sum(d for d, _ in follow), sum(p for _, p in follow)
+        row["path_driven_m"], row["path_planned_m"] = driven, planned
+        row["path_ratio"] = driven / planned if planned > 0 else None
     return row

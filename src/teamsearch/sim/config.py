@@ -54,7 +54,8 @@ reachable free cells)::
                                  #   constant-velocity | random-walk, sigma_m, vx_mps, vy_mps,
                                  #   speed_sigma_mps}; default static (random walk if moving)
     prior: free-and-unknown      # or unknown (uniform over every cell)
-    mode: one-time               # or continuous
+    mode: one-time               # or continuous, or coverage (no target: run until 95 % of
+                                 #   the reachable free area was seen, or max_time_s)
     max_time_s: 300
     dt_s: 0.1
     replan_period_s: 2.0
@@ -251,7 +252,7 @@ class ScenarioModel(_Strict):
     start: StartModel = Field(default_factory=StartModel)
     belief_motion: BeliefMotionModel | None = None
     prior: Literal["unknown", "free-and-unknown"] = "free-and-unknown"
-    mode: Literal["one-time", "continuous"] = "one-time"
+    mode: Literal["one-time", "continuous", "coverage"] = "one-time"
     max_time_s: float = Field(default=300.0, gt=0, le=1e6)
     dt_s: float = Field(default=0.1, gt=0, le=5)
     replan_period_s: float = Field(default=2.0, gt=0)
@@ -263,7 +264,7 @@ class ScenarioModel(_Strict):
     def _agents(self) -> ScenarioModel:
         if (self.agents is None) == (self.agents_count is None):
             raise ValueError("give exactly one of agents (a list) and agents_count (a number)")
-        if self.mode == "one-time" and self.decay_half_life_s is not None:
+        if self.mode != "continuous" and self.decay_half_life_s is not None:
             raise ValueError("decay_half_life_s applies to mode: continuous only")
         if self.start.mode == "entry":
             fixed = [i for i, a in enumerate(self.agents or []) if a.start_xy_m != "random"]
@@ -420,7 +421,7 @@ class ScenarioSpec:
     target: TargetSpec
     belief_motion: MotionSpec
     prior: Literal["unknown", "free-and-unknown"]
-    mode: Literal["one-time", "continuous"]
+    mode: Literal["one-time", "continuous", "coverage"]
     max_time_s: float
     dt_s: float
     replan_period_s: float
@@ -466,6 +467,18 @@ class ScenarioSpec:
             if key in resolved and isinstance(value, float | int | str | bool | type(None)):
                 resolved[key] = value
         return dataclasses.replace(self, **changes, resolved=resolved)
+
+    def with_mode(self, mode: Literal["one-time", "continuous", "coverage"]) -> ScenarioSpec:
+        """A copy searching in ``mode`` (the CLI's ``--mode``); ``continuous`` gets the
+        default 30 s map-certainty half-life when the scenario has none.
+
+        Raises:
+            InputError: an unknown mode (source ``--mode``).
+        """
+        if mode not in ("one-time", "continuous", "coverage"):
+            raise InputError("--mode", f"expected one-time, continuous or coverage, got {mode!r}")
+        decay = (self.decay_half_life_s or 30.0) if mode == "continuous" else None
+        return self.with_overrides(mode=mode, decay_half_life_s=decay)
 
     def with_start_mode(self, mode: Literal["random", "entry"]) -> ScenarioSpec:
         """A copy whose team starts in ``mode`` (the CLI's ``--start``): every robot's fixed

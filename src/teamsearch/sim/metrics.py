@@ -20,15 +20,36 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "COVERAGE_GOAL",
     "EpisodeResult",
     "History",
     "PlanEvent",
     "Snapshot",
+    "coverage_done",
     "coverage_efficiency",
     "coverage_lower_bound_s",
+    "find_time_lower_bound_s",
+    "path_following",
     "plan_time_stats",
     "subsample_curve",
 ]
+
+
+COVERAGE_GOAL = 0.95
+"""The covered share of the reachable free area that ends a ``mode: coverage`` episode (and
+defines ``T_95``)."""
+
+
+def coverage_done(mode: str, coverage: float) -> bool:
+    """True when a ``mode: coverage`` episode is over: :data:`COVERAGE_GOAL` of the reachable
+    free area seen (the simulator's end check; the other modes never end on coverage).
+
+    >>> coverage_done("coverage", 0.95), coverage_done("coverage", 0.9)
+    (True, False)
+    >>> coverage_done("one-time", 1.0)
+    False
+    """
+    return mode == "coverage" and coverage >= COVERAGE_GOAL - 1e-12
 
 
 def coverage_lower_bound_s(
@@ -43,6 +64,68 @@ def coverage_lower_bound_s(
     if rate <= 0:
         raise ValueError("the team sweeps no area (Σ 2·w·v = 0)")
     return 0.95 * area_m2 / rate
+
+
+def find_time_lower_bound_s(
+    area_m2: float, fov_half_widths_m: Sequence[float], speeds_mps: Sequence[float]
+) -> float:
+    """``½ · A / Σ_i 2 w_i v_i``: no team finds a target uniform over the area ``A`` sooner
+    on average (it sees at most ``R t`` of it by time ``t``, so
+    ``E[T] ≥ ∫ (1 − R t / A) dt = A / 2R``), seconds. Find efficiency = this / measured mean.
+
+    >>> find_time_lower_bound_s(100.0, [2.0, 1.0], [1.0, 0.5])
+    10.0
+    """
+    return 0.5 * coverage_lower_bound_s(area_m2, fov_half_widths_m, speeds_mps) / 0.95
+
+
+def _arc_length_at(polyline: NDArray[np.float64], point: NDArray[np.float64]) -> float:
+    """Arc length along ``polyline`` ``(N, 2)`` of the point of it nearest to ``point``."""
+    a, b = polyline[:-1], polyline[1:]
+    d = b - a
+    seg = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = np.clip(np.einsum("ij,ij->i", point - a, d) / (seg * seg), 0.0, 1.0)
+    u = np.where(seg > 0, u, 0.0)
+    near = a + u[:, None] * d
+    k = int(np.argmin(np.hypot(near[:, 0] - point[0], near[:, 1] - point[1])))
+    return float(seg[:k].sum() + u[k] * seg[k])
+
+
+def path_following(history: History) -> dict[str, tuple[float, float]]:
+    """Per robot, ``(driven_m, planned_m)``: the distance driven while following a plan, and
+    how far along the planned paths it got (between consecutive replans: the arc length of
+    the path at the point nearest to where the robot ended, minus that where it started).
+
+    ``driven / planned`` is 1 for a robot that follows its paths exactly and grows when it
+    circles or wanders off them (the issue's "within 10 %" target is ≤ 1.1).
+
+    >>> times = np.arange(4.0)
+    >>> poses = np.zeros((4, 1, 3)); poses[:, 0, 0] = [0.0, 1.0, 1.0, 2.0]; poses[2, 0, 1] = 1.0
+    >>> plan = PlanEvent(0.0, ("start",), {"r": np.array([[0.0, 0.0], [3.0, 0.0]])}, {}, 1.0)
+    >>> h = History(("r",), times, poses, np.zeros((4, 2)), np.zeros(4, bool), (plan,), (), (1.0,))
+    >>> driven, planned = path_following(h)["r"]
+    >>> round(driven, 3), planned     # 1 + √2 + 1 m driven, 2 m along the path
+    (3.414, 2.0)
+    """
+    out: dict[str, tuple[float, float]] = {}
+    times = np.asarray(history.times_s)
+    end_t = float(times[-1]) if len(times) else 0.0
+    for j, name in enumerate(history.agents):
+        driven = planned = 0.0
+        events = [e for e in history.plans if name in e.waypoints_xy]
+        for k, ev in enumerate(events):
+            wp = np.asarray(ev.waypoints_xy[name], dtype=np.float64).reshape(-1, 2)
+            t1 = events[k + 1].time_s if k + 1 < len(events) else end_t
+            sel = (times >= ev.time_s - 1e-9) & (times <= t1 + 1e-9)
+            xy = history.poses[sel, j, :2]
+            if len(wp) < 2 or len(xy) < 2:
+                continue
+            step = np.diff(xy, axis=0)
+            driven += float(np.hypot(step[:, 0], step[:, 1]).sum())
+            planned += max(0.0, _arc_length_at(wp, xy[-1]) - _arc_length_at(wp, xy[0]))
+        out[name] = (driven, planned)
+    return out
 
 
 def coverage_efficiency(t_lb_s: float, t_95_s: float | None) -> float | None:
@@ -141,7 +224,7 @@ class EpisodeResult:
         scenario: scenario id.
         planner: planner name.
         seed: the run's seed.
-        mode: ``one-time`` or ``continuous``.
+        mode: ``one-time``, ``continuous`` or ``coverage``.
         found: a true detection happened.
         time_to_find_s: simulated time of the first true detection (None if none).
         time_to_95_coverage_s: time when 95 % of the reachable free area had been seen.
@@ -156,7 +239,8 @@ class EpisodeResult:
         mean_time_between_detections_s: mean gap between detection events (None if < 2).
         sim_time_s: simulated time at the end.
         steps: number of steps.
-        end_reason: ``found``, ``max-time`` or ``exhausted`` (no robot had a plan left).
+        end_reason: ``found``, ``max-time``, ``exhausted`` (no robot had a plan left) or
+            ``covered`` (``mode: coverage``: 95 % of the reachable free area seen).
         plan_ms: wall time of every team replanning, ms.
         replans: number of team replannings.
         recoveries: recovery manoeuvres started by the controllers.

@@ -58,6 +58,7 @@ from teamsearch.sim.metrics import (
     History,
     PlanEvent,
     Snapshot,
+    coverage_done,
     coverage_efficiency,
     coverage_lower_bound_s,
 )
@@ -86,6 +87,9 @@ def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
     The target lies in a free cell some robot can see from a cell it can enter as the planner
     inflates obstacles (so a search never ends short of it behind a doorway too narrow for
     the planner).
+
+    ``mode: coverage`` has no target: the target stands one cell off the map's lower-left
+    corner, where no sensor sees it.
 
     ``start.mode: random``: a random target lies outside the initial field of view of every
     robot with a fixed start (or at least ``target.min_start_distance_m`` from it, when the
@@ -129,6 +133,8 @@ def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
         return float(stream.uniform(-math.pi, math.pi))
 
     ok_target = found.visible & m.passable()
+    # mode: coverage has no target: it stands one cell off the map's corner, seen by nobody
+    off_map = (frame.origin_x_m - frame.resolution_m, frame.origin_y_m - frame.resolution_m)
     poses = np.zeros((len(spec.agents), 3))
     if st.mode == "entry":
         if st.entry_xy_m is not None:
@@ -136,7 +142,9 @@ def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
         else:
             entry = draw(found.core if found.core.any() else ok_target,
                          target_rng.spawn(1)[0])
-        if t.start_xy_m is not None:
+        if spec.mode == "coverage":
+            target = off_map
+        elif t.start_xy_m is not None:
             target = (float(t.start_xy_m[0]), float(t.start_xy_m[1]))
         else:
             d = np.where(ok_target, np.hypot(cx - entry[0], cy - entry[1]), -1.0)
@@ -161,7 +169,9 @@ def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
             r, c = np.unravel_index(int(np.argmin(np.where(ok, dist, np.inf))), dist.shape)
             poses[i] = (float(cx[r, c]), float(cy[r, c]), heading(a, stream))
         return Placement(poses, target)
-    if t.start_xy_m is not None:
+    if spec.mode == "coverage":
+        target = off_map
+    elif t.start_xy_m is not None:
         target = (float(t.start_xy_m[0]), float(t.start_xy_m[1]))
     else:
         hidden = ok_target.copy()
@@ -567,6 +577,8 @@ class Simulator:
         self._record_step()
         if self.found and spec.mode == "one-time":
             self.end_reason = "found"
+        elif coverage_done(spec.mode, self.coverage):  # mode: coverage ends at 95 % seen
+            self.end_reason = "covered"
         elif self.time_s >= spec.max_time_s - 1e-9:
             self.end_reason = "max-time"
         replanned = False

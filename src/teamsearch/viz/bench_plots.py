@@ -165,3 +165,62 @@ def plot_coverage_efficiency(groups: Sequence[Group], path: Path) -> Path:
         )
     fig.suptitle("Coverage efficiency (mean, 95 % CI; n = episodes that reached 95 % coverage)")
     return save_figure(fig, path)
+
+
+def plot_survival(rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
+    """The survival curve ``P(not found by t)`` per planner, one panel per (start, team size).
+
+    Episodes of several worlds are pooled on a dimensionless time, ``t / T_bound`` with
+    ``T_bound = ½ · A / Σ 2 a_i v_i`` the episode's find bound (the curve of a perfect team
+    reaches 0 at 2); a bench of one world is drawn in simulated seconds. An episode that never
+    found the target keeps the curve above 0 (its share is the curve's floor).
+
+    Args:
+        rows: results rows (``results.csv``) with ``scenario``, ``planner``, ``agents``,
+            ``found``, ``time_to_find_s`` and ``find_bound_s``.
+        path: the PNG to write (atomically).
+
+    Returns:
+        ``path``.
+    """
+    from teamsearch.experiments.quality import cell_labels, survival_curve
+
+    worlds = {cell_labels(str(r["scenario"]))[0] for r in rows}
+    scaled = len(worlds) > 1
+    panels = sorted({(cell_labels(str(r["scenario"]))[1], int(r["agents"])) for r in rows})
+    planners = _ordered(rows, "planner")
+    cols = min(3, max(1, len(panels)))
+    nrows = -(-len(panels) // cols) if panels else 1
+    fig = new_figure(4.4 * cols + 0.6, 3.4 * nrows + 0.9)
+    axes = fig.subplots(nrows, cols, squeeze=False)
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    for ax, (start, agents) in zip(axes.ravel(), panels):
+        sel = [r for r in rows if int(r["agents"]) == agents
+               and cell_labels(str(r["scenario"]))[1] == start]
+        times: dict[str, list[float]] = {}
+        for r in sel:
+            t = r.get("time_to_find_s")
+            if not r.get("found") or t is None:
+                value = float("inf")
+            else:
+                bound = r.get("find_bound_s")
+                value = float(t) / float(bound) if scaled and bound else float(t)
+            times.setdefault(str(r["planner"]), []).append(value)
+        finite = [v for vs in times.values() for v in vs if np.isfinite(v)]
+        t_max = max(finite, default=1.0) * 1.05
+        grid = np.linspace(0.0, t_max, 300)
+        for p_i, planner in enumerate(planners):
+            if planner in times:
+                ax.step(grid, survival_curve(times[planner], grid), where="post",
+                        color=series_color(p_i), label=f"{planner} (n={len(times[planner])})",
+                        linewidth=1.4)
+        ax.set_title(f"{agents} robot{'s' if agents > 1 else ''}, {start} start", fontsize=9)
+        ax.set_xlabel("t / find bound" if scaled else "simulated time t (s)")
+        ax.set_ylabel("P(not found by t)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=6)
+    pooled = f" (pooled over {len(worlds)} worlds)" if scaled else ""
+    fig.suptitle(f"Survival of the search: P(target not found by t){pooled}")
+    return save_figure(fig, path)
