@@ -79,7 +79,7 @@ def survival_curve(times: Iterable[float], grid_s: ArrayLike) -> NDArray[np.floa
     if t.size == 0:
         return np.full(g.shape, np.nan)
     t.sort()
-    return 1.0 - np.searchsorted(t, g, side="right") / t.size
+    return (t.size - np.searchsorted(t, g, side="right")) / t.size
 
 
 @dataclass(frozen=True)
