@@ -31,6 +31,9 @@ reachable free cells)::
       obstacles: [{x_min_m: 4, y_min_m: 0, x_max_m: 4.5, y_max_m: 6}]
       unknown_as_occupied: true  # unknown cells of the map are walls of the true world
       crop_to_known: true        # drop unknown padding around a SLAM map
+      crop: {x_min_m: 0, y_min_m: 0, x_max_m: 33, y_max_m: 33}   # keep this window of a
+                                 #   map file (metres, in the map's frame), e.g. part of a
+                                 #   large Moving AI map
     resolution_m: null           # cell side: inline worlds (default 0.1), images, Moving AI
                                  #   cells; a whole multiple of a map file's to downsample it
     agents:                      # or `agents_count: N` (+ `agent_defaults: {...}`)
@@ -51,7 +54,8 @@ reachable free cells)::
                                  #   constant-velocity | random-walk, sigma_m, vx_mps, vy_mps,
                                  #   speed_sigma_mps}; default static (random walk if moving)
     prior: free-and-unknown      # or unknown (uniform over every cell)
-    mode: one-time               # or continuous
+    mode: one-time               # or continuous, or coverage (no target: run until 95 % of
+                                 #   the reachable free area was seen, or max_time_s)
     max_time_s: 300
     dt_s: 0.1
     replan_period_s: 2.0
@@ -131,6 +135,7 @@ class WorldModel(_Strict):
     obstacles: list[Rect] = Field(default_factory=list)
     unknown_as_occupied: bool = True
     crop_to_known: bool = True
+    crop: Rect | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> WorldModel:
@@ -141,6 +146,8 @@ class WorldModel(_Strict):
             )
         if self.obstacles and self.boundary is None:
             raise ValueError("obstacles need an inline boundary")
+        if self.crop is not None and self.boundary is not None:
+            raise ValueError("crop applies to a map file (an inline world sets its boundary)")
         return self
 
 
@@ -256,7 +263,7 @@ class ScenarioModel(_Strict):
     start: StartModel = Field(default_factory=StartModel)
     belief_motion: BeliefMotionModel | None = None
     prior: Literal["unknown", "free-and-unknown"] = "free-and-unknown"
-    mode: Literal["one-time", "continuous"] = "one-time"
+    mode: Literal["one-time", "continuous", "coverage"] = "one-time"
     max_time_s: float = Field(default=300.0, gt=0, le=1e6)
     dt_s: float = Field(default=0.1, gt=0, le=5)
     replan_period_s: float = Field(default=2.0, gt=0)
@@ -269,7 +276,7 @@ class ScenarioModel(_Strict):
     def _agents(self) -> ScenarioModel:
         if (self.agents is None) == (self.agents_count is None):
             raise ValueError("give exactly one of agents (a list) and agents_count (a number)")
-        if self.mode == "one-time" and self.decay_half_life_s is not None:
+        if self.mode != "continuous" and self.decay_half_life_s is not None:
             raise ValueError("decay_half_life_s applies to mode: continuous only")
         if self.start.mode == "entry":
             fixed = [i for i, a in enumerate(self.agents or []) if a.start_xy_m != "random"]
@@ -447,7 +454,7 @@ class ScenarioSpec:
     target: TargetSpec
     belief_motion: MotionSpec
     prior: Literal["unknown", "free-and-unknown"]
-    mode: Literal["one-time", "continuous"]
+    mode: Literal["one-time", "continuous", "coverage"]
     max_time_s: float
     dt_s: float
     replan_period_s: float
@@ -494,6 +501,18 @@ class ScenarioSpec:
             if key in resolved and isinstance(value, float | int | str | bool | type(None)):
                 resolved[key] = value
         return dataclasses.replace(self, **changes, resolved=resolved)
+
+    def with_mode(self, mode: Literal["one-time", "continuous", "coverage"]) -> ScenarioSpec:
+        """A copy searching in ``mode`` (the CLI's ``--mode``); ``continuous`` gets the
+        default 30 s map-certainty half-life when the scenario has none.
+
+        Raises:
+            InputError: an unknown mode (source ``--mode``).
+        """
+        if mode not in ("one-time", "continuous", "coverage"):
+            raise InputError("--mode", f"expected one-time, continuous or coverage, got {mode!r}")
+        decay = (self.decay_half_life_s or 30.0) if mode == "continuous" else None
+        return self.with_overrides(mode=mode, decay_half_life_s=decay)
 
     def with_start_mode(self, mode: Literal["random", "entry"]) -> ScenarioSpec:
         """A copy whose team starts in ``mode`` (the CLI's ``--start``): every robot's fixed
@@ -792,6 +811,8 @@ def _load_world(model: WorldModel, resolution_m: float | None, base: Path, sourc
             raise InputError(str(path), f"cannot read map: {e}") from None
     if model.crop_to_known and ref.kind in ("map", "data_map"):
         m = ops.crop_to_known(m, margin_cells=1)
+    if model.crop is not None:
+        m = _crop(m, model.crop, source)
     if resolution_m is not None and ref.kind != "inline":
         factor = resolution_m / m.frame.resolution_m
         k = round(factor)
@@ -803,6 +824,22 @@ def _load_world(model: WorldModel, resolution_m: float | None, base: Path, sourc
     if model.unknown_as_occupied:
         m = ops.unknown_as_occupied(m)
     return m, ref
+
+
+def _crop(m: OccupancyMap, box: Rect, source: str) -> OccupancyMap:
+    """The cells of ``m`` whose centres lie inside ``box`` (metres, the map's frame)."""
+    f = m.frame
+    c0 = max(0, math.ceil((box.x_min_m - f.origin_x_m) / f.resolution_m - 0.5))
+    r0 = max(0, math.ceil((box.y_min_m - f.origin_y_m) / f.resolution_m - 0.5))
+    c1 = min(f.cols, math.floor((box.x_max_m - f.origin_x_m) / f.resolution_m - 0.5) + 1)
+    r1 = min(f.rows, math.floor((box.y_max_m - f.origin_y_m) / f.resolution_m - 0.5) + 1)
+    if c1 - c0 < 2 or r1 - r0 < 2:
+        raise InputError(source, f"the window holds fewer than 2 x 2 cells of the map "
+                         f"{f.extent}", key="world.crop")
+    occ = np.array(m.occupancy[r0:r1, c0:c1])
+    if not (occ == 0).any():
+        raise InputError(source, "the window holds no free cell", key="world.crop")
+    return OccupancyMap(f.subframe(r0, c0, r1 - r0, c1 - c0), occ, source=m.source)
 
 
 def _resolve_agents(model: ScenarioModel) -> tuple[AgentSpec, ...]:
