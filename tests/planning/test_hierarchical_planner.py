@@ -163,9 +163,10 @@ def _team(n: int, seed: int) -> list[RobotState]:
 @settings(max_examples=25)
 @given(st.integers(0, 10_000), st.integers(1, 4))
 def test_team_properties(seed: int, n: int) -> None:
+    """Algorithm 1's properties (the paper preset: plain argmax U, no allocation)."""
     view = _random_view(seed)
     robots = _team(n + 1, seed)
-    planner = HierarchicalPlanner(PlannerConfig(horizon_s=6.0))
+    planner = HierarchicalPlanner(PlannerConfig.paper(horizon_s=6.0))
     plan = planner.plan(view, robots[:n], RNG)
     bigger = planner.plan(view, robots, RNG)
     # adding a (lowest-ranked) robot never lowers the team's IG, and leaves the others' plans

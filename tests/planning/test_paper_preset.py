@@ -19,6 +19,8 @@ TODAY = PlannerConfig(
     unknown_cost=2.0, inflation_radius_m=None, max_global_candidates=16,
     max_local_candidates=16, max_search_cells=65_536, search_downsample=None,
     search_radius_factor=1.5, frame_is_wall=True, occlusion=False,
+    # the levers added by issue 8, all off
+    utility="difference", distinct_goals=False, fallback=False, allocation_share=1.0,
 )
 """The default ``hierarchical`` configuration before issue 8, every field spelled out."""
 

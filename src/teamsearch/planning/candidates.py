@@ -37,6 +37,7 @@ from typing import Any, TypeVar
 import numba as nb
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from teamsearch.errors import PlanningError
 from teamsearch.geometry.frame import Frame
@@ -73,6 +74,10 @@ __all__ = [
     "order_robots",
     "plan_from_candidate",
 ]
+
+
+_FALLBACK_GOALS = 8
+"""Viewpoints (nearest by path) scored when a robot falls back (``PlannerConfig.fallback``)."""
 
 
 def order_robots(robots: Sequence[RobotState]) -> list[RobotState]:
@@ -305,7 +310,7 @@ class PlanContext:
         self.frame = view.frame
         self.value = view.value_grid(config.objective)
         self.factor = config.downsample_for(view.frame.shape)
-        self._grids: dict[float, SearchGrid] = {}
+        self._grids: dict[tuple[float, int], SearchGrid] = {}
         self._occupied = view.known.occupied_mask
         self.robots = order_robots(robots)
         self.starts = self.start_cells(self.robots)
@@ -314,6 +319,7 @@ class PlanContext:
         self._local_goals: dict[tuple[int, float], NDArray[np.int64]] = {}
         self._components: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None
         self._components = None
+        self._labels3: NDArray[np.int32] | None = None
         self.decomposition: Decomposition = vertical_cell_decomposition(
             view.unsearched_mask,
             passable=view.known.passable(unknown_is_free=math.isfinite(config.unknown_cost)),
@@ -347,9 +353,11 @@ class PlanContext:
         return rate
 
     def commitment_bits(self, robot: RobotState) -> float:
-        """The current goal's bonus in :meth:`choose`: ``goal_hysteresis · R_i · horizon_s``."""
+        """The current goal's bonus in :meth:`choose`: ``goal_hysteresis · R_i · horizon_s``
+        (``goal_hysteresis · R_i`` for the ``rate`` utility, which is in bits/s)."""
         cfg = self.config
-        return cfg.goal_hysteresis * self.information_rate(robot) * cfg.horizon_s
+        bonus = cfg.goal_hysteresis * self.information_rate(robot)
+        return bonus if cfg.utility == "rate" else bonus * cfg.horizon_s
 
     def current_goal(self, robot: RobotState) -> NDArray[np.int64]:
         """``(0 or 1, 2)``: the cell of the robot's reported goal, when goal commitment is on,
@@ -367,9 +375,14 @@ class PlanContext:
             return none
         return cells.astype(np.int64).reshape(1, 2)
 
-    def choose(self, robot: RobotState, candidates: Sequence[Candidate]) -> int | None:
+    def choose(self, robot: RobotState, candidates: Sequence[Candidate],
+               allowed: Sequence[bool] | None = None) -> int | None:
         """argmax U with the ``"current"`` candidate's commitment bonus (see
-        :func:`argmax_utility`)."""
+        :func:`argmax_utility`), over the ``allowed`` candidates when any is allowed."""
+        if allowed is not None and any(allowed) and not all(allowed):
+            keep = [i for i, ok in enumerate(allowed) if ok]
+            best = argmax_utility([candidates[i] for i in keep], self.commitment_bits(robot))
+            return None if best is None else keep[best]
         return argmax_utility(candidates, self.commitment_bits(robot))
 
     def new_ledger(self) -> ClaimLedger:
@@ -412,17 +425,18 @@ class PlanContext:
         r = self.config.inflation_radius_m
         return robot.spec.radius_m if r is None else r
 
-    def grid(self, inflation_m: float) -> SearchGrid:
-        """The (cached) search grid for one inflation radius."""
-        key = float(inflation_m)
+    def grid(self, inflation_m: float, factor: int | None = None) -> SearchGrid:
+        """The (cached) search grid for one inflation radius (coarsened by ``factor``, default
+        the config's for this map)."""
+        f = self.factor if factor is None else int(factor)
+        key = (float(inflation_m), f)
         if key not in self._grids:
             known = self.view.known
-            cost = traversal_cost(known, inflation_radius_m=key,
+            cost = traversal_cost(known, inflation_radius_m=key[0],
                                   unknown_cost=self.config.unknown_cost,
                                   frame_is_wall=self.config.frame_is_wall)
             passable = known.passable(unknown_is_free=True)
             enterable = passable & np.isfinite(cost)
-            f = self.factor
             frame = self.frame
             if f > 1:
                 frame = frame.with_shape(-(-frame.rows // f), -(-frame.cols // f),
@@ -478,7 +492,7 @@ class PlanContext:
         return goals.astype(np.int64), kinds
 
     def search(
-        self, robot: RobotState, goals: NDArray[np.int64]
+        self, robot: RobotState, goals: NDArray[np.int64], grid: SearchGrid | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.signedinteger[Any]]]:
         """One Dijkstra from the robot towards the goals (full-resolution cells) on its search
         grid, bounded by ``search_radius_factor · v_max · h``; widened to the whole map when no
@@ -490,7 +504,7 @@ class PlanContext:
             the shortest paths to the settled goals (the start is its own parent). ``parent``
             may be a view of this thread's search workspace: use it before the next search.
         """
-        grid = self.grid(self.inflation_m(robot))
+        grid = grid or self.grid(self.inflation_m(robot))
         f = grid.factor
         sr, sc = self.starts[robot.spec.name]
         start = (sr // f, sc // f)
@@ -527,11 +541,14 @@ class PlanContext:
         tree = shortest_path_tree(passable, start, goals=gs, cost=grid.cost)
         return tree.distance_at(gs), tree.parent.reshape(-1)
 
-    def geometry(self, robot: RobotState, goals: NDArray[np.int64]) -> PathBatch:
-        """Search, then trace, re-parameterise and locate the samples of every goal's path."""
+    def geometry(
+        self, robot: RobotState, goals: NDArray[np.int64], grid: SearchGrid | None = None
+    ) -> PathBatch:
+        """Search, then trace, re-parameterise and locate the samples of every goal's path
+        (on ``grid``, default the robot's own search grid)."""
         goals = np.ascontiguousarray(goals, dtype=np.int64).reshape(-1, 2)
-        grid = self.grid(self.inflation_m(robot))
-        dist, parent = self.search(robot, goals)
+        grid = grid or self.grid(self.inflation_m(robot))
+        dist, parent = self.search(robot, goals, grid)
         f = grid.factor
         gs = goals // f
         # a fine goal whose own cell is blocked for this robot is not reachable
@@ -570,6 +587,15 @@ class PlanContext:
         rate = self.information_rate(robot)
         return ig, cfg.travel_cost_weight * rate * length_m / spec.max_speed_mps
 
+    def utilities(self, robot: RobotState, ig: NDArray[np.float64], cost: NDArray[np.float64],
+                  length_m: NDArray[np.float64]) -> NDArray[np.float64]:
+        """U per candidate: IG − c (``difference``) or IG / (|s|/v_i + Δt) (``rate``)."""
+        if self.config.utility == "rate":
+            out: NDArray[np.float64] = ig / (length_m / robot.spec.max_speed_mps
+                                             + self.config.sample_dt_s)
+            return out
+        return ig - cost
+
     def score(
         self,
         robot: RobotState,
@@ -588,8 +614,9 @@ class PlanContext:
         ig0 = ledger.gain(cells, self.half_width(robot))
         length = path_length_m(waypoints_xy)
         ig, cost = self._price(robot, np.array([ig0]), np.array([length]))
+        util = self.utilities(robot, ig, cost, np.array([length]))
         return Candidate(kind, (int(goal[0]), int(goal[1])), path_cells, waypoints_xy, samples,
-                         float(ig[0]), float(cost[0]), float(ig[0] - cost[0]), length,
+                         float(ig[0]), float(cost[0]), float(util[0]), length,
                          cells, search_cost)
 
     def candidates(
@@ -598,16 +625,18 @@ class PlanContext:
         ledger: ClaimLedger,
         goals: NDArray[np.int64] | None = None,
         kinds: Sequence[CandidateKind] | None = None,
+        batch: PathBatch | None = None,
     ) -> tuple[Candidate, ...]:
-        """Every reachable candidate of the robot, scored given ``ledger``'s claims."""
+        """Every reachable candidate of the robot, scored given ``ledger``'s claims
+        (``batch``: the geometry of ``goals`` if already computed)."""
         if goals is None or kinds is None:
             goals, kinds = self.goal_set(robot)
         if goals.shape[0] == 0:
             return ()
-        b = self.geometry(robot, goals)
+        b = self.geometry(robot, goals) if batch is None else batch
         ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
                                                    self.half_width(robot)), b.length_m)
-        util = ig - cost
+        util = self.utilities(robot, ig, cost, b.length_m)
         keep = np.flatnonzero(b.reached)
         ks = keep.tolist()
         po, wo, so = b.path_offsets.tolist(), b.waypoint_offsets.tolist(), b.sample_offsets.tolist()
@@ -623,6 +652,93 @@ class PlanContext:
     def claim(self, robot: RobotState, candidate: Candidate, ledger: ClaimLedger) -> None:
         """Add the candidate's FOV union to the claimed cells."""
         ledger.claim(candidate.sample_cells, self.half_width(robot))
+
+    # ------------------------------------------------------------------ team allocation
+    def region_labels(self, cells: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The decomposition cell of each goal cell ``(G, 2)``: its own label inside the
+        unsearched region, else the largest label of its 8 neighbours (a frontier goal lies
+        just outside the region), else -1."""
+        if self._labels3 is None:
+            lab = self.decomposition.labels
+            self._labels3 = ndimage.maximum_filter(lab, size=3, mode="constant", cval=-1)
+        lab = self.decomposition.labels[cells[:, 0], cells[:, 1]].astype(np.int64)
+        near = self._labels3[cells[:, 0], cells[:, 1]].astype(np.int64)
+        out: NDArray[np.int64] = np.where(lab >= 0, lab, near)
+        return out
+
+    def allocation_weights(
+        self, batches: dict[str, PathBatch]
+    ) -> dict[str, NDArray[np.float64]]:
+        """Speed-aware allocation (``PlannerConfig.allocation_share``): per robot, a weight
+        per cell, 1 where no other robot reaches the cell's decomposition cell more than
+        ``allocation_slack_s`` sooner (travel time |s|/v along each robot's own search to its
+        candidate goals there), ``allocation_share`` where one does."""
+        cfg = self.config
+        n_cells = len(self.decomposition.cells)
+        names = [r.spec.name for r in self.robots]
+        times = np.full((len(names), n_cells + 1), np.inf)  # last column: no label
+        for i, robot in enumerate(self.robots):
+            b = batches[robot.spec.name]
+            if not b.goals.shape[0]:
+                continue
+            lab = self.region_labels(b.goals)
+            lab = np.where(lab >= 0, lab, n_cells)
+            t = np.where(b.reached, b.length_m / robot.spec.max_speed_mps, np.inf)
+            np.minimum.at(times[i], lab, t)
+        times[:, n_cells] = np.inf
+        best = times.min(axis=0)
+        labels = self.decomposition.labels
+        out: dict[str, NDArray[np.float64]] = {}
+        for i, name in enumerate(names):
+            lose = np.isfinite(best) & (times[i] > best + cfg.allocation_slack_s)
+            w_lab = np.where(lose, cfg.allocation_share, 1.0)
+            w_lab[n_cells] = 1.0
+            out[name] = w_lab[np.where(labels >= 0, labels, n_cells)]
+        return out
+
+    # ------------------------------------------------------------------ never give up
+    def fallback_candidates(
+        self, robot: RobotState, ledger: ClaimLedger
+    ) -> tuple[Candidate, ...]:
+        """Candidates of a robot whose regular goals are all unreachable (see
+        ``PlannerConfig.fallback``): the regular goals on the full-resolution grid (a
+        coarsened grid closes narrow doorways) with the clearance reduced to the robot's
+        radius, else the nearest reachable viewpoints of
+        every frontier cell (any cluster size): cells within the robot's FOV half-width of
+        a searched free cell next to an unsearched one. Empty: no unsearched cell is left
+        that the robot can reach or see."""
+        inflation = self.inflation_m(robot)
+        # an inflation of the radius keeps every cell centre at least the radius from the
+        # nearest obstacle's edge: where the robot fits (the simulator's placement rule)
+        grids = [self.grid(infl, f)
+                 for infl in dict.fromkeys((inflation, min(inflation, robot.spec.radius_m)))
+                 for f in dict.fromkeys((self.factor, 1))
+                 if (infl, f) != (inflation, self.factor)]
+        goals, kinds = self.goal_set(robot)
+        if goals.shape[0]:
+            for grid in grids:
+                cands = self.candidates(robot, ledger, goals, kinds,
+                                        batch=self.geometry(robot, goals, grid))
+                if cands:
+                    return cands
+        if not self.any_frontier:
+            return ()
+        grid = grids[-1] if grids else self.grid(inflation)
+        h = max(self.half_width(robot), 1)
+        sight = ndimage.maximum_filter(self.frontier, size=2 * h + 1, mode="constant", cval=0)
+        views = np.argwhere(sight & grid.enterable_fine).astype(np.int64)
+        sr, sc = self.starts[robot.spec.name]
+        views = views[(views[:, 0] != sr) | (views[:, 1] != sc)]
+        if not views.shape[0]:
+            return ()
+        dist, _ = self.search(robot, views, grid)
+        reach = np.flatnonzero(np.isfinite(dist))
+        if not reach.size:
+            return ()
+        near = reach[np.argsort(dist[reach], kind="stable")[:_FALLBACK_GOALS]]
+        goals = views[near]
+        return self.candidates(robot, ledger, goals, ["local"] * goals.shape[0],
+                               batch=self.geometry(robot, goals, grid))
 
     def no_plan_reason(self, robot: RobotState) -> str:
         """Why a robot has no candidate."""

@@ -29,8 +29,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
-from teamsearch.planning.candidates import PlanContext, plan_from_candidate
+from teamsearch.planning.candidates import PathBatch, PlanContext, plan_from_candidate
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotPlan, RobotState, TeamPlan
 
 __all__ = ["HierarchicalPlanner"]
@@ -72,13 +73,35 @@ class HierarchicalPlanner:
                 robots share a name.
         """
         del rng
-        ctx = PlanContext(view, self.config, robots)
+        cfg = self.config
+        ctx = PlanContext(view, cfg, robots)
         ledger = ctx.new_ledger()
+        goal_sets = {r.spec.name: ctx.goal_set(r) for r in ctx.robots}
+        batches: dict[str, PathBatch] = {}
+        weights: dict[str, NDArray[np.float64]] = {}
+        if self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1:
+            batches = {r.spec.name: ctx.geometry(r, goal_sets[r.spec.name][0])
+                       for r in ctx.robots}
+            weights = ctx.allocation_weights(batches)
+        # distinct goals: the cells within the FOV half-width of the goals chosen above
+        goal_zone = np.zeros(view.frame.shape, dtype=bool)
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
-            cands = ctx.candidates(robot, ledger)
-            best = ctx.choose(robot, cands)
+            name = robot.spec.name
+            led = ledger.reweighted(weights[name]) if name in weights else ledger
+            goals, kinds = goal_sets[name]
+            cands = ctx.candidates(robot, led, goals, kinds, batch=batches.get(name))
+            if not cands and cfg.fallback:
+                cands = ctx.fallback_candidates(robot, led)
+            allowed = None
+            if cfg.distinct_goals and self.coordinate and cands:
+                taken = ledger.claimed | goal_zone
+                allowed = [not taken[c.goal_cell] for c in cands]
+            best = ctx.choose(robot, cands, allowed)
             plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
             if best is not None and self.coordinate:
                 ctx.claim(robot, cands[best], ledger)
+                h = ctx.half_width(robot)
+                r, c = cands[best].goal_cell
+                goal_zone[max(r - h, 0): r + h + 1, max(c - h, 0): c + h + 1] = True
         return TeamPlan(self.name, tuple(plans))

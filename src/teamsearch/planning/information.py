@@ -297,6 +297,23 @@ class ClaimLedger:
         else:
             self._prefix = _row_prefix(self.value, self.claimed)
 
+    def reweighted(self, weights: NDArray[np.float64]) -> ClaimLedger:
+        """A new ledger on ``value · weights`` with the cells claimed so far (this one is
+        unchanged; claims made on either are not seen by the other).
+
+        >>> led = ClaimLedger(np.ones((2, 3))); led.claim([[0, 0]], 0)
+        >>> led.reweighted(np.full((2, 3), 0.5)).gain([[0, 1], [1, 1]], 1)
+        2.5
+        """
+        w = np.asarray(weights, dtype=np.float64)
+        if w.shape != self.value.shape:
+            raise ValueError(f"weights shape {w.shape} != value shape {self.value.shape}")
+        out = ClaimLedger(self.value * w, self.occupied)
+        out.claimed = self.claimed.copy()
+        if self.occupied is None:
+            out._prefix = _row_prefix(out.value, out.claimed)
+        return out
+
     def _marks(self, n: int) -> int:
         first = self._mark + 1
         self._mark += n

@@ -34,6 +34,7 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.paths import GridPath
 
 Objective = Literal["occupancy", "target"]
+Utility = Literal["difference", "rate"]
 CandidateKind = Literal["global", "local", "current"]
 PlanStatus = Literal["ok", "no-plan"]
 
@@ -319,6 +320,24 @@ class PlannerConfig:
         search_radius_factor: each robot's search first stops at a path cost of
             factor · v_max · h metres (the horizon is all IG can use; farther goals only cost
             more); only when no goal lies within it is the whole map searched (> 0).
+        utility: ``"difference"`` (the paper's U = IG − c) or ``"rate"``: information per
+            second, U = IG / (|s|/v_i + Δt) (bits/s; ``travel_cost_weight`` is then unused
+            and the commitment bonus is ``goal_hysteresis · R_i``).
+        distinct_goals: a follower never takes a goal inside the claimed fields of view of
+            the robots above it (nor within the FOV half-width of their goals) while another
+            reachable candidate exists (issue 9).
+        fallback: never give up early: a robot without a reachable candidate retries on the
+            full-resolution grid with the clearance reduced to its radius, then heads for the
+            nearest reachable cell from which it sees a searched free cell next to an
+            unsearched one (any frontier cluster size); ``no-plan`` only when none is left.
+        allocation_share: speed-aware team allocation: the share (0–1) of its value a cell
+            keeps for a robot that another robot reaches sooner in travel time (each at its
+            own speed), more than ``allocation_slack_s`` sooner. Times are measured per
+            decomposition cell (to its waypoint, along each robot's own search): a
+            time-weighted Voronoi partition of the unsearched space. 1 = no allocation (the
+            paper: only the claims of the higher ranks split the team).
+        allocation_slack_s: the margin of that comparison, seconds (≥ 0): robots that reach a
+            region within it of each other share it (robots starting together share all).
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -345,6 +364,11 @@ class PlannerConfig:
     search_radius_factor: float = 1.5
     frame_is_wall: bool = True
     occlusion: bool = False
+    utility: Utility = "difference"
+    distinct_goals: bool = True
+    fallback: bool = True
+    allocation_share: float = 1.0
+    allocation_slack_s: float = 2.0
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -382,6 +406,21 @@ class PlannerConfig:
         d = self.search_downsample
         if d is not None and (int(d) != d or d < 1):
             raise ValueError(f"PlannerConfig.search_downsample must be an integer ≥ 1, got {d!r}")
+        if self.utility not in ("difference", "rate"):
+            raise ValueError(
+                f"PlannerConfig.utility must be 'difference' or 'rate', got {self.utility!r}"
+            )
+        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion"):
+            if not isinstance(getattr(self, key), bool):
+                raise ValueError(f"PlannerConfig.{key} must be true or false, "
+                                 f"got {getattr(self, key)!r}")
+        a = self.allocation_share
+        if not (isinstance(a, (int, float)) and 0.0 <= a <= 1.0):
+            raise ValueError(f"PlannerConfig.allocation_share must lie in [0, 1], got {a!r}")
+        sl = self.allocation_slack_s
+        if not (isinstance(sl, (int, float)) and math.isfinite(sl) and sl >= 0):
+            raise ValueError(f"PlannerConfig.allocation_slack_s must be finite and ≥ 0, "
+                             f"got {sl!r}")
 
     @classmethod
     def paper(cls, **overrides: Any) -> PlannerConfig:
@@ -440,6 +479,11 @@ _PAPER_VALUES: dict[str, Any] = {
     "search_radius_factor": 1.5,
     "frame_is_wall": True,
     "occlusion": False,
+    "utility": "difference",
+    "distinct_goals": False,
+    "fallback": False,
+    "allocation_share": 1.0,
+    "allocation_slack_s": 2.0,
 }
 """The paper preset (:meth:`PlannerConfig.paper`): every field, at the values the default
 ``hierarchical`` planner had before this project's search-quality work (issue 8)."""

@@ -1,0 +1,64 @@
+"""Never give up early (issue 8, item 4): ``no-plan`` only when no reachable unsearched free
+cell is left to look at."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from teamsearch.geometry import Frame
+from teamsearch.planning import (
+    HierarchicalPlanner,
+    PlannerConfig,
+    PlanningView,
+    RobotSpec,
+    RobotState,
+)
+
+RNG = np.random.default_rng(0)
+ROBOT = RobotSpec("a", 1.0, 1.0, 2.0, 0.2, rank=1)
+
+
+def _two_rooms() -> PlanningView:
+    """Two 3 m rooms at 0.1 m joined by a 0.5 m door; the east room is unknown."""
+    occ = np.full((30, 60), -1, np.int8)
+    occ[:, :30] = 0
+    occ[:, 30] = 100
+    occ[10:15, 30] = 0  # the door: only its middle row keeps the robot's radius from the jambs
+    return PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 60), occ)
+
+
+def test_door_closed_by_the_coarse_search_grid_is_passed_on_the_fine_one() -> None:
+    view = _two_rooms()
+    robot = RobotState(ROBOT, 1.0, 1.5)
+    coarse = dict(search_downsample=2)
+    paper = HierarchicalPlanner(PlannerConfig.paper(**coarse)).plan(view, [robot], RNG)
+    assert paper.plans[0].status == "no-plan"  # the check can fail: the paper gives up here
+    plan = HierarchicalPlanner(PlannerConfig(**coarse)).plan(view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    assert plan.waypoints_xy[:, 0].max() >= 2.9  # through the door
+
+
+def test_pocket_seen_only_from_afar_is_still_visited() -> None:
+    """A one-cell slot in a wall (too small a frontier, inside the inflation band) is the only
+    unsearched cell: the robot heads for a cell that sees it instead of giving up."""
+    occ = np.zeros((30, 30), np.int8)
+    occ[:, 25:] = 100
+    occ[15, 25] = -1  # the slot
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 30), occ)
+    robot = RobotState(ROBOT, 0.5, 0.5)
+    cfg = dict(min_frontier_cells=3)
+    assert HierarchicalPlanner(PlannerConfig.paper(**cfg)).plan(
+        view, [robot], RNG).plans[0].status == "no-plan"
+    plan = HierarchicalPlanner(PlannerConfig(**cfg)).plan(view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    gx, gy = plan.goal_xy or (0.0, 0.0)
+    h = ROBOT.fov_half_width_m
+    assert abs(gx - 2.55) <= h + 0.1 and abs(gy - 1.55) <= h + 0.1  # it sees the slot
+
+
+def test_no_plan_when_nothing_is_left() -> None:
+    occ = np.zeros((20, 20), np.int8)
+    occ[:, 15:] = 100
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 20, 20), occ)
+    plan = HierarchicalPlanner().plan(view, [RobotState(ROBOT, 0.5, 0.5)], RNG).plans[0]
+    assert plan.status == "no-plan" and "unsearched" in plan.reason
