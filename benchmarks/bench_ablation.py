@@ -2,8 +2,8 @@
 
 Each row is a planner configuration (cumulative: a row adds one lever to the one above),
 run on the same paired episodes as the two frontier baselines: 3 robots starting together
-at one seeded entry point (in a line, discs 0.1 m apart, random common heading), a static
-target drawn at random at least 5 m away, the scenario's limits. Per world the mean, median
+at one seeded entry point (the scenarios' ``start: {mode: entry}``), a static target drawn
+at least 5 m away, 400 s limit. Per world the mean, median
 and p90 of the time to find (an episode that ends without a find counts its end time) are
 divided by the best of nearest-frontier and coordinated-frontier on the same seeds; the
 table shows the geometric mean of those ratios over the worlds, the per-world mean ratio,
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import sys
 import time
 from collections import defaultdict
@@ -28,7 +27,6 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from _machine import machine_line
 
@@ -55,19 +53,14 @@ BASELINES = ("nearest-frontier", "coordinated-frontier")
 # (label, planner, PlannerConfig overrides): cumulative rows, the paper preset first
 PAPER_OFF = {"distinct_goals": False, "fallback": False, "allocation_share": 1.0,
              "utility": "difference", "objective": "occupancy"}
+FIX = {**PAPER_OFF, "distinct_goals": True, "fallback": True}
 ROWS: list[tuple[str, str, dict[str, Any]]] = [
     ("paper (Algorithm 1 as before)", "paper", {}),
-    ("+ distinct goals, never give up", "hierarchical",
-     {**PAPER_OFF, "distinct_goals": True, "fallback": True}),
-    ("+ objective: target (belief × Pd)", "hierarchical",
-     {**PAPER_OFF, "distinct_goals": True, "fallback": True, "objective": "target"}),
-    ("+ speed-aware allocation (share 0.3)", "hierarchical",
-     {**PAPER_OFF, "distinct_goals": True, "fallback": True, "objective": "target",
-      "allocation_share": 0.3}),
-    ("+ information per second", "hierarchical",
-     {**PAPER_OFF, "distinct_goals": True, "fallback": True, "objective": "target",
-      "allocation_share": 0.3, "utility": "rate"}),
-    ("hierarchical (default)", "hierarchical", {}),
+    ("+ distinct goals, never give up", "hierarchical", FIX),
+    ("+ objective: target (belief × Pd)", "hierarchical", {**FIX, "objective": "target"}),
+    ("+ speed-aware allocation = hierarchical (default)", "hierarchical", {}),
+    ("(tried) default + information per second", "hierarchical", {"utility": "rate"}),
+    ("(tried) default, allocation share 0.3", "hierarchical", {"allocation_share": 0.3}),
 ]
 
 _SPECS: dict[tuple[str, int], Any] = {}
@@ -79,7 +72,8 @@ def base_spec(world: str, agents: int) -> Any:
     key = (world, agents)
     if key not in _SPECS:
         d: dict[str, Any] = {"id": f"ablation-{world}", "agents_count": agents,
-                             "target": {"motion": "static", "min_start_distance_m": 5.0},
+                             "target": {"motion": "static"},
+                             "start": {"mode": "entry", "min_target_distance_m": 5.0},
                              "mode": "one-time", "dt_s": 0.2, "replan_period_s": 2.0,
                              "max_time_s": 400}
         d.update(WORLDS[world])
@@ -87,42 +81,12 @@ def base_spec(world: str, agents: int) -> Any:
     return _SPECS[key]
 
 
-def entry_spec(world: str, agents: int, seed: int) -> Any:
-    """The scenario with the team together at a seeded entry point (a line of discs)."""
-    from teamsearch.sim.config import free_clearance_m
-
-    spec = base_spec(world, agents)
-    tm, f = spec.true_map, spec.true_map.frame
-    r = max(a.radius_m for a in spec.agents)
-    clear = free_clearance_m(tm)
-    region = tm.passable() & (clear >= r)
-    lab, _ = ndimage.label(region, structure=np.ones((3, 3), bool))
-    big = int(np.argmax(np.bincount(lab.ravel())[1:])) + 1
-    cells = np.argwhere((lab == big) & (clear >= r + 0.3))
-    rng = np.random.default_rng([seed, 4242])
-    gap = 2 * r + 0.1
-    for _ in range(500):
-        x, y = f.cell_to_world(cells[rng.integers(len(cells))][None])[0]
-        for dx, dy in ((1, 0), (0, 1), (-1, 0), (0, -1)):
-            pts = np.array([[x + k * gap * dx, y + k * gap * dy] for k in range(agents)])
-            if not np.all(f.contains_world(pts)):
-                continue
-            c = f.world_to_cell(pts)
-            if np.all(region[c[:, 0], c[:, 1]] & (lab[c[:, 0], c[:, 1]] == big)):
-                th = float(rng.uniform(-math.pi, math.pi))
-                placed = tuple(dataclasses.replace(a, start_xy_m=(float(p[0]), float(p[1])),
-                                                   start_theta_rad=th)
-                               for a, p in zip(spec.agents, pts, strict=False))
-                return dataclasses.replace(spec, agents=placed)
-    raise RuntimeError(f"{world}: no entry point found")
-
-
 def run_one(task: tuple[str, int, str, str, dict[str, Any] | None, int]) -> dict[str, Any]:
     from teamsearch.planning import make_planner
     from teamsearch.sim import Simulator
 
     world, agents, label, name, overrides, seed = task
-    spec = entry_spec(world, agents, seed)
+    spec = base_spec(world, agents)
     cfg = dataclasses.replace(spec.planner, **(overrides or {}))
     res = Simulator(spec, make_planner(name, cfg), seed).run()
     t = res.time_to_find_s if res.found else res.sim_time_s

@@ -22,6 +22,8 @@ from teamsearch.planning import (
     information_gain,
 )
 
+PAPER = HierarchicalPlanner(PlannerConfig.paper())
+"""Algorithm 1 as the paper preset: these tests check the paper's properties."""
 RNG = np.random.default_rng(0)
 
 
@@ -54,7 +56,7 @@ def _collision_free(view: PlanningView, waypoints: np.ndarray) -> bool:
 def test_follower_takes_the_other_corridor() -> None:
     view = _two_corridors()
     robots = [_robot("leader", 1, 1.5, 5.5), _robot("follower", 2, 1.5, 5.5)]
-    plan = HierarchicalPlanner().plan(view, robots, RNG)
+    plan = PAPER.plan(view, robots, RNG)
     lead, foll = plan.for_robot("leader"), plan.for_robot("follower")
     assert lead.ok and foll.ok
     assert lead.goal_xy is not None and foll.goal_xy is not None
@@ -72,11 +74,11 @@ def test_follower_takes_the_other_corridor() -> None:
 def test_robot_inside_obstacle_is_an_error_naming_it() -> None:
     view = _two_corridors()
     with pytest.raises(PlanningError, match=r"'bob' at \(10\.500, 5\.500\)"):
-        HierarchicalPlanner().plan(view, [_robot("bob", 1, 10.5, 5.5)], RNG)
+        PAPER.plan(view, [_robot("bob", 1, 10.5, 5.5)], RNG)
     with pytest.raises(PlanningError, match="outside"):
-        HierarchicalPlanner().plan(view, [_robot("bob", 1, -3.0, 5.5)], RNG)
+        PAPER.plan(view, [_robot("bob", 1, -3.0, 5.5)], RNG)
     with pytest.raises(PlanningError, match="unique"):
-        HierarchicalPlanner().plan(view, [_robot("a", 1, 1.5, 5.5), _robot("a", 2, 1.5, 4.5)],
+        PAPER.plan(view, [_robot("a", 1, 1.5, 5.5), _robot("a", 2, 1.5, 4.5)],
                                    RNG)
 
 
@@ -85,11 +87,11 @@ def test_no_plan_status_with_reason() -> None:
     occ[2:7, 2:7] = 100
     occ[3:6, 3:6] = 0          # a sealed free pocket
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 9, 9), occ)
-    plan = HierarchicalPlanner().plan(view, [_robot("a", 1, 4.5, 4.5)], RNG)
+    plan = PAPER.plan(view, [_robot("a", 1, 4.5, 4.5)], RNG)
     (p,) = plan.plans
     assert p.status == "no-plan" and "reachable" in p.reason and p.waypoints_xy.shape == (0, 2)
     known = np.zeros((5, 5), dtype=np.int8)
-    plan = HierarchicalPlanner().plan(PlanningView.from_arrays(Frame(0, 0, 1.0, 5, 5), known),
+    plan = PAPER.plan(PlanningView.from_arrays(Frame(0, 0, 1.0, 5, 5), known),
                                       [_robot("a", 1, 2.5, 2.5)], RNG)
     assert plan.plans[0].status == "no-plan" and "no frontier" in plan.plans[0].reason
 
@@ -97,7 +99,7 @@ def test_no_plan_status_with_reason() -> None:
 def test_no_frontier_global_waypoints_still_drive() -> None:
     occ = np.full((12, 12), -1, dtype=np.int8)  # nothing known yet: no frontier at all
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 1.0, 12, 12), occ)
-    plan = HierarchicalPlanner().plan(view, [_robot("a", 1, 1.5, 1.5)], RNG)
+    plan = PAPER.plan(view, [_robot("a", 1, 1.5, 1.5)], RNG)
     p = plan.plans[0]
     assert p.ok and p.chosen_candidate is not None and p.chosen_candidate.kind == "global"
     assert p.information_gain_bits > 0
@@ -107,7 +109,7 @@ def test_heterogeneous_team_speed_and_coverage() -> None:
     view = _two_corridors()
     fast = _robot("fast", 1, 1.5, 5.5, speed=2.0, fov=1.0)
     slow = _robot("slow", 2, 1.5, 5.5, speed=0.5, fov=0.0)
-    plan = HierarchicalPlanner(PlannerConfig(horizon_s=4.0)).plan(view, [slow, fast], RNG)
+    plan = HierarchicalPlanner(PlannerConfig.paper(horizon_s=4.0)).plan(view, [slow, fast], RNG)
     assert [p.robot for p in plan.plans] == ["fast", "slow"]  # rank order
     cf = plan.for_robot("fast").chosen_candidate
     cs = plan.for_robot("slow").chosen_candidate
@@ -135,7 +137,7 @@ def test_target_objective_uses_belief_mass_times_pd() -> None:
     view = PlanningView.from_arrays(view0.frame, view0.known.occupancy, target_probability=p)
     robot = RobotState(RobotSpec("a", 1.0, 1.0, 3.0, 0.0, rank=1, detection_probability=0.8),
                        1.5, 5.5)
-    cfg = PlannerConfig(objective="target", horizon_s=30.0, travel_cost_weight=0.001)
+    cfg = PlannerConfig.paper(objective="target", horizon_s=30.0, travel_cost_weight=0.001)
     plan = HierarchicalPlanner(cfg).plan(view, [robot], RNG).plans[0]
     assert plan.goal_xy is not None and _corridor(plan.goal_xy[1]) == "bottom"
     assert plan.information_gain_bits == pytest.approx(0.8)
@@ -195,8 +197,8 @@ def test_deterministic_and_inputs_untouched() -> None:
     view = _random_view(3)
     robots = _team(3, 3)
     before = view.entropy_bits.copy()
-    a: TeamPlan = HierarchicalPlanner().plan(view, robots, np.random.default_rng(1))
-    b: TeamPlan = HierarchicalPlanner().plan(view, robots, np.random.default_rng(2))
+    a: TeamPlan = PAPER.plan(view, robots, np.random.default_rng(1))
+    b: TeamPlan = PAPER.plan(view, robots, np.random.default_rng(2))
     assert [p.waypoints_xy.tolist() for p in a.plans] == [p.waypoints_xy.tolist() for p in b.plans]
     assert np.array_equal(view.entropy_bits, before)
     with pytest.raises(ValueError):
@@ -213,7 +215,7 @@ def test_coarse_search_grid_gives_collision_free_paths_on_the_fine_map() -> None
     occ[10:14, 10:14] = 0  # keep the robots' start blocks free
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.25, 41, 43), occ)
     robots = [_robot("a", 1, 2.9, 2.9, radius=0.1), _robot("b", 2, 3.1, 3.2, fov=0.5)]
-    cfg = PlannerConfig(search_downsample=3, horizon_s=8.0)
+    cfg = PlannerConfig.paper(search_downsample=3, horizon_s=8.0)
     plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
     claimed = np.zeros(view.frame.shape, dtype=bool)
     for robot, p in zip(robots, plan.plans, strict=True):
@@ -232,12 +234,12 @@ def test_coarse_search_grid_gives_collision_free_paths_on_the_fine_map() -> None
 def test_occlusion_aware_planning_keeps_the_corridor_split() -> None:
     view = _two_corridors()
     robots = [_robot("leader", 1, 1.5, 5.5, fov=2.0), _robot("follower", 2, 1.5, 5.5, fov=2.0)]
-    cfg = PlannerConfig(occlusion=True)
+    cfg = PlannerConfig.paper(occlusion=True)
     plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
     lead, foll = plan.for_robot("leader"), plan.for_robot("follower")
     assert lead.goal_xy is not None and foll.goal_xy is not None
     assert _corridor(lead.goal_xy[1]) != _corridor(foll.goal_xy[1])
-    optimistic = HierarchicalPlanner().plan(view, robots, RNG).for_robot("leader")
+    optimistic = PAPER.plan(view, robots, RNG).for_robot("leader")
     # walls hide part of every square: the occlusion-aware IG is never larger
     assert lead.information_gain_bits <= optimistic.information_gain_bits + 1e-9
 
@@ -281,7 +283,7 @@ def test_planner_search_equals_the_public_tree_search(seed: int, f: int, radius:
     picks = free[rng.choice(len(free), size=3, replace=False)]
     robots = [_robot(f"r{k}", k + 1, 0.5 * c + 0.25, 0.5 * r + 0.25, speed=0.3 + 0.3 * k,
                      radius=radius) for k, (r, c) in enumerate(picks.tolist())]
-    ctx = PlanContext(view, PlannerConfig(search_downsample=f, horizon_s=4.0), robots)
+    ctx = PlanContext(view, PlannerConfig.paper(search_downsample=f, horizon_s=4.0), robots)
     for robot in ctx.robots:
         goals, _ = ctx.goal_set(robot)
         if goals.shape[0] == 0:

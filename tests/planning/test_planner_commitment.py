@@ -41,7 +41,7 @@ def test_cost_is_travel_time_priced_at_the_robots_information_rate() -> None:
     # c(s) = w · (|s| / v) · (2 a v / δ²) · 1 bit, for every candidate, at two resolutions
     for res in (1.0, 0.5):
         view = _corridor(res)
-        cfg = PlannerConfig(travel_cost_weight=0.7, goal_hysteresis=0.0)
+        cfg = PlannerConfig.paper(travel_cost_weight=0.7, goal_hysteresis=0.0)
         robot = RobotState(RobotSpec("a", 0.8, 1.5, 3.0), 20.2, 4.3)
         ctx = PlanContext(view, cfg, [robot])
         assert ctx.information_rate(robot) == pytest.approx(2 * 1.5 * 0.8 / res**2)
@@ -63,7 +63,7 @@ def test_same_world_at_two_resolutions_chooses_the_same_goal() -> None:
         occ[4 * k : 8 * k, 0 : 3 * k] = -1          # a small pocket 3 m to the left
         occ[:, 28 * k :] = -1                       # a large region 22 m to the right
         view = PlanningView.from_arrays(Frame(0.0, 0.0, res, 12 * k, 40 * k), occ)
-        plan = HierarchicalPlanner(PlannerConfig(goal_hysteresis=0.0)).plan(
+        plan = HierarchicalPlanner(PlannerConfig.paper(goal_hysteresis=0.0)).plan(
             view, [_robot(6.1, 6.1)], RNG)
         p = plan.plans[0]
         assert p.ok and p.goal_xy is not None
@@ -76,7 +76,7 @@ def test_same_world_at_two_resolutions_chooses_the_same_goal() -> None:
 
 def test_commitment_keeps_a_goal_that_is_only_marginally_worse() -> None:
     view = _corridor(1.0)
-    free = PlannerConfig(goal_hysteresis=0.0)
+    free = PlannerConfig.paper(goal_hysteresis=0.0)
     plan = HierarchicalPlanner(free).plan(view, [_robot(20.0, 4.5)], RNG).plans[0]
     assert plan.goal_xy is not None and plan.goal_xy[0] < 20.0  # the larger left end wins
     right = max((c for c in plan.candidates if c.waypoints_xy[-1, 0] > 20.0),
@@ -84,11 +84,11 @@ def test_commitment_keeps_a_goal_that_is_only_marginally_worse() -> None:
     goal = (float(right.waypoints_xy[-1, 0]), float(right.waypoints_xy[-1, 1]))
     margin = plan.utility - right.utility
     assert margin > 0
-    ctx = PlanContext(view, PlannerConfig(goal_hysteresis=1.0), [_robot(20.0, 4.5, goal)])
+    ctx = PlanContext(view, PlannerConfig.paper(goal_hysteresis=1.0), [_robot(20.0, 4.5, goal)])
     bonus = ctx.commitment_bits(ctx.robots[0])
     # a commitment just above the margin keeps the current goal, just below lets it go
     for h, keeps in ((1.01 * margin / bonus, True), (0.99 * margin / bonus, False)):
-        cfg = PlannerConfig(goal_hysteresis=h)
+        cfg = PlannerConfig.paper(goal_hysteresis=h)
         p = HierarchicalPlanner(cfg).plan(view, [_robot(20.0, 4.5, goal)], RNG).plans[0]
         cc = p.chosen_candidate
         assert cc is not None and (cc.kind == "current") == keeps
@@ -96,7 +96,7 @@ def test_commitment_keeps_a_goal_that_is_only_marginally_worse() -> None:
         # the bonus steers the choice only: the reported U is still IG − c
         assert p.utility == pytest.approx(cc.information_gain_bits - cc.cost)
     # without a reported goal (or with commitment off) the planner is the memoryless argmax
-    again = HierarchicalPlanner(PlannerConfig(goal_hysteresis=0.0)).plan(
+    again = HierarchicalPlanner(PlannerConfig.paper(goal_hysteresis=0.0)).plan(
         view, [_robot(20.0, 4.5, goal)], RNG).plans[0]
     assert again.goal_xy == plan.goal_xy
 
@@ -104,9 +104,9 @@ def test_commitment_keeps_a_goal_that_is_only_marginally_worse() -> None:
 def test_commitment_drops_a_goal_the_robot_has_reached() -> None:
     view = _corridor(1.0)
     robot = _robot(20.0, 4.5, (21.0, 4.5))  # within the FOV half-width of its goal
-    ctx = PlanContext(view, PlannerConfig(goal_hysteresis=10.0), [robot])
+    ctx = PlanContext(view, PlannerConfig.paper(goal_hysteresis=10.0), [robot])
     assert ctx.current_goal(ctx.robots[0]).shape == (0, 2)
-    p = HierarchicalPlanner(PlannerConfig(goal_hysteresis=10.0)).plan(view, [robot], RNG)
+    p = HierarchicalPlanner(PlannerConfig.paper(goal_hysteresis=10.0)).plan(view, [robot], RNG)
     assert all(c.kind != "current" for c in p.plans[0].candidates)
 
 
@@ -122,7 +122,7 @@ def test_argmax_commitment_ties_and_validation() -> None:
     assert argmax_utility(cands, 2.0) == 1      # 4 + 2 = 6 ties the best: current wins
     assert argmax_utility(cands, 1.9) == 2
     with pytest.raises(ValueError, match="goal_hysteresis"):
-        PlannerConfig(goal_hysteresis=-0.1)
+        PlannerConfig.paper(goal_hysteresis=-0.1)
     with pytest.raises(ValueError, match="goal_xy"):
         RobotState(RobotSpec("a", 1.0, 1.0, 2.0), 0.0, 0.0, goal_xy=(math.nan, 0.0))
 
@@ -143,7 +143,7 @@ def test_frame_is_wall_keeps_paths_a_radius_from_the_border() -> None:
     occ[2:6, 2:6] = 0
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.25, 8, 12), occ)
     robot = RobotState(RobotSpec("a", 1.0, 0.5, 2.0, 0.3), 1.0, 1.0)
-    plan = HierarchicalPlanner().plan(view, [robot], RNG).plans[0]
+    plan = HierarchicalPlanner(PlannerConfig.paper()).plan(view, [robot], RNG).plans[0]
     assert plan.ok
     cells = view.frame.world_to_cell(plan.waypoints_xy[1:])
     assert not band[cells[:, 0], cells[:, 1]].any()
@@ -161,7 +161,7 @@ def test_lawnmower_enters_its_cells_where_the_robot_fits() -> None:
     robot = RobotState(RobotSpec("a", 1.0, 1.0, 2.0, 0.3), 5.0, 5.0)
     plan = make_planner("lawnmower").plan(view, [robot], RNG).plans[0]
     assert plan.ok and len(plan.waypoints_xy) > 3
-    ctx = PlanContext(view, PlannerConfig(), [robot])
+    ctx = PlanContext(view, PlannerConfig.paper(), [robot])
     ok = ctx.grid(0.3).enterable_fine
     cells = view.frame.world_to_cell(plan.waypoints_xy[1:])
     assert ok[cells[:, 0], cells[:, 1]].all()

@@ -37,8 +37,12 @@ def test_view_from_world_model_maps() -> None:
     ternary = PlanningView.from_maps(grid, known_as_zero=True)
     assert ternary.entropy_bits[0, 1] == 0.0 and ternary.entropy_bits[5, 7] == 1.0
     assert ternary.target_probability is None
-    with pytest.raises(ValueError, match="target_probability"):
-        ternary.value_grid("target")
+    # without a belief, the target objective uses the paper's prior: uniform over the cells
+    # still to search
+    prior = ternary.value_grid("target")
+    todo = ternary.unsearched_mask
+    assert prior.sum() == pytest.approx(1.0) and np.all(prior[~todo] == 0.0)
+    assert np.allclose(prior[todo], 1.0 / todo.sum())
     with pytest.raises(ValueError):
         view.entropy_bits[0, 0] = 2.0
 

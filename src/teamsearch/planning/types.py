@@ -262,11 +262,14 @@ class PlanningView:
         return cls(known.frame, known, ent, tp, us)
 
     def value_grid(self, objective: Objective) -> NDArray[np.float64]:
-        """The per-cell value IG sums: entropy (bits) or target probability mass."""
+        """The per-cell value IG sums: entropy (bits) or target probability mass (without a
+        ``target_probability``: the paper's prior, uniform over the unsearched cells)."""
         if objective == "occupancy":
             return self.entropy_bits
         if self.target_probability is None:
-            raise ValueError("objective 'target' needs a PlanningView with target_probability")
+            todo = self.unsearched_mask
+            n = int(np.count_nonzero(todo))
+            return todo / float(n) if n else np.zeros(self.frame.shape)
         return self.target_probability
 
 
@@ -276,7 +279,8 @@ class PlannerConfig:
 
     Attributes:
         objective: ``"occupancy"`` (the paper: occupancy entropy, eq. 7, bits) or ``"target"``
-            (target-belief probability mass the path would observe, scaled by Pd).
+            (the default: target-belief probability mass the path would observe, scaled by
+            Pd: the expected probability of detecting the target along the path).
         horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
             sampled for IG.
         sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
@@ -347,7 +351,7 @@ class PlannerConfig:
     ValueError: PlannerConfig.sample_dt_s must be a finite number > 0, got 0.0
     """
 
-    objective: Objective = "occupancy"
+    objective: Objective = "target"
     horizon_s: float = 10.0
     sample_dt_s: float = 1.0
     travel_cost_weight: float = 1.0
@@ -367,7 +371,7 @@ class PlannerConfig:
     utility: Utility = "difference"
     distinct_goals: bool = True
     fallback: bool = True
-    allocation_share: float = 1.0
+    allocation_share: float = 0.0
     allocation_slack_s: float = 2.0
 
     def __post_init__(self) -> None:
