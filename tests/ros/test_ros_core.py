@@ -54,7 +54,7 @@ def test_decentralised_step_equals_in_process_hierarchy(starts: list[tuple[int, 
         r, c = free[(i * 97 + j * 31) % len(free)]
         x, y = view.frame.cell_to_world([[r, c]])[0]
         states.append(RobotState(robot_spec(robot), float(x), float(y)))
-    planner = HierarchicalPlanner(PlannerConfig())
+    planner = HierarchicalPlanner(PlannerConfig.paper())  # plan_with_claims: Algorithm 1
     rng = np.random.default_rng(0)
     team = planner.plan(view, states, rng)
     claimed: list[ClaimedPath] = []
