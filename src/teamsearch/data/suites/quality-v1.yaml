@@ -107,6 +107,9 @@ worlds:
       agents_count: 3
       max_time_s: 600
       dt_s: 0.2
+      # exact search (86k cells): on the 2x coarsened grid its 0.8 m doors close and every
+      # frontier baseline ends 'exhausted' at 15-30 % coverage
+      planner: {max_search_cells: 100000}
   - name: arena2
     split: report
     scenario: movingai-arena2-4r-v1
