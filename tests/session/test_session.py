@@ -76,9 +76,10 @@ def test_known_walls_never_block_a_path_but_new_obstacles_do() -> None:
     path = np.array([[0.5, 0.5], [9.5, 0.5]])
     session.set_path("r1", path)
     assert not session.blocked("r1", (0.5, 0.5))  # the known wall runs beside it
-    # a new obstacle seen right on the path
-    cells = np.array([[2, 20]])
-    session.integrate([Observation("r1", 5.0, 0.5, SENSOR, cells, [True], detected=False)], 0.1)
+    # a new obstacle on the path: the (SLAM) map now shows it
+    occ = known.occupancy.copy()
+    occ[2, 20] = 100
+    session.set_map(OccupancyMap(frame, occ))
     assert session.blocked("r1", (0.5, 0.5))
     assert not session.blocked("r1", (9.4, 0.5))  # behind the robot now
 
@@ -199,3 +200,18 @@ def test_the_search_is_exhausted_only_when_nothing_is_left_to_search() -> None:
         plan = session.plan(1.0 + k, pose)
         assert not any(p.ok for p in plan.plans)
     assert session.exhausted
+
+
+def test_a_prebuilt_map_decides_the_walls_a_door_that_opens_is_open() -> None:
+    frame, known = _corridor()
+    session = _session(frame, known)
+    door = known.occupancy.copy()
+    door[6, 35] = 100  # the gap at the wall's end, closed
+    closed = OccupancyMap(frame, door)
+    session.set_map(closed)
+    obs = _look(session, closed.occupied_mask, 8.9, 1.0)
+    assert obs.occupied.any()
+    session.integrate([obs], 0.0)
+    assert session.obstacles[6, 35]
+    session.set_map(known)  # the SLAM map now shows it open
+    assert not session.obstacles[6, 35]

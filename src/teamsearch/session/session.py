@@ -314,7 +314,11 @@ class SearchSession:
             self.grid_map.update(cells, occupied)
             occ_cells = cells[occupied]
             new_cells = occ_cells[~self._sensed_obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
-            if len(new_cells):
+            if self._prebuilt is not None:
+                # A prebuilt map is the authority on walls (a door a SLAM map opens again must
+                # not stay shut because somebody once saw it closed).
+                new_cells = empty
+            elif len(new_cells):
                 self._sensed_obstacles[new_cells[:, 0], new_cells[:, 1]] = True
                 fresh = new_cells[~self.obstacles[new_cells[:, 0], new_cells[:, 1]]]
                 self.obstacles[fresh[:, 0], fresh[:, 1]] = True
