@@ -278,9 +278,10 @@ class PlannerConfig:
     """Options shared by every planner (validated on construction).
 
     Attributes:
-        objective: ``"occupancy"`` (the paper: occupancy entropy, eq. 7, bits) or ``"target"``
-            (the default: target-belief probability mass the path would observe, scaled by
-            Pd: the expected probability of detecting the target along the path).
+        objective: ``"occupancy"`` (the default and the paper: occupancy entropy, eq. 7, bits;
+            valued as max(H, 1 − searched) by the search session) or ``"target"``
+            (target-belief probability mass the path would observe, scaled by Pd: the expected
+            probability of detecting the target along the path; measured, not adopted).
         horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
             sampled for IG.
         sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
@@ -351,7 +352,7 @@ class PlannerConfig:
     ValueError: PlannerConfig.sample_dt_s must be a finite number > 0, got 0.0
     """
 
-    objective: Objective = "target"
+    objective: Objective = "occupancy"
     horizon_s: float = 10.0
     sample_dt_s: float = 1.0
     travel_cost_weight: float = 1.0
@@ -371,7 +372,7 @@ class PlannerConfig:
     utility: Utility = "difference"
     distinct_goals: bool = True
     fallback: bool = True
-    allocation_share: float = 0.0
+    allocation_share: float = 1.0
     allocation_slack_s: float = 2.0
 
     def __post_init__(self) -> None:
