@@ -59,7 +59,7 @@ def _together(n: int, xy: float) -> list[RobotState]:
 def test_team_starting_at_one_point_gets_distinct_goals() -> None:
     for view, xy in ((_open_room_view(), 3.0), (_random_view(0), 1.25)):
         robots = _together(3, xy=xy)
-        plan = make_planner("hierarchical").plan(view, robots, RNG)
+        plan = HierarchicalPlanner(PlannerConfig(distinct_goals=True)).plan(view, robots, RNG)
         goals = [p.goal_xy for p in plan.plans]
         assert all(p.ok for p in plan.plans)
         assert len(set(goals)) == 3
@@ -94,6 +94,7 @@ def test_no_follower_goal_in_a_leader_view(seed: int, n: int, together: bool) ->
                          1.25 if together else float(g.uniform(0.1, 2.4)),
                          1.25 if together else float(g.uniform(0.1, 2.4)))
               for i in range(n)]
-    for cfg in (PlannerConfig(), PlannerConfig(allocation_share=0.3)):
+    for cfg in (PlannerConfig(distinct_goals=True),
+                PlannerConfig(distinct_goals=True, allocation_share=0.3)):
         plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
         assert _taken_violations(view, robots, plan) == []

@@ -33,7 +33,8 @@ def test_door_closed_by_the_coarse_search_grid_is_passed_on_the_fine_one() -> No
     coarse = dict(search_downsample=2)
     paper = HierarchicalPlanner(PlannerConfig.paper(**coarse)).plan(view, [robot], RNG)
     assert paper.plans[0].status == "no-plan"  # the check can fail: the paper gives up here
-    plan = HierarchicalPlanner(PlannerConfig(**coarse)).plan(view, [robot], RNG).plans[0]
+    fallback = HierarchicalPlanner(PlannerConfig(fallback=True, **coarse))
+    plan = fallback.plan(view, [robot], RNG).plans[0]
     assert plan.ok, plan.reason
     assert plan.waypoints_xy[:, 0].max() >= 2.9  # through the door
 
@@ -49,7 +50,8 @@ def test_pocket_seen_only_from_afar_is_still_visited() -> None:
     cfg = dict(min_frontier_cells=3)
     assert HierarchicalPlanner(PlannerConfig.paper(**cfg)).plan(
         view, [robot], RNG).plans[0].status == "no-plan"
-    plan = HierarchicalPlanner(PlannerConfig(**cfg)).plan(view, [robot], RNG).plans[0]
+    fallback = HierarchicalPlanner(PlannerConfig(fallback=True, **cfg))
+    plan = fallback.plan(view, [robot], RNG).plans[0]
     assert plan.ok, plan.reason
     gx, gy = plan.goal_xy or (0.0, 0.0)
     h = ROBOT.fov_half_width_m

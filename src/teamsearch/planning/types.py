@@ -370,8 +370,8 @@ class PlannerConfig:
     frame_is_wall: bool = True
     occlusion: bool = False
     utility: Utility = "difference"
-    distinct_goals: bool = True
-    fallback: bool = True
+    distinct_goals: bool = False
+    fallback: bool = False
     allocation_share: float = 1.0
     allocation_slack_s: float = 2.0
 
