@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -96,10 +97,44 @@ def test_run_task_row_and_recording_do_not_change_the_episode() -> None:
     assert row["steps"] == plain["steps"]
 
 
-def test_recorded_run_reports_progress_in_simulated_time() -> None:
+def test_recorded_run_reports_progress_in_simulated_time_while_it_runs(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Progress comes from a helper thread during the run, not only at the end: the planner's
+    second call waits (on an event, generous deadline) until progress has been reported."""
+    import threading
+
+    from teamsearch.planning import registry
+    from teamsearch.planning.registry import make_planner
+
+    reported = threading.Event()
+    calls: list[tuple[float, bool]] = []
+
+    def on_time(t: float) -> None:
+        calls.append((t, threading.current_thread() is threading.main_thread()))
+        if t > 0:
+            reported.set()
+
+    class _WaitsForProgress:
+        name = "test-waits-for-progress"
+
+        def __init__(self, config: Any) -> None:
+            self.inner = make_planner("nearest-frontier", config)
+            self.n = 0
+
+        def plan(self, view: Any, robots: Any, rng: np.random.Generator) -> Any:
+            self.n += 1
+            if self.n == 2:
+                reported.wait(timeout=120.0)
+            return self.inner.plan(view, robots, rng)
+
+    # registered for this test only (the registry has no public removal)
+    monkeypatch.setitem(registry._REGISTRY, _WaitsForProgress.name, _WaitsForProgress)
     spec = resolve_scenario("paper-13m-2r-v1", 2, 4.0)
-    times: list[float] = []
-    result = run_recorded(spec, "nearest-frontier", 1, on_time=times.append, poll_s=0.001)
-    assert times and times == sorted(times)
-    assert times[-1] == pytest.approx(result.sim_time_s)
-    assert all(0.0 <= t <= 4.0 + 1e-9 for t in times)
+    result = run_recorded(spec, _WaitsForProgress.name, 1, on_time=on_time, poll_s=0.001)
+    assert reported.is_set(), "no progress was reported while the episode ran"
+    during = [t for t, main in calls if not main]
+    assert during and 0.0 < min(t for t in during if t > 0) < result.sim_time_s
+    times = [t for t, _ in calls]
+    assert times == sorted(times) and all(0.0 <= t <= 4.0 + 1e-9 for t in times)
+    assert calls[-1] == (pytest.approx(result.sim_time_s), True)  # the final time, at the end
