@@ -6,8 +6,10 @@ each process of the spec, applies the spec's kills, waits for the processes mark
 exit (or the timeout), stops the rest (SIGINT, then SIGKILL) and prints ONE JSON document on
 stdout::
 
-    {"ok": true, "wall_s": 31.2, "procs": {"sim": {"rc": 0, "stdout": [...], "stderr": "...",
-     "killed_at_wall_s": null}, ...}}
+    {"ok": true, "wall_s": 31.2, "procs": {"sim": {"rc": 0, "stdout": [...],
+     "stdout_wall_s": [...], "stderr": "...", "killed_at_wall_s": null}, ...}}
+
+(``stdout_wall_s``: when each stdout line was read, wall seconds since the start.)
 
 Spec: ``{"domain_id": 17, "timeout_s": 90, "procs": [{"name": "sim", "argv": [...],
 "wait": true, "kill": {"signal": 9, "when": {"proc": "sim", "regex": "..."}}}]}``; a kill
@@ -44,25 +46,29 @@ class _Proc:
     popen: subprocess.Popen[str] | None = None
     started_at_wall_s: float | None = None
     stdout: list[str] = field(default_factory=list)
+    stdout_wall_s: list[float] = field(default_factory=list)
     stderr: list[str] = field(default_factory=list)
     killed_at_wall_s: float | None = None
     signals: list[tuple[int, float]] = field(default_factory=list)
 
-    def start(self, now: float) -> None:
+    def start(self, now: float, t0: float) -> None:
         self.popen = subprocess.Popen(
             self.argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             env=self.env, start_new_session=True,
         )
         self.started_at_wall_s = now
-        for stream, sink in ((self.popen.stdout, self.stdout), (self.popen.stderr, self.stderr)):
-            threading.Thread(target=_pump, args=(stream, sink), daemon=True).start()
+        for stream, sink, times in ((self.popen.stdout, self.stdout, self.stdout_wall_s),
+                                    (self.popen.stderr, self.stderr, None)):
+            threading.Thread(target=_pump, args=(stream, sink, times, t0), daemon=True).start()
 
     def running(self) -> bool:
         return self.popen is not None and self.popen.poll() is None
 
 
-def _pump(stream: Any, sink: list[str]) -> None:
+def _pump(stream: Any, sink: list[str], times: list[float] | None, t0: float) -> None:
     for line in iter(stream.readline, ""):
+        if times is not None:
+            times.append(time.monotonic() - t0)  # before the line: a reader sees both
         sink.append(line.rstrip("\n"))
     stream.close()
 
@@ -105,7 +111,7 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
     by_name = {p.name: p for p in procs}
     for p in procs:
         if p.start_when is None:
-            p.start(0.0)
+            p.start(0.0, t0)
     timeout_s = float(spec.get("timeout_s", 120.0))
     timed_out = False
     while True:
@@ -113,7 +119,7 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
         for p in procs:
             start = p.start_when
             if p.popen is None and start is not None and _fired(start["when"], now, by_name):
-                p.start(now)
+                p.start(now, t0)
             if not p.kills or not p.running() or not _fired(p.kills[0]["when"], now, by_name):
                 continue
             assert p.popen is not None
@@ -150,6 +156,7 @@ def run(spec: dict[str, Any]) -> dict[str, Any]:
             p.name: {
                 "rc": None if p.popen is None else p.popen.returncode,
                 "stdout": p.stdout,
+                "stdout_wall_s": p.stdout_wall_s,
                 "stderr": "\n".join(p.stderr[-400:]),
                 "started_at_wall_s": p.started_at_wall_s,
                 "killed_at_wall_s": p.killed_at_wall_s,

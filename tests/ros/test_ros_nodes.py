@@ -4,6 +4,12 @@ Each test runs ``tests/ros/ros_harness.py`` under ``unshare -n``: the harness br
 up, confines DDS to localhost on a random domain id and starts every node as its own process
 (``python -m teamsearch.ros ...``, the same code path as ``teamsearch ros ...``). With
 ``CI=true`` a missing namespace or wheel FAILS these tests; elsewhere they are skipped.
+
+No check rests on a wall-clock margin: the sim runs with ``--lockstep`` (its clock never runs
+more than a set time ahead of the newest stamp heard from each planner, so a process starved of
+CPU holds the simulated clock instead of falling behind it), timings are asserted in simulated
+time, and the harness's kills and starts fire on events (a sim progress line), with generous
+wall deadlines only for giving up.
 """
 
 from __future__ import annotations
@@ -27,7 +33,14 @@ CLIENT = REPO / "tests" / "ros" / "plain_client.py"
 TS = [sys.executable, "-m", "teamsearch.ros"]
 SCENARIO = "paper-13m-3r-v1"
 TIME_SCALE = 4.0
-HEARTBEAT_TIMEOUT_S = 3.0  # sim s; 0.75 wall s at TIME_SCALE: room for a busy CI machine
+HEARTBEAT_TIMEOUT_S = 3.0  # sim s
+# --lockstep for the agents: they heartbeat every 0.5 sim s, so no live agent lags more than
+# AGENT_LOCKSTEP_S behind the clock, well inside HEARTBEAT_TIMEOUT_S, however loaded the machine
+AGENT_LOCKSTEP_S = 0.5
+# --lockstep for the server: it plans every replan period (2 s), so it must exceed that
+SERVER_LOCKSTEP_S = 3.0
+PLAN_WAIT_TIMEOUT_S = 5.0  # a follower waits for its leaders' plans (sim AND wall s)
+STUCK = REPO / "tests" / "ros" / "stuck_heartbeats.py"
 # The decentralised tests need a search long enough to kill an agent in the middle of it: the
 # paper's area with the team in one corner and the target in the opposite one (30 s in-process).
 CORNER_SCENARIO = """\
@@ -53,7 +66,10 @@ def _netns() -> None:
     require_netns()
 
 
-def _run(procs: list[dict[str, Any]], tmp_path: Path, *, timeout_s: float) -> dict[str, Any]:
+def _run(
+    procs: list[dict[str, Any]], tmp_path: Path, *, timeout_s: float, expect_timeout: bool = False,
+) -> dict[str, Any]:
+    """Run ``procs`` in the harness; a harness timeout fails the test unless expected."""
     domain = int(np.random.default_rng().integers(1, 200))
     spec = {"domain_id": domain, "timeout_s": timeout_s, "procs": procs}
     spec_path = tmp_path / "spec.json"
@@ -64,6 +80,10 @@ def _run(procs: list[dict[str, Any]], tmp_path: Path, *, timeout_s: float) -> di
     )
     assert out.returncode == 0, out.stderr[-3000:]
     result: dict[str, Any] = json.loads(out.stdout.strip().splitlines()[-1])
+    if expect_timeout:
+        return result
+    tails = {n: p["stderr"][-1500:] for n, p in result["procs"].items()}
+    assert result["ok"], f"the harness timed out after {timeout_s} s: {tails}"
     return result
 
 
@@ -96,7 +116,8 @@ def _params_file(
     from teamsearch.ros.simnode import params_from_scenario
 
     params = params_from_scenario(
-        load_scenario_ref(scenario), heartbeat_timeout_s=HEARTBEAT_TIMEOUT_S, **overrides
+        load_scenario_ref(scenario), heartbeat_timeout_s=HEARTBEAT_TIMEOUT_S,
+        plan_wait_timeout_s=PLAN_WAIT_TIMEOUT_S, **overrides
     )
     robots = {
         name: r.model_copy(update={"pose_type": (pose_types or {}).get(name, r.pose_type)})
@@ -107,12 +128,15 @@ def _params_file(
     return path
 
 
-def _sim(seed: int, params: Path, max_time_s: float, scenario: str = SCENARIO) -> dict[str, Any]:
+def _sim(
+    seed: int, params: Path, max_time_s: float, scenario: str = SCENARIO, *,
+    lockstep_s: float = AGENT_LOCKSTEP_S, progress_every_s: float = 2.0,
+) -> dict[str, Any]:
     return {
         "name": "sim", "wait": True,
         "argv": [*TS, "sim", scenario, "--seed", str(seed), "--params", str(params),
                  "--time-scale", str(TIME_SCALE), "--max-time", str(max_time_s),
-                 "--progress-every", "2"],
+                 "--progress-every", str(progress_every_s), "--lockstep", str(lockstep_s)],
     }
 
 
@@ -126,39 +150,85 @@ def _agent(name: str, rank: int, params: Path, kill: Any = None) -> dict[str, An
     return proc
 
 
+# The team in one corner, the target anywhere: seeds whose in-process search takes 20-24 s.
+FAR_SCENARIO = CORNER_SCENARIO.replace("target: {motion: static, start_xy_m: [12.3, 12.3]}",
+                                       "target: {motion: static}")
+FAR_SEEDS = (0, 7, 11, 14)
+
+
 def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: Path) -> None:
-    """End to end, with every pose type and the sim publishing poses at 2.5 Hz (sim time)."""
-    from teamsearch.sim.scenarios import get_scenario
+    """End to end, with every pose type and the sim publishing poses at 2.5 Hz (sim time), on
+    searches of 20 s and more: the ROS times to find, seed by seed, against the in-process
+    simulator's. A search is chaotic (a 0.2 s delay can send a robot round another obstacle),
+    so the check is on the distribution over four seeds, not on each time."""
+    from teamsearch.sim.config import load_scenario
     from teamsearch.sim.simulator import Simulator
 
-    seed = 12
-    # The search is chaotic (a 0.2 s delay can send a robot round another obstacle), so the
-    # ROS time is compared with the in-process time of the same seed AND with the in-process
-    # mean over three seeds: within 2x of the larger.
-    runs = [Simulator(get_scenario(SCENARIO), "hierarchical", s).run() for s in (seed, 1, 2)]
-    in_process = runs[0]
-    assert all(r.found and r.time_to_find_s is not None for r in runs)
-    typical_s = float(np.mean([r.time_to_find_s for r in runs]))
+    scenario = tmp_path / "far.yaml"
+    scenario.write_text(FAR_SCENARIO.replace("ros-corner-13m-3r", "ros-far-13m-3r"))
+    spec = load_scenario(scenario)
+    in_process = []
+    for seed in FAR_SEEDS:
+        r = Simulator(spec, "hierarchical", seed).run()
+        assert r.found and r.time_to_find_s is not None
+        in_process.append(r.time_to_find_s)
+    assert min(in_process) >= 19.0  # long searches: many replans over ROS each
     # every pose message type the server takes, over real DDS
     params = _params_file(
-        tmp_path, {"robot2": "Odometry", "robot3": "PoseWithCovarianceStamped"}
+        tmp_path, {"robot2": "Odometry", "robot3": "PoseWithCovarianceStamped"},
+        scenario=str(scenario),
     )
-    sim = _sim(seed, params, 150.0)
-    sim["argv"] += ["--rate", "2.5"]
-    res = _run([sim, {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
-               tmp_path, timeout_s=120)
+    ros = []
+    for seed, t_in in zip(FAR_SEEDS, in_process):
+        sim = _sim(seed, params, 3.0 * max(in_process), str(scenario),
+                   lockstep_s=SERVER_LOCKSTEP_S)
+        sim["argv"] += ["--rate", "2.5"]
+        res = _run([sim, {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
+                   tmp_path, timeout_s=150)
+        summary = _summary(res["procs"]["sim"])
+        plans = [d for d in _json_lines(res["procs"]["serve"]["stdout"])
+                 if d.get("event") == "plan"]
+        print(f"seed {seed}: time to find, ROS {summary['time_to_find_s']} s, in-process {t_in} s")
+        assert res["procs"]["sim"]["rc"] == 0
+        assert summary["found"] and summary["end_reason"] == "found", summary
+        assert all(n > 0 for n in summary["paths_received"].values())
+        assert plans and plans[0]["reasons"] == ["first-plan"]
+        assert set(plans[0]["plans"]) == {"robot1", "robot2", "robot3"}
+        assert len(plans) >= summary["time_to_find_s"] / 2.0 - 1  # replanned every period
+        assert res["procs"]["serve"]["rc"] == 0  # still alive until the harness stopped it
+        ros.append(summary["time_to_find_s"])
+    # the same searches: the mean time over the seeds within a factor 1.5 either way
+    ratio = float(np.mean(ros)) / float(np.mean(in_process))
+    print(f"mean time to find: ROS {np.mean(ros):.1f} s, in-process {np.mean(in_process):.1f} s")
+    assert 1 / 1.5 <= ratio <= 1.5, (ros, in_process)
+
+
+def test_lockstep_holds_the_clock_while_a_planner_lags_and_lets_go_when_it_dies(
+    tmp_path: Path,
+) -> None:
+    """Planners that are alive but whose clock is stuck at 2 s (starved of CPU) hold the sim at
+    2 s + --lockstep for as long as they keep talking, however fast the wall clock runs; when
+    they die the sim waits out the grace period and goes on without them."""
+    params = _params_file(tmp_path)
+    sim = _sim(0, params, 12.0, lockstep_s=AGENT_LOCKSTEP_S, progress_every_s=0.5)
+    sim["argv"] += ["--wait-for-plans", "0"]
+    held = {"proc": "sim", "regex": r'"t_s": 2\.0,'}
+    # 8 wall s at TIME_SCALE 4 would be 32 s of simulated time without the lockstep
+    hold = {"name": "hold", "argv": ["sh", "-c", "sleep 8; echo released"],
+            "start": {"when": held}}
+    stuck = {"name": "stuck", "argv": [sys.executable, str(STUCK), "2.0", "robot1", "robot2",
+                                       "robot3"],
+             "kill": {"signal": 9, "when": {"proc": "hold", "regex": "released"}}}
+    res = _run([sim, stuck, hold], tmp_path, timeout_s=120)
+    assert res["procs"]["stuck"]["rc"] == -9
+    killed_s = res["procs"]["stuck"]["signals"][0][1]
+    lines = res["procs"]["sim"]["stdout"]
+    times = res["procs"]["sim"]["stdout_wall_s"]
+    before = [json.loads(line)["t_s"] for line, w in zip(lines, times)
+              if w < killed_s and line.startswith('{"event": "progress"')]
+    assert before and max(before) <= 2.0 + AGENT_LOCKSTEP_S + 1e-9, before
     summary = _summary(res["procs"]["sim"])
-    plans = [d for d in _json_lines(res["procs"]["serve"]["stdout"]) if d.get("event") == "plan"]
-    print(f"time to find: ROS {summary['time_to_find_s']} s, in-process "
-          f"{in_process.time_to_find_s} s (seed {seed}), in-process mean {typical_s:.1f} s")
-    assert res["procs"]["sim"]["rc"] == 0
-    assert summary["found"] and summary["end_reason"] == "found"
-    assert in_process.time_to_find_s is not None
-    assert summary["time_to_find_s"] <= 2.0 * max(in_process.time_to_find_s, typical_s)
-    assert all(n > 0 for n in summary["paths_received"].values())
-    assert plans and plans[0]["reasons"] == ["first-plan"]
-    assert set(plans[0]["plans"]) == {"robot1", "robot2", "robot3"}
-    assert res["procs"]["serve"]["rc"] == 0  # still alive until the harness stopped it
+    assert summary["end_reason"] in ("max-time", "found") and summary["sim_time_s"] > 2.5
 
 
 def test_killing_the_server_does_not_stop_the_sim_and_a_new_server_takes_over(
@@ -168,7 +238,7 @@ def test_killing_the_server_does_not_stop_the_sim_and_a_new_server_takes_over(
     params = _params_file(tmp_path, scenario=scenario)
     serve = [*TS, "serve", "--params", str(params)]
     at = {"proc": "sim", "regex": r'"t_s": 6\.0,'}
-    res = _run([_sim(0, params, 200.0, scenario),
+    res = _run([_sim(0, params, 200.0, scenario, lockstep_s=SERVER_LOCKSTEP_S),
                 {"name": "serve1", "argv": serve, "kill": {"signal": 9, "when": at}},
                 {"name": "serve2", "argv": serve, "start": {"when": at}}],
                tmp_path, timeout_s=120)
@@ -246,10 +316,13 @@ def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
     print(f"leader's last plan at {last_leader_plan_s} s, last heartbeat {t_dead} s, robot2 "
           f"leader at {t_take} s, target found at {summary['time_to_find_s']} s")
     assert last_leader_plan_s <= t_dead < t_take
-    assert t_take - t_dead <= 2 * period
+    # declared dead once silent for HEARTBEAT_TIMEOUT_S of sim time; the lockstep keeps
+    # robot2's clock from jumping more than AGENT_LOCKSTEP_S between two of its looks
+    assert HEARTBEAT_TIMEOUT_S < t_take - t_dead <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
+    assert t_take - t_dead <= 2 * period  # the requirement: within two replan periods
     leader_plans = [e for e in e2 if e.get("event") == "plan" and e["t_s"] >= t_take]
     assert leader_plans and leader_plans[0]["position"] == 1
-    assert leader_plans[0]["t_s"] - t_dead <= 2 * period
+    assert leader_plans[0]["t_s"] == pytest.approx(t_take, abs=0.01)  # it plans at once
     assert leader_plans[0]["claimed"] == []
     e3 = [e for e in _agent_events(res, "robot3") if e.get("event") == "plan"]
     assert e3[-1]["position"] == 2 and e3[-1]["claimed"] == ["robot2"]
@@ -272,7 +345,9 @@ def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
                 and e["t_s"] > t_kill]
     assert moved_up, events3[-5:]
     t_dead = moved_up[0]["last_heard_s"]["robot2"]
-    assert moved_up[0]["t_s"] - t_dead <= 2 * 2.0  # two replan periods
+    gap = moved_up[0]["t_s"] - t_dead
+    assert HEARTBEAT_TIMEOUT_S < gap <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
+    assert gap <= 2 * 2.0  # two replan periods
     after = [e for e in events3 if e.get("event") == "plan" and e["t_s"] >= moved_up[0]["t_s"]]
     assert after, "robot3 stopped planning"
     # robot3 now plans right below the leader, claiming only its path

@@ -123,6 +123,14 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="hold the clock at 0 until every robot has a path, at most S wall "
         "seconds (0: start at once; default 30)",
     )
+    sim.add_argument(
+        "--lockstep",
+        dest="lockstep_s",
+        type=_positive_float,
+        default=None,
+        help="never run more than S simulated seconds ahead of the newest stamp heard from "
+        "each planner (heartbeats, plans): a starved planner holds the clock (default: off)",
+    )
     sim.set_defaults(handler=cmd_sim)
 
     demo = sub.add_parser("demo", help="sim + serve (or --agents) as subprocesses, one command")
@@ -199,6 +207,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
         progress_every_s=args.progress_every_s,
         wait_for_plans_s=max(0.0, args.wait_for_plans_s),
         rate_hz=args.rate_hz,
+        lockstep_s=args.lockstep_s,
     )
 
 

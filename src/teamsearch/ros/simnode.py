@@ -13,6 +13,11 @@ paths from ROS instead of from its own planner:
   ``/clock`` (rosgraph_msgs/Clock) so the other nodes can run on simulated time;
 * with ``wait_for_plans_s > 0`` holds the clock at 0 until every robot has received a path
   (or that many wall seconds pass), so a slow-starting planner does not cost simulated time;
+* with ``lockstep_s`` (``--lockstep S``), never runs more than ``S`` simulated seconds ahead
+  of the newest time stamp heard from each planner (an agent's heartbeats, a robot's plans;
+  0 before the first), so a planner starved of CPU holds the clock instead of falling behind
+  it; one silent for ``lockstep_grace_wall_s`` wall seconds (killed, frozen) is no longer
+  waited for until heard again;
 * steps ``time_scale`` times faster than real time and, when the target is found or
   ``max_time_s`` passes, prints one JSON summary line (the simulator's ``to_summary()`` plus
   ``"ros": true``) and exits.
@@ -43,10 +48,12 @@ from numpy.typing import NDArray
 from rclpy.context import Context
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
 
 from teamsearch.errors import InputError
 from teamsearch.planning.types import PlanningView, RobotPlan, RobotState, TeamPlan
 from teamsearch.ros.messages import (
+    heartbeat_from_msg,
     occupancy_grid_from_map,
     odometry_msg,
     path_from_msg,
@@ -54,6 +61,7 @@ from teamsearch.ros.messages import (
     pose_from_pose_stamped,
     pose_stamped_msg,
     s_to_stamp,
+    stamp_to_s,
 )
 from teamsearch.ros.params import SIM_NODE, QosParams, RobotParams, RosParams
 from teamsearch.ros.ratelimit import RateLimitedLogger
@@ -155,6 +163,8 @@ class SimNode:
         wait_for_plans_s: float = 0.0,
         map_period_s: float = 0.0,
         rate_hz: float | None = None,
+        lockstep_s: float | None = None,
+        lockstep_grace_wall_s: float = 10.0,
     ) -> None:
         if not (math.isfinite(time_scale) and time_scale > 0):
             raise InputError("--time-scale", f"must be > 0, got {time_scale}")
@@ -231,6 +241,19 @@ class SimNode:
         self.finished = False
         self.result_summary: dict[str, Any] | None = None
         self._publish_all()
+        if lockstep_s is not None and not (math.isfinite(lockstep_s) and lockstep_s > 0):
+            raise InputError("--lockstep", f"must be a finite number > 0, got {lockstep_s}")
+        self.lockstep_s = lockstep_s
+        self.lockstep_grace_wall_s = float(lockstep_grace_wall_s)
+        # robot -> (newest stamp heard, wall time heard); at start each counts as heard at 0
+        wall0 = time.monotonic()
+        self._heard: dict[str, tuple[float, float]] = (
+            {} if lockstep_s is None else {name: (0.0, wall0) for name in self._robots}
+        )
+        if lockstep_s is not None:
+            self.node.create_subscription(
+                Header, self.params.heartbeat_topic, self._heartbeat_cb, stream_qos(50)
+            )
         self.node.create_timer(0.02, self._tick)
 
     # ------------------------------------------------------------------ inputs
@@ -246,6 +269,27 @@ class SimNode:
         if from_path:
             self.paths_received[name] += 1
 
+    def _hear(self, robot: str, stamp_s: float) -> None:
+        old = self._heard.get(robot, (-math.inf, 0.0))[0]
+        self._heard[robot] = (max(old, stamp_s), time.monotonic())
+
+    def _heartbeat_cb(self, msg: Header) -> None:
+        try:
+            hb = heartbeat_from_msg(msg, topic=self.params.heartbeat_topic)
+        except InputError:
+            return  # the agents report malformed heartbeats; the clock just ignores them
+        if hb.name in self._robots:
+            self._hear(hb.name, hb.stamp_s)
+
+    def lockstep_limit_s(self) -> float | None:
+        """The simulated time the clock may reach now (None: no limit)."""
+        if self.lockstep_s is None:
+            return None
+        wall = time.monotonic()
+        live = [stamp for stamp, heard_wall in self._heard.values()
+                if wall - heard_wall <= self.lockstep_grace_wall_s]
+        return min(live) + self.lockstep_s if live else None
+
     def _plan_cb(self, name: str, topic: str) -> Any:
         def cb(msg: Path) -> None:
             try:
@@ -253,6 +297,7 @@ class SimNode:
             except InputError as err:
                 self.drops.drop(topic, err.reason)
                 return
+            self._hear(name, stamp_to_s(msg.header.stamp))
             self._set_path(name, xy)
 
         return cb
@@ -346,10 +391,13 @@ class SimNode:
         wall = time.monotonic() - self._sim_wall0
         target_t = wall * self.time_scale
         steps = 0
+        limit = self.lockstep_limit_s()
         # Catch up with the scaled wall clock, at most 50 steps per tick.
         while self.sim.time_s + 1e-9 < target_t and not self.sim.done and steps < 50:
             if self.sim.time_s >= self.spec.max_time_s - 1e-9:
                 break
+            if limit is not None and self.sim.time_s + self.spec.dt_s > limit + 1e-9:
+                break  # a planner lags: hold the clock for it
             self.sim.step()
             steps += 1
             self._publish_all()
@@ -401,6 +449,7 @@ def run_sim(
     out: TextIO | None = sys.stdout,
     wait_for_plans_s: float = 0.0,
     rate_hz: float | None = None,
+    lockstep_s: float | None = None,
 ) -> int:
     """Run the simulated world until the episode ends; 0 if the target was found, else 1."""
     nodes: list[SimNode] = []
@@ -417,6 +466,7 @@ def run_sim(
             out=out,
             wait_for_plans_s=wait_for_plans_s,
             rate_hz=rate_hz,
+            lockstep_s=lockstep_s,
         )
         nodes.append(sim)
         return [sim.node]
