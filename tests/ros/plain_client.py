@@ -1,16 +1,20 @@
 """A plain rclpy client that uses NO teamsearch code: it plays the robots and the map server.
 
 Run by test_ros_nodes.py inside the private network namespace, against ``teamsearch ros serve``
-configured with two robots ``alpha`` (rank 1) and ``beta`` (rank 2). Phases (wall time):
+configured with two robots ``alpha`` (rank 1) and ``beta`` (rank 2). Each phase lasts until
+what it provokes has happened (the server's answer, or its warning on ``/rosout``), with a
+generous wall deadline (``DEADLINE_S``) only for giving up; a phase that gives up is listed in
+the report's ``timed_out``:
 
 1. publish a 10 m x 10 m map (left half known free, right half unknown) and both poses until
-   both robots have received a Path and a goal (at most 40 s);
+   both robots have received a Path and a goal;
 2. "malformed": send each kind of bad message 5 times (map with a wrong data length, NaN pose,
    pose in an unknown frame, detection from an unknown robot, detection in an unknown frame),
-   keep sending good poses;
-3. "inside-obstacle": alpha's pose inside a known obstacle for 1.5 s (planning must fail
-   gracefully), then "after": good messages only, count the plans that still arrive;
-4. "beta-silent": stop beta's poses (the server should mark it lost), then "rejoin".
+   keep sending good poses, until the server has warned about each kind;
+3. "inside-obstacle": alpha's pose inside a known obstacle until the server warns that it could
+   not plan, then "after": good messages only, until two more plans for alpha have arrived;
+4. "beta-silent": stop beta's poses until the server has warned that beta is lost and then
+   planned alpha again, then "rejoin": both again until a plan for beta arrives.
 
 Prints one JSON line with what it received.
 """
@@ -23,12 +27,15 @@ import sys
 import time
 from typing import Any
 
+DEADLINE_S = 60.0  # wall s: only for giving up on a phase, never a measured margin
+
 
 def main() -> int:
     """Run the phases and print the JSON report."""
     import rclpy
     from geometry_msgs.msg import PointStamped, PoseStamped
     from nav_msgs.msg import OccupancyGrid, Path
+    from rcl_interfaces.msg import Log
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from visualization_msgs.msg import MarkerArray
 
@@ -73,6 +80,9 @@ def main() -> int:
     node.create_subscription(OccupancyGrid, "entropy_map", keep("entropy_map"), latched)
     node.create_subscription(OccupancyGrid, "target_belief", keep("target_belief"), latched)
     node.create_subscription(MarkerArray, "candidates", keep("candidates"), 10)
+    logged: list[str] = []  # the server's warnings, from /rosout
+    node.create_subscription(Log, "/rosout", lambda m: logged.append(m.msg),
+                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
 
     def grid(n_data_delta: int = 0) -> OccupancyGrid:
         g = OccupancyGrid()
@@ -107,8 +117,11 @@ def main() -> int:
 
     where = {"alpha": (1.0, 1.0), "beta": (1.0, 8.0)}
 
-    def spin_for(seconds: float, *, robots: tuple[str, ...] = ("alpha", "beta"),
-                 until: Any = None) -> None:
+    timed_out: list[str] = []
+
+    def spin_until(until: Any, *, robots: tuple[str, ...] = ("alpha", "beta"),
+                   seconds: float = DEADLINE_S) -> None:
+        """Publish the robots' poses at 10 Hz and spin until ``until()`` or the deadline."""
         end = time.monotonic() + seconds
         next_pose = 0.0
         while time.monotonic() < end:
@@ -119,10 +132,18 @@ def main() -> int:
             rclpy.spin_once(node, timeout_sec=0.02)
             if until is not None and until():
                 return
+        if until is not None:
+            timed_out.append(phase[0])
+
+    def warned(*texts: str) -> Any:
+        return lambda: all(any(t in line for line in logged) for t in texts)
+
+    def plans_in(robot: str, name: str) -> int:
+        return sum(d["phase"] == name for d in received.get(f"/{robot}/plan", []))
 
     map_pub.publish(grid())
     t0 = time.monotonic()
-    spin_for(40.0, until=lambda: all(
+    spin_until(lambda: all(
         received.get(f"/{r}/{leaf}") for r in ("alpha", "beta") for leaf in ("plan", "goal_pose")
     ))
     first_plans_s = time.monotonic() - t0
@@ -134,19 +155,31 @@ def main() -> int:
         pose_pubs["beta"].publish(pose(1.0, 8.0, frame="odom"))
         det_shared.publish(point("ghost/base_link"))
         det_alpha.publish(point("camera_link"))
-        spin_for(0.3)
+        spin_until(None, seconds=0.3)
     map_pub.publish(grid())  # the good map again, so the latched one is valid
+    spin_until(warned("dropped message on map:", "dropped message on /alpha/pose:",
+                      "dropped message on /beta/pose:", "dropped message on detections:",
+                      "dropped message on /alpha/detection:"))
     phase[0] = "inside-obstacle"  # a localisation glitch: alpha reported inside the block
     where["alpha"] = (2.5, 0.5)
-    spin_for(1.5)
+    spin_until(warned("dropped message on planner: no plan this cycle"))
     where["alpha"] = (1.0, 1.0)
     phase[0] = "after"
-    spin_for(3.0)
+    spin_until(lambda: plans_in("alpha", "after") >= 2)
     phase[0] = "beta-silent"
-    spin_for(4.0, robots=("alpha",))
+    lost = warned("robot 'beta' lost")
+    at_lost: list[int] = []  # alpha's plans so far when the loss was reported
+
+    def planned_without_beta() -> bool:
+        if not at_lost and lost():
+            at_lost.append(plans_in("alpha", "beta-silent"))
+        return bool(at_lost) and plans_in("alpha", "beta-silent") > at_lost[0]
+
+    spin_until(planned_without_beta, robots=("alpha",))  # a plan made after beta was lost
     phase[0] = "rejoin"
-    spin_for(3.0)
-    print(json.dumps({"first_plans_s": first_plans_s, "received": received}), flush=True)
+    spin_until(lambda: plans_in("beta", "rejoin") >= 1 and plans_in("alpha", "rejoin") >= 1)
+    report = {"first_plans_s": first_plans_s, "received": received, "timed_out": timed_out}
+    print(json.dumps(report), flush=True)
     node.destroy_node()
     rclpy.shutdown()
     return 0

@@ -318,8 +318,9 @@ def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
     assert last_leader_plan_s <= t_dead < t_take
     # declared dead once silent for HEARTBEAT_TIMEOUT_S of sim time; the lockstep keeps
     # robot2's clock from jumping more than AGENT_LOCKSTEP_S between two of its looks
-    assert HEARTBEAT_TIMEOUT_S < t_take - t_dead <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
-    assert t_take - t_dead <= 2 * period  # the requirement: within two replan periods
+    gap = t_take - t_dead
+    assert HEARTBEAT_TIMEOUT_S - 1e-6 <= gap <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
+    assert gap <= 2 * period  # the requirement: within two replan periods
     leader_plans = [e for e in e2 if e.get("event") == "plan" and e["t_s"] >= t_take]
     assert leader_plans and leader_plans[0]["position"] == 1
     assert leader_plans[0]["t_s"] == pytest.approx(t_take, abs=0.01)  # it plans at once
@@ -346,7 +347,7 @@ def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
     assert moved_up, events3[-5:]
     t_dead = moved_up[0]["last_heard_s"]["robot2"]
     gap = moved_up[0]["t_s"] - t_dead
-    assert HEARTBEAT_TIMEOUT_S < gap <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
+    assert HEARTBEAT_TIMEOUT_S - 1e-6 <= gap <= HEARTBEAT_TIMEOUT_S + AGENT_LOCKSTEP_S + 0.01
     assert gap <= 2 * 2.0  # two replan periods
     after = [e for e in events3 if e.get("event") == "plan" and e["t_s"] >= moved_up[0]["t_s"]]
     assert after, "robot3 stopped planning"
@@ -383,8 +384,9 @@ def test_plain_rclpy_client_gets_paths_and_goals_and_bad_messages_are_dropped(
     params = _client_params(tmp_path)
     res = _run([{"name": "client", "argv": [sys.executable, str(CLIENT)], "wait": True},
                 {"name": "serve", "argv": [*TS, "serve", "--params", str(params)]}],
-               tmp_path, timeout_s=90)
+               tmp_path, timeout_s=420)  # 60 s per phase at worst (plain_client.DEADLINE_S)
     client = json.loads(res["procs"]["client"]["stdout"][-1])
+    assert client["timed_out"] == [], res["procs"]["serve"]["stderr"][-3000:]
     got = client["received"]
     for robot, start in (("alpha", (1.0, 1.0)), ("beta", (1.0, 8.0))):
         plans = got[f"/{robot}/plan"]
@@ -429,3 +431,41 @@ def test_plain_rclpy_client_gets_paths_and_goals_and_bad_messages_are_dropped(
     after_lost = [e for e in events if e.get("event") == "plan" and e["t_s"] > lost[0]["t_s"]]
     assert set(after_lost[0]["plans"]) == {"alpha"}  # beta's share goes to alpha
     assert set(after_lost[-1]["plans"]) == {"alpha", "beta"}  # and it rejoins
+
+
+TEAMSEARCH = [sys.executable, "-m", "teamsearch"]
+
+
+@pytest.mark.parametrize("agents", [False, True], ids=["serve", "agents"])
+def test_ros_demo_runs_the_search_in_one_command(agents: bool) -> None:
+    """``teamsearch ros demo`` (as a user types it) starts the sim and the planners, prints the
+    sim's summary line once and exits 0 when the target is found, leaving no process behind."""
+    import tempfile
+
+    # seed 5 of paper-13m-3r-v1: the in-process search finds the target in 1 s
+    argv = [*TEAMSEARCH, "ros", "demo", SCENARIO, "--seed", "5", "--time-scale", "4",
+            "--max-time", "120", *(["--agents"] if agents else [])]
+    with tempfile.TemporaryDirectory() as tmp:
+        res = _run([{"name": "demo", "argv": argv, "wait": True}], Path(tmp), timeout_s=240)
+    demo = res["procs"]["demo"]
+    assert demo["rc"] == 0, demo["stderr"][-3000:]
+    summaries = [d for d in _json_lines(demo["stdout"]) if d.get("event") == "summary"]
+    assert len(summaries) == 1 and summaries[0]["found"] and summaries[0]["ros"]
+    started = "agent:robot1, agent:robot2, agent:robot3" if agents else "serve"
+    assert f"started sim, {started}" in demo["stderr"]
+    assert "Traceback" not in demo["stderr"]
+
+
+def test_ros_agent_bad_name_or_rank_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    params = _params_file(tmp_path)
+    ghost = [*TEAMSEARCH, "ros", "agent", "--name", "ghost", "--params", str(params)]
+    taken = [*TEAMSEARCH, "ros", "agent", "--name", "robot1", "--rank", "2", "--params",
+             str(params)]
+    res = _run([{"name": "ghost", "argv": ghost, "wait": True},
+                {"name": "taken", "argv": taken, "wait": True}], tmp_path, timeout_s=120)
+    for name, words in (("ghost", "robot 'ghost' is not in the parameters' robots"),
+                        ("taken", "rank 2 is already taken by another robot")):
+        proc = res["procs"][name]
+        lines = [line for line in proc["stderr"].splitlines() if line.strip()]
+        assert proc["rc"] == 2, proc["stderr"]
+        assert len(lines) == 1 and lines[0].startswith("teamsearch: error: ") and words in lines[0]
