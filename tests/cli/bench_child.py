@@ -9,6 +9,7 @@ event, not a moment on the wall clock, so a loaded machine cannot make it land e
 from __future__ import annotations
 
 import os
+import signal
 import sys
 
 from teamsearch.cli import main
@@ -27,6 +28,8 @@ def run(after_rows: int, signum: int, argv: list[str]) -> int:
             os.kill(os.getpid(), signum)
 
     ResultsTable.append = append  # type: ignore[method-assign]
+    # as in a terminal, even when this test run was started with SIGINT ignored (in background)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     return main(argv)
 
 

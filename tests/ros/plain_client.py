@@ -55,7 +55,8 @@ def main() -> int:
             if isinstance(msg, Path):
                 poses = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
                 doc = {"frame_id": msg.header.frame_id, "poses": poses,
-                       "pose_frames": sorted({p.header.frame_id for p in msg.poses})}
+                       "pose_frames": sorted({p.header.frame_id for p in msg.poses}),
+                       "stamp_s": msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec}
             elif isinstance(msg, PoseStamped):
                 q = msg.pose.orientation
                 doc = {"frame_id": msg.header.frame_id,
@@ -80,9 +81,11 @@ def main() -> int:
     node.create_subscription(OccupancyGrid, "entropy_map", keep("entropy_map"), latched)
     node.create_subscription(OccupancyGrid, "target_belief", keep("target_belief"), latched)
     node.create_subscription(MarkerArray, "candidates", keep("candidates"), 10)
-    logged: list[str] = []  # the server's warnings, from /rosout
-    node.create_subscription(Log, "/rosout", lambda m: logged.append(m.msg),
-                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    logged: list[tuple[float, str]] = []  # the server's log lines (stamp, text), from /rosout
+    node.create_subscription(
+        Log, "/rosout", lambda m: logged.append((m.stamp.sec + 1e-9 * m.stamp.nanosec, m.msg)),
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE),
+    )
 
     def grid(n_data_delta: int = 0) -> OccupancyGrid:
         g = OccupancyGrid()
@@ -136,7 +139,7 @@ def main() -> int:
             timed_out.append(phase[0])
 
     def warned(*texts: str) -> Any:
-        return lambda: all(any(t in line for line in logged) for t in texts)
+        return lambda: all(any(t in line for _, line in logged) for t in texts)
 
     def plans_in(robot: str, name: str) -> int:
         return sum(d["phase"] == name for d in received.get(f"/{robot}/plan", []))
@@ -167,15 +170,12 @@ def main() -> int:
     phase[0] = "after"
     spin_until(lambda: plans_in("alpha", "after") >= 2)
     phase[0] = "beta-silent"
-    lost = warned("robot 'beta' lost")
-    at_lost: list[int] = []  # alpha's plans so far when the loss was reported
+    def planned_after_beta_was_lost() -> bool:
+        lost_s = [t for t, line in logged if "robot 'beta' lost" in line]
+        plans = received.get("/alpha/plan", [])
+        return bool(lost_s) and any(d["stamp_s"] > lost_s[0] for d in plans)
 
-    def planned_without_beta() -> bool:
-        if not at_lost and lost():
-            at_lost.append(plans_in("alpha", "beta-silent"))
-        return bool(at_lost) and plans_in("alpha", "beta-silent") > at_lost[0]
-
-    spin_until(planned_without_beta, robots=("alpha",))  # a plan made after beta was lost
+    spin_until(planned_after_beta_was_lost, robots=("alpha",))
     phase[0] = "rejoin"
     spin_until(lambda: plans_in("beta", "rejoin") >= 1 and plans_in("alpha", "rejoin") >= 1)
     report = {"first_plans_s": first_plans_s, "received": received, "timed_out": timed_out}
