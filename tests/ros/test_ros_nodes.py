@@ -192,7 +192,7 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
         assert res["procs"]["sim"]["rc"] == 0
         assert summary["found"] and summary["end_reason"] == "found", summary
         assert all(n > 0 for n in summary["paths_received"].values())
-        assert plans and plans[0]["reasons"] == ["first-plan"]
+        assert plans and plans[0]["reasons"] == ["start"]
         # the sim's clock starts once every robot has a path (--wait-for-plans): the plans
         # made at 0 s cover the team (one robot's pose may be discovered after the others')
         at_zero = [set(p["plans"]) for p in plans if p["t_s"] == 0.0]
@@ -253,7 +253,7 @@ def test_killing_the_server_does_not_stop_the_sim_and_a_new_server_takes_over(
     assert summary["found"], summary  # the sim kept going, the new server finished the job
     plans2 = [e for e in _json_lines(res["procs"]["serve2"]["stdout"]) if e.get("event") == "plan"]
     # the newcomer gets the latched map and the live poses, and plans the whole team
-    assert plans2 and plans2[0]["reasons"] == ["first-plan"] and plans2[0]["t_s"] > 6.0
+    assert plans2 and plans2[0]["reasons"] == ["start"] and plans2[0]["t_s"] > 6.0
     assert set(plans2[0]["plans"]) == {"robot1", "robot2", "robot3"}
     assert res["procs"]["serve2"]["rc"] == 0
 

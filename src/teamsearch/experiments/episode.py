@@ -2,6 +2,8 @@
 
 A *scenario reference* is what ``teamsearch run`` and ``teamsearch bench`` accept:
 
+0. a suite cell ``<suite>/<world>/<entry|random>`` (:mod:`teamsearch.experiments.suites`),
+   e.g. ``quality-v1/house-5c4be7/entry``;
 1. a registered scenario id (``teamsearch scenarios`` lists them), e.g. ``paper-13m-3r-v1``;
 2. a scenario YAML file (a mapping with a ``world`` key; :func:`teamsearch.sim.load_scenario`);
 3. any map file the loader reads (ROS map YAML, Moving AI ``.map``, floor-plan image, world
@@ -28,10 +30,11 @@ import numpy as np
 from teamsearch.errors import InputError
 from teamsearch.experiments.bench import BenchTask
 from teamsearch.experiments.results import Row, flatten_summary
+from teamsearch.experiments.warmup import warm_up
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
-from teamsearch.sim.metrics import EpisodeResult, Snapshot
+from teamsearch.sim.metrics import COVERAGE_GOAL, EpisodeResult, Snapshot, path_following
 from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
-from teamsearch.sim.simulator import Simulator, run_episode
+from teamsearch.sim.simulator import Simulator
 
 
 def with_team_size(spec: ScenarioSpec, n: int) -> ScenarioSpec:
@@ -74,7 +77,12 @@ def with_max_time(spec: ScenarioSpec, max_time_s: float) -> ScenarioSpec:
 
 @functools.lru_cache(maxsize=32)
 def resolve_scenario(
-    ref: str, agents: int | None = None, max_time_s: float | None = None
+    ref: str,
+    agents: int | None = None,
+    max_time_s: float | None = None,
+    start: str | None = None,
+    resolution_m: float | None = None,
+    mode: str | None = None,
 ) -> ScenarioSpec:
     """The scenario a user means by ``ref``, with an optional team size and time limit.
 
@@ -88,20 +96,44 @@ def resolve_scenario(
         ref: scenario id, scenario YAML file or map file.
         agents: team size override, or ``None`` for the scenario's own.
         max_time_s: simulated time limit override, or ``None``.
+        start: start mode override (``entry`` or ``random``, see
+            :meth:`~teamsearch.sim.config.ScenarioSpec.with_start_mode`), or ``None``.
+        resolution_m: cell side of a bare map (a plain image needs it), or ``None``.
+        mode: search mode override (``one-time``, ``continuous`` or ``coverage``, see
+            :meth:`~teamsearch.sim.config.ScenarioSpec.with_mode`), or ``None``.
 
     Raises:
         InputError: unknown id and no such file, unreadable or invalid file, bad overrides.
     """
+    from teamsearch.experiments.suites import cell_scenario, parse_cell_ref
+
     if agents is not None and agents < 1:
         raise InputError("--agents", f"must be >= 1, got {agents}")
-    try:  # a bare map gets `agents` default robots; a scenario must already have that many
-        spec = _sim_resolve(ref, agents=agents)
-    except InputError as exc:
-        if exc.key != "--agents" or agents is None:
-            raise
-        spec = with_team_size(_sim_resolve(ref), agents)
+    if parse_cell_ref(ref) is not None:  # a suite cell <suite>/<world>/<start>
+        if resolution_m is not None:
+            raise InputError("--resolution", f"applies to a map file, not to the suite cell "
+                             f"{ref!r}")
+        spec = cell_scenario(ref)
+        if agents is not None:
+            spec = with_team_size(spec, agents)
+    else:
+        try:  # a bare map gets `agents` default robots; a scenario must already have them
+            spec = _sim_resolve(ref, agents=agents, resolution_m=resolution_m)
+        except InputError as exc:
+            if exc.key != "--agents" or agents is None:
+                raise
+            spec = with_team_size(_sim_resolve(ref), agents)
     if max_time_s is not None:
         spec = with_max_time(spec, max_time_s)
+    if start is not None:
+        if start not in ("entry", "random"):
+            raise InputError("--start", f"expected 'entry' or 'random', got {start!r}")
+        spec = spec.with_start_mode("entry" if start == "entry" else "random")
+    if mode is not None:
+        if mode not in ("one-time", "continuous", "coverage"):
+            raise InputError("--mode", f"expected one-time, continuous or coverage, got {mode!r}")
+        spec = spec.with_mode("coverage" if mode == "coverage" else
+                              "continuous" if mode == "continuous" else "one-time")
     return spec
 
 
@@ -134,6 +166,7 @@ def run_recorded(
             simulated time reached (for a progress bar); it must not touch the simulator.
         poll_s: its period, s.
     """
+    warm_up()  # compile/load every kernel before the clock starts: none of it in plan_ms
     per_snapshot = 5 * spec.true_map.frame.size
     cap = int(max(2, min(150, SNAPSHOT_BUDGET_BYTES // max(per_snapshot, 1))))
     sim = Simulator(
@@ -182,12 +215,24 @@ def run_task(task: BenchTask) -> Row:
     """Run one bench episode and return its results row (picklable, for worker processes).
 
     The row holds the task's key columns and seed, then the flattened
-    :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`).
+    :meth:`EpisodeResult.to_summary` (see :func:`~teamsearch.experiments.results.flatten_summary`),
+    then ``find_bound_s`` (:func:`~teamsearch.sim.metrics.find_time_lower_bound_s` of the
+    team on the reachable free area), and the team's ``path_driven_m``, ``path_planned_m``
+    and ``path_ratio`` = driven / planned (:func:`~teamsearch.sim.metrics.path_following`;
+    the episode records its poses and plans for it, which does not change the episode).
     """
     spec = resolve_scenario(
-        task.scenario, task.agents if task.override_agents else None, task.max_time_s
+        task.scenario,
+        task.agents if task.override_agents else None,
+        task.max_time_s,
+        task.start,
+        task.resolution_m,
+        task.mode,
     )
-    result = run_episode(spec, task.planner, task.seed)
+    warm_up()  # once per worker process, before its first episode's clock starts
+    sim = Simulator(spec, task.planner, task.seed, record_history=True,
+                    snapshot_every_steps=1 << 40, max_snapshots=2)
+    result = sim.run()
     summary: Mapping[str, Any] = result.to_summary()
     row: Row = {
         "scenario": task.scenario,
@@ -199,4 +244,10 @@ def run_task(task: BenchTask) -> Row:
     for key, value in flatten_summary(summary).items():
         if key not in row:
             row[key] = value
+    row["find_bound_s"] = result.t_lb_s / (2 * COVERAGE_GOAL)
+    if result.history is not None:
+        follow = path_following(result.history).values()
+        driven, planned = sum(d for d, _ in follow), sum(p for _, p in follow)
+        row["path_driven_m"], row["path_planned_m"] = driven, planned
+        row["path_ratio"] = driven / planned if planned > 0 else None
     return row

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -34,6 +34,7 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.paths import GridPath
 
 Objective = Literal["occupancy", "target"]
+Utility = Literal["difference", "rate"]
 CandidateKind = Literal["global", "local", "current"]
 PlanStatus = Literal["ok", "no-plan"]
 
@@ -159,6 +160,13 @@ class PlanningView:
             ``occupancy`` objective, eq. 7).
         target_probability: target belief p(x) per cell (sums to ≤ 1), or None; the value of
             the ``target`` objective.
+        unsearched: bool grid of the cells the team still has to look at (no field of view
+            has covered them yet), or None: the known map's unknown cells (``known``'s
+            M[m = 0.5]), which is what the simulator means when the map holds only what the
+            robots have seen. On a prebuilt map (fully known, nothing searched yet) it is the
+            searched layer's complement. The planner draws its goals from it (decomposition
+            region, frontiers, exhaustion: :attr:`unsearched_mask`); passability still comes
+            from ``known``.
 
     >>> f = Frame(0.0, 0.0, 1.0, 2, 2)
     >>> v = PlanningView.from_arrays(f, np.array([[0, -1], [0, 100]]))
@@ -170,6 +178,7 @@ class PlanningView:
     known: OccupancyMap
     entropy_bits: NDArray[np.float64]
     target_probability: NDArray[np.float64] | None = None
+    unsearched: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
         if self.known.frame != self.frame:
@@ -189,6 +198,27 @@ class PlanningView:
             if tp.size and not (np.all(np.isfinite(tp)) and tp.min() >= 0.0):
                 raise ValueError("target_probability must be finite and ≥ 0")
             object.__setattr__(self, "target_probability", tp)
+        if self.unsearched is not None:
+            us = _frozen_array(self.unsearched, np.bool_)
+            if us.shape != self.frame.shape:
+                raise ValueError(f"unsearched shape {us.shape} != frame shape {self.frame.shape}")
+            object.__setattr__(self, "unsearched", us)
+
+    @property
+    def unsearched_mask(self) -> NDArray[np.bool_]:
+        """The cells still to look at: :attr:`unsearched`, else ``known.unknown_mask``.
+
+        >>> f = Frame(0.0, 0.0, 1.0, 1, 3)
+        >>> v = PlanningView.from_arrays(f, np.array([[0, -1, 0]]))
+        >>> v.unsearched_mask.tolist()
+        [[False, True, False]]
+        >>> PlanningView.from_arrays(f, np.zeros((1, 3)), unsearched=[[1, 1, 0]]
+        ...                          ).unsearched_mask.tolist()
+        [[True, True, False]]
+        """
+        if self.unsearched is not None:
+            return self.unsearched
+        return self.known.unknown_mask
 
     @classmethod
     def from_arrays(
@@ -198,16 +228,21 @@ class PlanningView:
         *,
         entropy_bits: ArrayLike | None = None,
         target_probability: ArrayLike | None = None,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
-        """A view from a plain occupancy array; entropy defaults to 1 bit per unknown cell."""
+        """A view from a plain occupancy array; entropy defaults to 1 bit per unsearched cell
+        (``unsearched``, else the unknown cells)."""
         known = OccupancyMap(frame, np.asarray(occupancy, dtype=np.int8), "<planning view>")
-        ent = known.unknown_mask.astype(np.float64) if entropy_bits is None else entropy_bits
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        look = known.unknown_mask if us is None else us
+        ent = look.astype(np.float64) if entropy_bits is None else entropy_bits
         tp = None if target_probability is None else np.asarray(target_probability, np.float64)
-        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp)
+        return cls(frame, known, np.asarray(ent, dtype=np.float64), tp, us)
 
     @classmethod
     def from_maps(
-        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False
+        cls, grid_map: Any, belief: Any | None = None, *, known_as_zero: bool = False,
+        unsearched: ArrayLike | None = None,
     ) -> PlanningView:
         """Build the view from an ``OccupancyGridMap`` and optionally a ``TargetBelief``.
 
@@ -216,20 +251,25 @@ class PlanningView:
                 ``.entropy_bits() -> float grid`` (``teamsearch.maps.logodds.OccupancyGridMap``).
             belief: anything with ``.probabilities`` on the same frame (``TargetBelief``).
             known_as_zero: give known cells 0 bits (the paper's ternary entropy map).
+            unsearched: the cells still to look at (see the class), or None.
         """
         known = grid_map.to_occupancy_map()
         raw = grid_map.entropy_bits(known_as_zero=True) if known_as_zero else (
             grid_map.entropy_bits())
         ent = np.asarray(raw, dtype=np.float64)
         tp = None if belief is None else np.asarray(belief.probabilities, dtype=np.float64)
-        return cls(known.frame, known, ent, tp)
+        us = None if unsearched is None else np.asarray(unsearched, dtype=bool)
+        return cls(known.frame, known, ent, tp, us)
 
     def value_grid(self, objective: Objective) -> NDArray[np.float64]:
-        """The per-cell value IG sums: entropy (bits) or target probability mass."""
+        """The per-cell value IG sums: entropy (bits) or target probability mass (without a
+        ``target_probability``: the paper's prior, uniform over the unsearched cells)."""
         if objective == "occupancy":
             return self.entropy_bits
         if self.target_probability is None:
-            raise ValueError("objective 'target' needs a PlanningView with target_probability")
+            todo = self.unsearched_mask
+            n = int(np.count_nonzero(todo))
+            return todo / float(n) if n else np.zeros(self.frame.shape)
         return self.target_probability
 
 
@@ -239,7 +279,8 @@ class PlannerConfig:
 
     Attributes:
         objective: ``"occupancy"`` (the paper: occupancy entropy, eq. 7, bits) or ``"target"``
-            (target-belief probability mass the path would observe, scaled by Pd).
+            (the default: target-belief probability mass the path would observe, scaled by
+            Pd: the expected probability of detecting the target along the path).
         horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
             sampled for IG.
         sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
@@ -283,6 +324,24 @@ class PlannerConfig:
         search_radius_factor: each robot's search first stops at a path cost of
             factor · v_max · h metres (the horizon is all IG can use; farther goals only cost
             more); only when no goal lies within it is the whole map searched (> 0).
+        utility: ``"difference"`` (the paper's U = IG − c) or ``"rate"``: information per
+            second, U = IG / (|s|/v_i + Δt) (bits/s; ``travel_cost_weight`` is then unused
+            and the commitment bonus is ``goal_hysteresis · R_i``).
+        distinct_goals: a follower never takes a goal inside the claimed fields of view of
+            the robots above it (nor within the FOV half-width of their goals) while another
+            reachable candidate exists (issue 9).
+        fallback: never give up early: a robot without a reachable candidate retries on the
+            full-resolution grid with the clearance reduced to its radius, then heads for the
+            nearest reachable cell from which it sees a searched free cell next to an
+            unsearched one (any frontier cluster size); ``no-plan`` only when none is left.
+        allocation_share: speed-aware team allocation: the share (0–1) of its value a cell
+            keeps for a robot that another robot reaches sooner in travel time (each at its
+            own speed), more than ``allocation_slack_s`` sooner. Times are measured per
+            decomposition cell (to its waypoint, along each robot's own search): a
+            time-weighted Voronoi partition of the unsearched space. 1 = no allocation (the
+            paper: only the claims of the higher ranks split the team).
+        allocation_slack_s: the margin of that comparison, seconds (≥ 0): robots that reach a
+            region within it of each other share it (robots starting together share all).
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -292,7 +351,7 @@ class PlannerConfig:
     ValueError: PlannerConfig.sample_dt_s must be a finite number > 0, got 0.0
     """
 
-    objective: Objective = "occupancy"
+    objective: Objective = "target"
     horizon_s: float = 10.0
     sample_dt_s: float = 1.0
     travel_cost_weight: float = 1.0
@@ -309,6 +368,11 @@ class PlannerConfig:
     search_radius_factor: float = 1.5
     frame_is_wall: bool = True
     occlusion: bool = False
+    utility: Utility = "difference"
+    distinct_goals: bool = True
+    fallback: bool = True
+    allocation_share: float = 0.0
+    allocation_slack_s: float = 2.0
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -346,6 +410,45 @@ class PlannerConfig:
         d = self.search_downsample
         if d is not None and (int(d) != d or d < 1):
             raise ValueError(f"PlannerConfig.search_downsample must be an integer ≥ 1, got {d!r}")
+        if self.utility not in ("difference", "rate"):
+            raise ValueError(
+                f"PlannerConfig.utility must be 'difference' or 'rate', got {self.utility!r}"
+            )
+        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion"):
+            if not isinstance(getattr(self, key), bool):
+                raise ValueError(f"PlannerConfig.{key} must be true or false, "
+                                 f"got {getattr(self, key)!r}")
+        a = self.allocation_share
+        if not (isinstance(a, (int, float)) and 0.0 <= a <= 1.0):
+            raise ValueError(f"PlannerConfig.allocation_share must lie in [0, 1], got {a!r}")
+        sl = self.allocation_slack_s
+        if not (isinstance(sl, (int, float)) and math.isfinite(sl) and sl >= 0):
+            raise ValueError(f"PlannerConfig.allocation_slack_s must be finite and ≥ 0, "
+                             f"got {sl!r}")
+
+    @classmethod
+    def paper(cls, **overrides: Any) -> PlannerConfig:
+        """The paper preset: Kim, Gupta & Sentis's Algorithm 1 as this project first
+        implemented it (occupancy entropy, IG − c with the rate-priced travel cost, goal
+        commitment 0.05, no team allocation, no fallbacks). The ``paper`` planner uses it;
+        ``overrides`` replace single fields.
+
+        >>> PlannerConfig.paper().objective, PlannerConfig.paper(horizon_s=5.0).horizon_s
+        ('occupancy', 5.0)
+        """
+        return cls(**{**_PAPER_VALUES, **overrides})
+
+    def as_paper(self) -> PlannerConfig:
+        """This config with every field still at its default value set to the paper preset's
+        value (fields given explicitly, e.g. by a scenario's ``planner:`` keys, are kept): what
+        the ``paper`` planner runs with.
+
+        >>> PlannerConfig(horizon_s=5.0).as_paper() == PlannerConfig.paper(horizon_s=5.0)
+        True
+        """
+        changes = {k: v for k, v in _PAPER_VALUES.items()
+                   if getattr(self, k) == _DEFAULT_VALUES[k] and getattr(self, k) != v}
+        return replace(self, **changes) if changes else self
 
     def downsample_for(self, shape: tuple[int, int]) -> int:
         """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
@@ -360,6 +463,36 @@ class PlannerConfig:
         while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
             f += 1
         return f if n > self.max_search_cells else 1
+
+
+_PAPER_VALUES: dict[str, Any] = {
+    "objective": "occupancy",
+    "horizon_s": 10.0,
+    "sample_dt_s": 1.0,
+    "travel_cost_weight": 1.0,
+    "goal_hysteresis": 0.05,
+    "min_frontier_cells": 3,
+    "frontier_tile_m": None,
+    "frontier_adjacency": 8,
+    "unknown_cost": 2.0,
+    "inflation_radius_m": None,
+    "max_global_candidates": 16,
+    "max_local_candidates": 16,
+    "max_search_cells": 65_536,
+    "search_downsample": None,
+    "search_radius_factor": 1.5,
+    "frame_is_wall": True,
+    "occlusion": False,
+    "utility": "difference",
+    "distinct_goals": False,
+    "fallback": False,
+    "allocation_share": 1.0,
+    "allocation_slack_s": 2.0,
+}
+"""The paper preset (:meth:`PlannerConfig.paper`): every field, at the values the default
+``hierarchical`` planner had before this project's search-quality work (issue 8)."""
+
+_DEFAULT_VALUES: dict[str, Any] = {f.name: f.default for f in fields(PlannerConfig)}
 
 
 @dataclass(frozen=True)
