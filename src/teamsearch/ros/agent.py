@@ -244,7 +244,10 @@ class SearchAgent:
         if self._last_tick_s is None or t - self._last_tick_s >= self.params.sense_period_s:
             self._last_tick_s = t
             self.core.update_liveness(t)
-            self.core.sense(t)
+            if self.core.sense(t) == 0:
+                # nothing seen yet (no pose): sense again next tick, not a sensing period
+                # later, which never comes while `ros sim` holds the clock for the first plans
+                self._last_tick_s = None
         higher = self.live_higher(t)
         position = 1 + len(higher)
         if position != self.position:

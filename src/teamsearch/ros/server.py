@@ -280,7 +280,10 @@ class SearchServer:
                 )
                 self._emit(event="lost", robot=name, t_s=t)
                 self._published_goal.pop(name, None)
-            self.core.sense(t)
+            if self.core.sense(t) == 0:
+                # nothing seen yet (no pose): sense again next tick, not a sensing period
+                # later, which never comes while `ros sim` holds the clock for the first plans
+                self._last_tick_s = None
             self._publish_estimate(t)
         reasons = self.core.replan_reasons(t)
         if reasons:
