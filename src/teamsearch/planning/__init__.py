@@ -17,8 +17,8 @@ A heterogeneous team on a shared map:
 ...     view, team, np.random.default_rng(0))
 >>> for p in plan.plans:
 ...     print(p.robot, p.status, np.round(p.waypoints_xy, 2).tolist(), round(p.utility, 2))
-scout ok [[1.0, 1.0], [4.75, 4.75], [6.25, 4.75]] 0.01
-mule ok [[1.0, 8.0], [2.75, 8.25]] -0.08
+scout ok [[1.0, 1.0], [4.75, 4.75], [6.25, 4.75]] 1.57
+mule ok [[1.0, 8.0], [2.75, 8.25]] -0.21
 """
 
 from teamsearch.planning.baselines import (
