@@ -321,7 +321,12 @@ def test_killing_the_leader_the_sub_leader_takes_over(tmp_path: Path) -> None:
     t_dead = took_over[0]["last_heard_s"]["robot1"]
     print(f"leader's last plan at {last_leader_plan_s} s, last heartbeat {t_dead} s, robot2 "
           f"leader at {t_take} s, target found at {summary['time_to_find_s']} s")
-    assert last_leader_plan_s <= t_dead < t_take
+    # its last plan may follow its last heartbeat robot2 heard by up to one heartbeat period
+    # (separate messages: on a loaded machine the 10.0 s plan can go out, the heartbeat not)
+    from teamsearch.ros.params import RosParams
+
+    heartbeat_period_s = RosParams.model_fields["heartbeat_period_s"].default
+    assert last_leader_plan_s <= t_dead + heartbeat_period_s + 1e-6 and t_dead < t_take
     # declared dead once silent for HEARTBEAT_TIMEOUT_S of sim time; the lockstep keeps
     # robot2's clock from jumping more than AGENT_LOCKSTEP_S between two of its looks
     gap = t_take - t_dead
