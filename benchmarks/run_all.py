@@ -18,8 +18,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 # Order of the sections in BENCHMARKS.md: the layers from the bottom up.
-SECTIONS = ["maps-io", "world-model", "shortest-path", "planner", "planner-quality", "sim",
-            "cli", "ros"]
+SECTIONS = ["maps-io", "world-model", "shortest-path", "planner", "planner-quality",
+            "quality-suite", "sim", "cli", "ros"]
 SCRIPTS = ["bench_maps.py", "bench_sensor.py", "bench_shortest_path.py", "bench_planner.py",
            "bench_sim.py", "bench_bench.py", "bench_ros.py"]
 

@@ -101,9 +101,12 @@ worlds:
   - name: willow
     split: report
     scenario:
-      # the Willow Garage office SLAM map, cropped to its known area, at 0.2 m per cell
+      # the Willow Garage office SLAM map, cropped to its known area, at 0.2 m per cell; its
+      # 303 x 283 cells searched without coarsening (at the default cap the coarse search
+      # grid closes its doors: every planner ended `exhausted` at 14 % coverage)
       world: {data_map: rosmaps/willow_garage/willow-2010-02-18-0.10.yaml}
       resolution_m: 0.2
+      planner: {max_search_cells: 100000}
       agents_count: 3
       max_time_s: 600
       dt_s: 0.2
