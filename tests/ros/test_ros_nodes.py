@@ -369,10 +369,13 @@ def test_killing_a_follower_the_others_absorb_its_area(tmp_path: Path) -> None:
           f"{moved_up[0]['t_s']} s, target found at {summary['time_to_find_s']} s")
     at_kill = max(p["coverage"] for p in progress if p["t_s"] <= t_kill + 0.5)
     assert summary["final_coverage"] > at_kill  # the search goes on without robot2
-    # robot2's robot is no longer given plans, the others keep receiving theirs
+    # robot2's robot is no longer given plans: the simulator received at most the paths
+    # robot2 logged, plus one it may have published in the instant SIGKILL cut its log line
+    # (paths in flight arrive late on a loaded machine, so no sim-time cut is used here)
     last = progress[-1]["paths_received"]
-    before = [p for p in progress if p["t_s"] <= t_kill + 0.5][-1]["paths_received"]
-    assert last["robot2"] == before["robot2"] or last["robot2"] <= before["robot2"] + 1
+    assert 0 < last["robot2"] <= len(plans2) + 1, (last, len(plans2))
+    # the others keep receiving theirs after robot3 moved up
+    before = [p for p in progress if p["t_s"] <= moved_up[0]["t_s"]][-1]["paths_received"]
     assert last["robot1"] > before["robot1"] and last["robot3"] > before["robot3"]
 
 
