@@ -300,3 +300,28 @@ def test_incremental_clearance_equals_a_full_rebuild(
     assert np.array_equal(grown.occupied, full.occupied)
     np.testing.assert_allclose(grown.lower_bound_m, full.lower_bound_m, atol=1e-12)
     assert not np.shares_memory(grown.lower_bound_m, base.lower_bound_m)
+
+
+def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> None:
+    """The simulator grows the other robots' discs by a step of their motion (0.2 + 0.2 m
+    here), so two robots that start 0.1 m apart (the entry formation) are already "too
+    close". Each one's path runs through the other: before the escape rule accepted headings
+    that never bring the robot closer, no heading was ever clear and both waited for ever
+    (16 s of a 3-robot team idle in a HouseExpo house)."""
+    field = _field(np.zeros(FRAME.shape, bool))
+    cfg = DWAConfig(robot_radius_m=0.2, dt_s=0.2)
+    grown = 0.2 + 1.0 * cfg.dt_s
+    a = DWAController(cfg, others_radius_m=grown)
+    b = DWAController(cfg, others_radius_m=grown)
+    sa, sb = UnicycleState(3.0, 2.25, -math.pi / 2), UnicycleState(3.0, 1.75, math.pi / 2)
+    a.set_path(np.array([[3.0, 2.25], [3.0, 0.5]]))  # straight through b
+    b.set_path(np.array([[3.0, 1.75], [3.0, 3.5]]))  # straight through a
+    for _ in range(300):
+        ca = a.command(sa, field, np.array([[sb.x_m, sb.y_m]]))
+        cb = b.command(sb, field, np.array([[sa.x_m, sa.y_m]]))
+        sa = unicycle_step(sa, ca.v_mps, ca.omega_rps, cfg.dt_s)
+        sb = unicycle_step(sb, cb.v_mps, cb.omega_rps, cfg.dt_s)
+        assert math.hypot(sa.x_m - sb.x_m, sa.y_m - sb.y_m) >= 0.4 - 1e-9  # never touch
+        if ca.mode == "arrived" and cb.mode == "arrived":
+            break
+    assert a.mode == "arrived" and b.mode == "arrived", (sa, sb, a.mode, b.mode)

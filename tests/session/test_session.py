@@ -215,3 +215,42 @@ def test_a_prebuilt_map_decides_the_walls_a_door_that_opens_is_open() -> None:
     assert session.obstacles[6, 35]
     session.set_map(known)  # the SLAM map now shows it open
     assert not session.obstacles[6, 35]
+
+
+def test_a_cell_looked_at_is_searched_even_when_the_map_still_calls_it_unknown() -> None:
+    """Rays that both hit and pass a cell beside a wall leave its log-odds near 0: the map
+    keeps calling it unknown, yet the team has looked at it. It must stop being a frontier
+    and stop being worth anything (a planner was pinned beside such cells for 340 s)."""
+    frame = Frame(0.0, 0.0, 0.25, 8, 8)
+    session = _session(frame)  # a sensed map
+    cell = np.array([[4, 4]])
+    for hit in (True, False, True, False, True, False):  # contradicting looks
+        session.integrate([Observation("r1", 1.125, 1.125, SENSOR, cell, [hit],
+                                       detected=False)], 0.0)
+    assert session.known_map().unknown_mask[4, 4]  # the map cannot decide…
+    view = session.planning_view()
+    assert not view.unsearched_mask[4, 4]  # …but the cell was searched
+    assert view.entropy_bits[4, 4] == 0.0
+    assert view.unsearched_mask[0, 7] and view.entropy_bits[0, 7] > 0  # never looked at
+
+
+def test_cells_no_look_resolves_next_to_a_wall_stop_counting_as_unsearched() -> None:
+    """A cell inside a thick wall is in the field of view of a robot standing beside it and
+    is never observed; after ``unobservable_looks`` such looks it is no longer a place to
+    search. A cell missed as often that touches no known obstacle stays to search."""
+    frame = Frame(0.0, 0.0, 0.25, 8, 8)
+    session = _session(frame, unobservable_looks=3)
+    wall = np.array([[2, 3]])  # seen as a wall; (2, 4) behind it and (6, 6) are never seen
+    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), wall, [True],
+                       detected=False)
+    for k in range(3):
+        assert session.planning_view().unsearched_mask[2, 4], k
+        session.integrate([look], 0.0)
+    view = session.planning_view()
+    assert not view.unsearched_mask[2, 4] and view.entropy_bits[2, 4] == 0.0
+    assert view.unsearched_mask[6, 6]  # as often missed, but no wall next to it
+    assert not view.unsearched_mask[2, 3]  # the wall itself is known
+    # the count goes with the layer when the map grows
+    grown = session.searched.reframed(Frame(0.0, 0.0, 0.25, 8, 10))
+    walls = np.pad(session.known_map().occupied_mask, ((0, 0), (0, 2)))
+    assert grown.unobservable(walls, 3)[2, 4] and not grown.unobservable(walls, 3)[6, 6]

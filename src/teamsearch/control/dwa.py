@@ -934,9 +934,15 @@ class DWAController:
         others: NDArray[np.float64],
     ) -> bool:
         c = self.config
+        need = c.robot_radius_m + c.safety_margin_m
+        here = ray_clearance(state.x_m, state.y_m, heading, np.zeros(1), clearance, others,
+                             self._other_r)[0]
         clear = ray_clearance(state.x_m, state.y_m, heading, np.linspace(0.05, 0.5, 10),
                               clearance, others, self._other_r)
-        return bool(np.all(clear >= c.robot_radius_m + c.safety_margin_m))
+        # A robot already closer than ``need`` to something (two robots started side by
+        # side, or met in a doorway) escapes along a heading that never brings it closer and
+        # ends clear: otherwise no heading is ever clear and both robots wait for ever.
+        return bool(np.all(clear >= min(need, here) - 1e-9) and clear[-1] >= need)
 
     def _start_recovery(
         self, state: UnicycleState, target: NDArray[np.float64], clearance: ClearanceField,

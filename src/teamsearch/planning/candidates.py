@@ -65,6 +65,7 @@ from teamsearch.planning.types import (
     RobotPlan,
     RobotState,
 )
+from teamsearch.sensing.raycast import visible_cells
 
 __all__ = [
     "PathBatch",
@@ -76,8 +77,12 @@ __all__ = [
 ]
 
 
-_FALLBACK_GOALS = 8
-"""Viewpoints (nearest by path) scored when a robot falls back (``PlannerConfig.fallback``)."""
+_FALLBACK_CLOSER_CELLS = 4.0
+"""A robot that falls back (``PlannerConfig.fallback``) goes to the view minimising its path
+cost plus this many times the view's distance (cells) to the unsearched cell it looks at."""
+_FALLBACK_VIEWS_TRIED = 64
+"""How many of those views (best first) are ray-cast on the known walls to find one that sees
+an unsearched cell."""
 
 
 def order_robots(robots: Sequence[RobotState]) -> list[RobotState]:
@@ -724,9 +729,15 @@ class PlanContext:
         if not self.any_frontier:
             return ()
         grid = grids[-1] if grids else self.grid(inflation)
-        h = max(self.half_width(robot), 1)
-        sight = ndimage.maximum_filter(self.frontier, size=2 * h + 1, mode="constant", cval=0)
-        views = np.argwhere(sight & grid.enterable_fine).astype(np.int64)
+        # the views of the unsearched cells next to a frontier (not of the frontier cell: a
+        # view at the edge of the square leaves the unsearched cell just outside it)
+        todo = self.view.unsearched_mask & ndimage.binary_dilation(
+            self.frontier, structure=np.ones((3, 3), bool))
+        # within half the FOV of it: the robot stops up to its goal tolerance short of the
+        # view, and the cell must still be in its square then
+        h = max(self.half_width(robot) // 2, 1)
+        gap = ndimage.distance_transform_cdt(~todo, metric="chessboard")
+        views = np.argwhere((gap <= h) & grid.enterable_fine).astype(np.int64)
         sr, sc = self.starts[robot.spec.name]
         views = views[(views[:, 0] != sr) | (views[:, 1] != sc)]
         if not views.shape[0]:
@@ -735,9 +746,27 @@ class PlanContext:
         reach = np.flatnonzero(np.isfinite(dist))
         if not reach.size:
             return ()
-        near = reach[np.argsort(dist[reach], kind="stable")[:_FALLBACK_GOALS]]
-        goals = views[near]
-        return self.candidates(robot, ledger, goals, ["local"] * goals.shape[0],
+        # the view to go to: near the robot AND near the unsearched cell. A view at the edge
+        # of the square may not see it (occlusion, the range's corners), and the utility
+        # would keep the robot there for the optimistic gain of cells it can never see:
+        # one cell closer to the unsearched cell is worth FALLBACK_CLOSER_CELLS of travel.
+        key = dist[reach] + _FALLBACK_CLOSER_CELLS * gap[views[reach, 0], views[reach, 1]]
+        order = reach[np.argsort(key, kind="stable")]
+        # the first of them that sees an unsearched cell, rays stopping at known walls and at
+        # unknown cells (a view behind the end of a wall is near the cell and blind to it)
+        known = self.view.known
+        walls = known.occupied_mask | known.unknown_mask
+        spec = robot.spec
+        pick = order[:1]
+        for k in order[:_FALLBACK_VIEWS_TRIED]:
+            x, y = self.frame.cell_to_world(views[k][None, :])[0]
+            cells, _ = visible_cells(walls, self.frame, float(x), float(y),
+                                     spec.fov_half_width_m, spec.range_m)
+            if todo[cells[:, 0], cells[:, 1]].any():
+                pick = np.array([k])
+                break
+        goals = views[pick]
+        return self.candidates(robot, ledger, goals, ["local"],
                                batch=self.geometry(robot, goals, grid))
 
     def no_plan_reason(self, robot: RobotState) -> str:

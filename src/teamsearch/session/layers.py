@@ -7,15 +7,24 @@ anywhere, and only this layer tells the planner where the target may still hide.
 
 Per cell it keeps ``s(x) = 1 − Π_k (1 − Pd_k)`` over the looks ``k`` at that cell: the
 probability that a static target there would have been detected by now.
+
+It also counts, per cell, the sensing steps in which the cell lay inside some robot's field of
+view (the square, within range) and still was not observed: a cell inside a thick wall or
+behind a wall corner is never observed however often a robot stands next to it. Once such a
+cell touches a known obstacle and has been missed often enough, the session stops treating it
+as a place still to search (:meth:`SearchedLayer.unobservable`), so no planner is pinned to a
+frontier that no look can ever resolve.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import ndimage
 
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
@@ -41,6 +50,16 @@ def resample_to_frame(
     return out.reshape(new.shape)
 
 
+def _on_frame(values: ArrayLike | None, frame: Frame, dtype: type, what: str) -> NDArray[Any]:
+    """``values`` as a new ``dtype`` array of ``frame``'s shape (zeros when None)."""
+    if values is None:
+        return np.zeros(frame.shape, dtype=dtype)
+    a: NDArray[Any] = np.array(values, dtype=dtype)
+    if a.shape != frame.shape:
+        raise ValueError(f"{what} shape {a.shape} != frame {frame.shape}")
+    return a
+
+
 class SearchedLayer:
     """``s(x)``, the probability that a target at ``x`` would have been detected so far.
 
@@ -56,15 +75,12 @@ class SearchedLayer:
     [[0.99, 0.99, 0.0]]
     """
 
-    def __init__(self, frame: Frame, values: ArrayLike | None = None) -> None:
+    def __init__(self, frame: Frame, values: ArrayLike | None = None,
+                 missed_looks: ArrayLike | None = None) -> None:
         self._frame = frame
-        if values is None:
-            self._miss = np.ones(frame.shape, dtype=np.float64)
-        else:
-            v = np.asarray(values, dtype=np.float64)
-            if v.shape != frame.shape:
-                raise ValueError(f"searched layer shape {v.shape} != frame {frame.shape}")
-            self._miss = 1.0 - np.clip(v, 0.0, 1.0)
+        searched = _on_frame(values, frame, np.float64, "searched layer")
+        self._miss: NDArray[np.float64] = 1.0 - np.clip(searched, 0.0, 1.0)
+        self._missed = _on_frame(missed_looks, frame, np.int32, "missed-looks")
 
     @property
     def frame(self) -> Frame:
@@ -83,6 +99,34 @@ class SearchedLayer:
             if obs.cells.shape[0]:
                 self._miss[obs.cells[:, 0], obs.cells[:, 1]] *= (
                     1.0 - obs.spec.detection_probability)
+            self._count_missed(obs)
+
+    def _count_missed(self, obs: Observation) -> None:
+        """+1 on the cells of ``obs``'s field of view (square, within range) it did not see."""
+        f = self._frame
+        res = f.resolution_m
+        h = math.ceil(obs.spec.fov_half_width_m / res)
+        r0, c0 = f.point_to_cell(obs.x_m, obs.y_m)
+        rs, re = max(r0 - h, 0), min(r0 + h + 1, f.rows)
+        cs, ce = max(c0 - h, 0), min(c0 + h + 1, f.cols)
+        if rs >= re or cs >= ce:
+            return
+        rr, cc = np.ogrid[rs:re, cs:ce]
+        foot = ((rr - r0) ** 2 + (cc - c0) ** 2) * res * res <= obs.spec.range_m ** 2
+        cells = obs.cells
+        if cells.shape[0]:
+            inside = ((cells[:, 0] >= rs) & (cells[:, 0] < re)
+                      & (cells[:, 1] >= cs) & (cells[:, 1] < ce))
+            foot[cells[inside, 0] - rs, cells[inside, 1] - cs] = False
+        self._missed[rs:re, cs:ce] += foot
+
+    def unobservable(self, obstacles: NDArray[np.bool_], min_looks: int) -> NDArray[np.bool_]:
+        """Cells missed by at least ``min_looks`` looks that touch (8-neighbourhood) a cell of
+        ``obstacles``: the insides of walls and the cells behind their corners, which no
+        field of view resolves. A room behind a wall keeps its value (its cells next to the
+        wall aside) and is searched once a robot goes in."""
+        near_wall = ndimage.binary_dilation(obstacles, structure=np.ones((3, 3), bool))
+        return np.asarray((self._missed >= min_looks) & near_wall & ~obstacles)
 
     def decay(self, dt_s: float, half_life_s: float) -> None:
         """Searched cells become unsearched again with the given half-life (a moving target
@@ -96,4 +140,5 @@ class SearchedLayer:
 
     def reframed(self, frame: Frame) -> SearchedLayer:
         """The layer carried to a new frame (cells new to the map are unsearched)."""
-        return SearchedLayer(frame, resample_to_frame(self.probability, self._frame, frame, 0.0))
+        return SearchedLayer(frame, resample_to_frame(self.probability, self._frame, frame, 0.0),
+                             resample_to_frame(self._missed, self._frame, frame, 0))

@@ -81,6 +81,10 @@ class SessionConfig:
         searched_threshold: a cell counts as searched once ``s(x)`` reaches this, in (0, 1].
         exhausted_rounds: the search is exhausted after this many consecutive team plans in
             which no robot got a path (≥ 1).
+        unobservable_looks: a cell next to a known obstacle that this many looks had in their
+            field of view without observing it (the inside of a wall, a cell behind a wall
+            corner) no longer counts as still to search (≥ 1; see
+            :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`).
     """
 
     replan_period_s: float = 2.0
@@ -90,6 +94,7 @@ class SessionConfig:
     found_probability: float = 0.9
     searched_threshold: float = 0.5
     exhausted_rounds: int = 3
+    unobservable_looks: int = 10
 
     def __post_init__(self) -> None:
         checks = {
@@ -99,6 +104,7 @@ class SessionConfig:
             "found_probability": 0 < self.found_probability <= 1,
             "searched_threshold": 0 < self.searched_threshold <= 1,
             "exhausted_rounds": self.exhausted_rounds >= 1,
+            "unobservable_looks": self.unobservable_looks >= 1,
             "decay_half_life_s": self.decay_half_life_s is None or self.decay_half_life_s > 0,
         }
         for key, ok in checks.items():
@@ -365,11 +371,20 @@ class SearchSession:
 
     # ------------------------------------------------------------------ planning
     def unsearched_mask(self, known: OccupancyMap | None = None) -> NDArray[np.bool_]:
-        """Where the team still has to look: unknown map cells and known free cells whose
-        searched probability is below ``searched_threshold``."""
+        """Where the team still has to look: the cells not known to be obstacles whose
+        searched probability is below ``searched_threshold`` (unknown cells included: nobody
+        looked there), less the cells no look can resolve (``unobservable_looks``)."""
         known = self.known_map() if known is None else known
+        return self._unsearched(known, self._unobservable(known))
+
+    def _unobservable(self, known: OccupancyMap) -> NDArray[np.bool_]:
+        return self.searched.unobservable(known.occupied_mask, self.config.unobservable_looks)
+
+    def _unsearched(self, known: OccupancyMap, hidden: NDArray[np.bool_]) -> NDArray[np.bool_]:
         todo = self.searched.unsearched_mask(self.config.searched_threshold)
-        return np.asarray(known.unknown_mask | (todo & ~known.occupied_mask))
+        # a looked-at cell is searched even when the map still calls it unknown (a cell
+        # beside a wall that rays both hit and pass keeps a log-odds near 0)
+        return np.asarray(todo & ~known.occupied_mask & ~hidden)
 
     def planning_view(self) -> PlanningView:
         """The planner's frozen input: map layer, value ``max(H, 1 − s)``, belief, unsearched."""
@@ -379,10 +394,13 @@ class SearchSession:
         else:
             entropy = known.unknown_mask.astype(np.float64)
         value = np.maximum(entropy, 1.0 - self.searched.probability)
-        value[known.occupied_mask] = 0.0
+        unsearched = self._unsearched(known, self._unobservable(known))
+        # what the team has looked at is worth nothing more, whatever its occupancy entropy
+        # (a cell beside a wall that rays both hit and pass keeps H ≈ 1 bit for ever)
+        value[~unsearched] = 0.0
         return PlanningView(self._frame, known, value,
                             np.asarray(self.belief.probabilities, dtype=np.float64),
-                            unsearched=self.unsearched_mask(known))
+                            unsearched=unsearched)
 
     def request_replan(self, reason: str) -> None:
         """Report an event (``"<robot>:arrived"``, ``"<robot>:stuck"``, ``"team-changed"``…);
