@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import ndimage
 
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
@@ -125,8 +124,19 @@ class SearchedLayer:
         ``obstacles``: the insides of walls and the cells behind their corners, which no
         field of view resolves. A room behind a wall keeps its value (its cells next to the
         wall aside) and is searched once a robot goes in."""
-        near_wall = ndimage.binary_dilation(obstacles, structure=np.ones((3, 3), bool))
-        return np.asarray((self._missed >= min_looks) & near_wall & ~obstacles)
+        out = np.zeros(self._frame.shape, dtype=bool)
+        cells = np.argwhere((self._missed >= min_looks) & ~obstacles)  # few: no full dilation
+        if not cells.shape[0]:
+            return out
+        rows, cols = obstacles.shape
+        touch = np.zeros(cells.shape[0], dtype=bool)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                r, c = cells[:, 0] + dr, cells[:, 1] + dc
+                ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+                touch[ok] |= obstacles[r[ok], c[ok]]
+        out[cells[touch, 0], cells[touch, 1]] = True
+        return out
 
     def decay(self, dt_s: float, half_life_s: float) -> None:
         """Searched cells become unsearched again with the given half-life (a moving target
