@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from teamsearch.geometry import Frame
+from teamsearch.sensing import visible_cells
 from teamsearch.planning import (
     HierarchicalPlanner,
     PlannerConfig,
@@ -64,3 +65,25 @@ def test_no_plan_when_nothing_is_left() -> None:
     view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 20, 20), occ)
     plan = HierarchicalPlanner().plan(view, [RobotState(ROBOT, 0.5, 0.5)], RNG).plans[0]
     assert plan.status == "no-plan" and "unsearched" in plan.reason
+
+
+def test_a_fallback_view_must_see_the_cell_not_only_be_near_it() -> None:
+    """The only unsearched cell lies just past a wall, whose end is far away: the views
+    nearest by path are behind the wall and blind to it (a robot stood at one for 340 s in a
+    HouseExpo house). The fallback goes round to a view with a line of sight."""
+    occ = np.zeros((30, 30), np.int8)
+    occ[:22, 15] = 100  # a wall from the bottom edge up to row 21
+    occ[10, 17] = -1  # the unsearched cell, just east of it
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 30), occ)
+    robot = RobotState(ROBOT, 0.55, 1.05)  # west of the wall
+    cfg = dict(min_frontier_cells=20)  # its frontier (8 cells) is too small a cluster
+    assert HierarchicalPlanner(PlannerConfig.paper(**cfg)).plan(
+        view, [robot], RNG).plans[0].status == "no-plan"
+    plan = HierarchicalPlanner(PlannerConfig(fallback=True, **cfg)).plan(
+        view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    gx, gy = plan.goal_xy or (0.0, 0.0)
+    assert gx > 1.6, plan.goal_xy  # east of the wall, where the cell can be seen
+    cells, _ = visible_cells(occ == 100, view.frame, gx, gy, ROBOT.fov_half_width_m,
+                             ROBOT.range_m)
+    assert (cells == [10, 17]).all(axis=1).any()
