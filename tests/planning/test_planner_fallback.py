@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 
 from teamsearch.geometry import Frame
-from teamsearch.sensing import visible_cells
 from teamsearch.planning import (
     HierarchicalPlanner,
     PlannerConfig,
@@ -14,6 +13,7 @@ from teamsearch.planning import (
     RobotSpec,
     RobotState,
 )
+from teamsearch.sensing import visible_cells
 
 RNG = np.random.default_rng(0)
 ROBOT = RobotSpec("a", 1.0, 1.0, 2.0, 0.2, rank=1)
