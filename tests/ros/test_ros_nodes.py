@@ -150,10 +150,10 @@ def _agent(name: str, rank: int, params: Path, kill: Any = None) -> dict[str, An
     return proc
 
 
-# The team in one corner, the target anywhere: seeds whose in-process search takes 20-24 s.
+# The team in one corner, the target anywhere: seeds whose in-process search takes 21-26 s.
 FAR_SCENARIO = CORNER_SCENARIO.replace("target: {motion: static, start_xy_m: [12.3, 12.3]}",
                                        "target: {motion: static}")
-FAR_SEEDS = (0, 7, 11, 14)
+FAR_SEEDS = (6, 7, 11, 14)
 
 
 def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: Path) -> None:
