@@ -50,7 +50,10 @@ def _variant(text: str) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for part in text.split(","):
         key, _, value = part.partition("=")
-        out[key] = json.loads(value) if value not in ("true", "false") else value == "true"
+        try:
+            out[key] = json.loads(value)  # numbers, true/false, null
+        except ValueError:
+            out[key] = value  # a bare word: objective=target
     return out
 
 
