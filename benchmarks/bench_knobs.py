@@ -7,7 +7,8 @@ on those seeds (geometric mean over the worlds; < 1 = faster). An episode that e
 find counts its end time. Use it on a TUNE-half run only.
 
 Run: ``.venv/bin/python benchmarks/bench_knobs.py runs/tune6 horizon_s=20 travel_cost_weight=2``
-(each ``key=value`` is one variant; ``a=1,b=2`` sets two fields together).
+(each ``key=value`` is one variant; ``a=1,b=2`` sets two fields together; ``spec.key=value``
+sets a ``ScenarioSpec`` field instead, e.g. ``spec.replan_period_s=1``).
 """
 
 from __future__ import annotations
@@ -40,7 +41,10 @@ def _episode(task: tuple[str, int, dict[str, Any]]) -> tuple[str, float]:
 
     ref, seed, overrides = task
     spec = resolve_scenario(ref)
-    spec = dataclasses.replace(spec, planner=dataclasses.replace(spec.planner, **overrides))
+    scenario = {k[len("spec."):]: v for k, v in overrides.items() if k.startswith("spec.")}
+    planner = {k: v for k, v in overrides.items() if not k.startswith("spec.")}
+    spec = dataclasses.replace(spec, planner=dataclasses.replace(spec.planner, **planner),
+                               **scenario)
     summary = Simulator(spec, "hierarchical", seed).run().to_summary()
     return ref, float(summary["time_to_find_s"] if summary.get("found")
                       else summary["sim_time_s"])
