@@ -16,6 +16,7 @@ from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import RobotPlan, RobotSpec, TeamPlan
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session import SearchSession, SessionConfig, dense_path_crosses
+from teamsearch.session.layers import FAR_LOOKS_FACTOR
 
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
 SPEC = RobotSpec("r1", 1.0, 1.0, 1.5, 0.1, 1)
@@ -254,3 +255,10 @@ def test_cells_no_look_resolves_next_to_a_wall_stop_counting_as_unsearched() -> 
     grown = session.searched.reframed(Frame(0.0, 0.0, 0.25, 8, 10))
     walls = np.pad(session.known_map().occupied_mask, ((0, 0), (0, 2)))
     assert grown.unobservable(walls, 3)[2, 4] and not grown.unobservable(walls, 3)[6, 6]
+    # a cell missed FAR_LOOKS_FACTOR times as often is given up with no wall beside it (hidden
+    # by walls the map does not know yet, from where a robot keeps standing)
+    for _ in range(3 * (FAR_LOOKS_FACTOR - 1) - 1):
+        session.integrate([look], 0.0)
+    assert session.planning_view().unsearched_mask[6, 6]
+    session.integrate([look], 0.0)
+    assert not session.planning_view().unsearched_mask[6, 6]

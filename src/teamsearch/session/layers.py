@@ -28,7 +28,11 @@ from numpy.typing import ArrayLike, NDArray
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
 
-__all__ = ["SearchedLayer", "resample_to_frame"]
+__all__ = ["FAR_LOOKS_FACTOR", "SearchedLayer", "resample_to_frame"]
+
+FAR_LOOKS_FACTOR = 5
+"""A cell missed by this many times ``unobservable_looks`` looks is unobservable even with no
+known obstacle beside it."""
 
 
 def resample_to_frame(
@@ -121,12 +125,16 @@ class SearchedLayer:
 
     def unobservable(self, obstacles: NDArray[np.bool_], min_looks: int) -> NDArray[np.bool_]:
         """Cells missed by at least ``min_looks`` looks that touch (8-neighbourhood) a cell of
-        ``obstacles``: the insides of walls and the cells behind their corners, which no
-        field of view resolves. A room behind a wall keeps its value (its cells next to the
-        wall aside) and is searched once a robot goes in."""
+        ``obstacles`` (the insides of walls and the cells behind their corners, which no
+        field of view resolves), and any cell missed by ``FAR_LOOKS_FACTOR · min_looks``
+        looks (hidden behind walls the map does not know yet, e.g. from where robots keep
+        standing). A room behind a wall keeps its value (its cells next to the wall aside)
+        and is searched once a robot goes in."""
         out = np.zeros(self._frame.shape, dtype=bool)
-        cells = np.argwhere((self._missed >= min_looks) & ~obstacles)  # few: no full dilation
+        out[self._missed >= FAR_LOOKS_FACTOR * min_looks] = True
+        cells = np.argwhere((self._missed >= min_looks) & ~obstacles & ~out)  # few
         if not cells.shape[0]:
+            out &= ~obstacles
             return out
         rows, cols = obstacles.shape
         touch = np.zeros(cells.shape[0], dtype=bool)
@@ -136,6 +144,7 @@ class SearchedLayer:
                 ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
                 touch[ok] |= obstacles[r[ok], c[ok]]
         out[cells[touch, 0], cells[touch, 1]] = True
+        out &= ~obstacles
         return out
 
     def decay(self, dt_s: float, half_life_s: float) -> None:

@@ -83,7 +83,8 @@ class SessionConfig:
             which no robot got a path (≥ 1).
         unobservable_looks: a cell next to a known obstacle that this many looks had in their
             field of view without observing it (the inside of a wall, a cell behind a wall
-            corner) no longer counts as still to search (≥ 1; see
+            corner), or any cell missed five times as often, no longer counts as still to
+            search (≥ 1; see
             :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`).
     """
 
