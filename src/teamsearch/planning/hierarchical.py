@@ -21,7 +21,9 @@ cost c(s) = w_c · (|s|/v_n) · R_n is priced at the robot's own maximal informa
 (so one dimensionless w_c works at every resolution and speed), and goal commitment: a robot
 that reports the goal it follows (``RobotState.goal_xy``) keeps it unless another candidate's
 U is higher by more than ``goal_hysteresis · R_n · h`` (``goal_hysteresis=0`` is the paper's
-memoryless argmax).
+memoryless argmax). The default configuration also never gives up early (``fallback``: a
+robot with no candidate retries with less clearance, then goes to a view of what is left); the
+``paper`` preset does not.
 """
 
 from __future__ import annotations

@@ -331,10 +331,12 @@ class PlannerConfig:
         distinct_goals: a follower never takes a goal inside the claimed fields of view of
             the robots above it (nor within the FOV half-width of their goals) while another
             reachable candidate exists (issue 9).
-        fallback: never give up early: a robot without a reachable candidate retries on the
-            full-resolution grid with the clearance reduced to its radius, then heads for the
-            nearest reachable cell from which it sees a searched free cell next to an
-            unsearched one (any frontier cluster size); ``no-plan`` only when none is left.
+        fallback: never give up early (on by default; off in the paper preset): a robot
+            without a reachable candidate retries on the full-resolution grid with the
+            clearance reduced to its radius, then heads for a reachable view of an unsearched
+            cell next to a searched free one (any frontier cluster size), near the robot and
+            the cell, that sees the cell past the known walls; ``no-plan`` only when none is
+            left.
         allocation_share: speed-aware team allocation: the share (0–1) of its value a cell
             keeps for a robot that another robot reaches sooner in travel time (each at its
             own speed), more than ``allocation_slack_s`` sooner. Times are measured per
@@ -371,7 +373,7 @@ class PlannerConfig:
     occlusion: bool = False
     utility: Utility = "difference"
     distinct_goals: bool = False
-    fallback: bool = False
+    fallback: bool = True
     allocation_share: float = 1.0
     allocation_slack_s: float = 2.0
 
