@@ -26,9 +26,15 @@ REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / ".." / "shared" / "data" / "rosmaps"
 HARNESS = REPO / "tests" / "ros" / "ros_harness.py"
 CLIENT = REPO / "tests" / "ros" / "prebuilt_client.py"
-MAX_PLANS_PER_ROBOT_PER_MIN = 60.0
-"""The documented bound (README, ROS section): with ``min_replan_interval_s = 0.5`` no robot
-can be replanned more than 120 times a minute; events that come faster wait."""
+MAX_PLANS_PER_ROBOT_PER_MIN = 120.0
+"""The requirement (README, ROS section): with ``min_replan_interval_s = 0.5`` no robot is
+replanned more than 120 times a minute, whatever the events; events that come faster wait."""
+MAX_UNPROVOKED_PLANS_PER_MIN = 40.0
+"""Plans not caused by a robot reaching its goal, the start or a team change: the period
+(2 s, 30 a minute) plus the odd stuck robot. The storm this issue fixed was "blocked" plans on
+every tick (324–1,680 a minute); a robot that reaches a goal every second (a 1 m field of view
+on turtlebot3_world) is searching, not storming."""
+PROGRESS_EVENTS = ("arrived", "start", "team-changed")
 
 PARAMS = """\
 /**:
@@ -115,8 +121,13 @@ def test_search_on_a_prebuilt_map(map_yaml: str, tmp_path: Path) -> None:
         n = sum(1 for p in plans if p["robot"] == r)
         assert n / span_min <= MAX_PLANS_PER_ROBOT_PER_MIN, (r, n, span_min)
     progress = [e for e in events if e.get("event") == "progress"]
-    assert progress and all(v <= MAX_PLANS_PER_ROBOT_PER_MIN
+    assert progress and all(v <= MAX_PLANS_PER_ROBOT_PER_MIN + 1e-6
                             for e in progress for v in e["plans_per_min"].values())
+    server_plans = [e for e in events if e.get("event") == "plan"]
+    unprovoked = [e for e in server_plans
+                  if not any(r.split(":")[-1] in PROGRESS_EVENTS for r in e["reasons"])]
+    span = (server_plans[-1]["t_s"] - server_plans[0]["t_s"]) / 60.0
+    assert len(unprovoked) / max(span, 0.5) <= MAX_UNPROVOKED_PLANS_PER_MIN, unprovoked[:5]
     # 4. a detection with a position: the estimate goes to it and concentrates
     det = np.array(report["detection_xy"])
     after = [e for e in report["estimates"] if e["phase"] == "detection"]
