@@ -325,6 +325,7 @@ class PlanContext:
         self._components: tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]] | None
         self._components = None
         self._labels3: NDArray[np.int32] | None = None
+        self._fallback: tuple[NDArray[np.bool_], NDArray[np.int32]] | None = None
         self.decomposition: Decomposition = vertical_cell_decomposition(
             view.unsearched_mask,
             passable=view.known.passable(unknown_is_free=math.isfinite(config.unknown_cost)),
@@ -703,15 +704,16 @@ class PlanContext:
 
     # ------------------------------------------------------------------ never give up
     def fallback_candidates(
-        self, robot: RobotState, ledger: ClaimLedger
+        self, robot: RobotState, ledger: ClaimLedger, goals: NDArray[np.int64],
+        kinds: Sequence[CandidateKind],
     ) -> tuple[Candidate, ...]:
-        """Candidates of a robot whose regular goals are all unreachable (see
-        ``PlannerConfig.fallback``): the regular goals on the full-resolution grid (a
-        coarsened grid closes narrow doorways) with the clearance reduced to the robot's
-        radius, else the nearest reachable viewpoints of
-        every frontier cell (any cluster size): cells within the robot's FOV half-width of
-        a searched free cell next to an unsearched one. Empty: no unsearched cell is left
-        that the robot can reach or see."""
+        """Candidates of a robot whose regular goals (``goals``, ``kinds``: its
+        :meth:`goal_set`) are all unreachable (see ``PlannerConfig.fallback``): those goals on
+        the full-resolution grid (a coarsened grid closes narrow doorways) with the clearance
+        reduced to the robot's radius, else one view of an unsearched cell next to a frontier
+        (any cluster size): within half the robot's FOV half-width of the cell, the first by
+        path cost plus nearness to the cell that sees it past the known walls. Empty: no
+        unsearched cell is left that the robot can reach or see."""
         inflation = self.inflation_m(robot)
         # an inflation of the radius keeps every cell centre at least the radius from the
         # nearest obstacle's edge: where the robot fits (the simulator's placement rule)
@@ -719,7 +721,6 @@ class PlanContext:
                  for infl in dict.fromkeys((inflation, min(inflation, robot.spec.radius_m)))
                  for f in dict.fromkeys((self.factor, 1))
                  if (infl, f) != (inflation, self.factor)]
-        goals, kinds = self.goal_set(robot)
         if goals.shape[0]:
             for grid in grids:
                 cands = self.candidates(robot, ledger, goals, kinds,
@@ -729,14 +730,10 @@ class PlanContext:
         if not self.any_frontier:
             return ()
         grid = grids[-1] if grids else self.grid(inflation)
-        # the views of the unsearched cells next to a frontier (not of the frontier cell: a
-        # view at the edge of the square leaves the unsearched cell just outside it)
-        todo = self.view.unsearched_mask & ndimage.binary_dilation(
-            self.frontier, structure=np.ones((3, 3), bool))
+        todo, gap = self._fallback_targets()
         # within half the FOV of it: the robot stops up to its goal tolerance short of the
         # view, and the cell must still be in its square then
         h = max(self.half_width(robot) // 2, 1)
-        gap = ndimage.distance_transform_cdt(~todo, metric="chessboard")
         views = np.argwhere((gap <= h) & grid.enterable_fine).astype(np.int64)
         sr, sc = self.starts[robot.spec.name]
         views = views[(views[:, 0] != sr) | (views[:, 1] != sc)]
@@ -768,6 +765,16 @@ class PlanContext:
         goals = views[pick]
         return self.candidates(robot, ledger, goals, ["local"],
                                batch=self.geometry(robot, goals, grid))
+
+    def _fallback_targets(self) -> tuple[NDArray[np.bool_], NDArray[np.int32]]:
+        """The unsearched cells next to a frontier (not the frontier cells: a view at the edge
+        of the square leaves the unsearched cell just outside it) and each cell's chessboard
+        distance to the nearest of them: the same for every robot, computed once per plan."""
+        if self._fallback is None:
+            todo = self.view.unsearched_mask & ndimage.binary_dilation(
+                self.frontier, structure=np.ones((3, 3), bool))
+            self._fallback = (todo, ndimage.distance_transform_cdt(~todo, metric="chessboard"))
+        return self._fallback
 
     def no_plan_reason(self, robot: RobotState) -> str:
         """Why a robot has no candidate."""

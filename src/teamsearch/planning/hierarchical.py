@@ -94,7 +94,7 @@ class HierarchicalPlanner:
             goals, kinds = goal_sets[name]
             cands = ctx.candidates(robot, led, goals, kinds, batch=batches.get(name))
             if not cands and cfg.fallback:
-                cands = ctx.fallback_candidates(robot, led)
+                cands = ctx.fallback_candidates(robot, led, goals, kinds)
             allowed = None
             if cfg.distinct_goals and self.coordinate and cands:
                 taken = ledger.claimed | goal_zone
