@@ -63,7 +63,7 @@ def coverage_lower_bound_s(
     rate = sum(2.0 * w * v for w, v in zip(fov_half_widths_m, speeds_mps, strict=True))
     if rate <= 0:
         raise ValueError("the team sweeps no area (Σ 2·w·v = 0)")
-    return 0.95 * area_m2 / rate
+    return COVERAGE_GOAL * area_m2 / rate
 
 
 def find_time_lower_bound_s(
@@ -76,7 +76,7 @@ def find_time_lower_bound_s(
     >>> find_time_lower_bound_s(100.0, [2.0, 1.0], [1.0, 0.5])
     10.0
     """
-    return 0.5 * coverage_lower_bound_s(area_m2, fov_half_widths_m, speeds_mps) / 0.95
+    return 0.5 * coverage_lower_bound_s(area_m2, fov_half_widths_m, speeds_mps) / COVERAGE_GOAL
 
 
 def _arc_length_at(polyline: NDArray[np.float64], point: NDArray[np.float64]) -> float:
