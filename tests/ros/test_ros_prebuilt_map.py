@@ -30,11 +30,11 @@ MAX_PLANS_PER_ROBOT_PER_MIN = 120.0
 """The requirement (README, ROS section): with ``min_replan_interval_s = 0.5`` no robot is
 replanned more than 120 times a minute, whatever the events; events that come faster wait."""
 MAX_UNPROVOKED_PLANS_PER_MIN = 40.0
-"""Plans not caused by a robot reaching its goal, the start or a team change: the period
-(2 s, 30 a minute) plus the odd stuck robot. The storm this issue fixed was "blocked" plans on
-every tick (324–1,680 a minute); a robot that reaches a goal every second (a 1 m field of view
-on turtlebot3_world) is searching, not storming."""
-PROGRESS_EVENTS = ("arrived", "start", "team-changed")
+"""Plans not caused by a robot reaching its goal, the start, a robot joining or a team change:
+the period (2 s, 30 a minute) plus the odd stuck robot. The storm this issue fixed was
+"blocked" plans on every tick (324–1,680 a minute); a robot that reaches a goal every second
+(a 1 m field of view on turtlebot3_world) is searching, not storming."""
+PROGRESS_EVENTS = ("arrived", "start", "joined", "team-changed")
 
 PARAMS = """\
 /**:

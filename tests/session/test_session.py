@@ -70,6 +70,29 @@ def test_events_inside_the_minimum_interval_wait_and_are_served_later() -> None:
     assert plans <= 5 * 2 + 1  # 5 s of events, two plans per second at most
 
 
+def test_a_robot_that_joins_after_the_first_plan_is_planned_at_once_and_once() -> None:
+    """Inside the minimum interval, a robot no plan has included yet is planned at once (a
+    clock held until every robot has a path must not wait on the interval); once planned,
+    it waits like any other event."""
+    frame, known = _corridor()
+    second = dataclasses.replace(SPEC, name="r2", rank=2)
+    session = SearchSession(frame, [SPEC, second], make_planner("hierarchical"),
+                            np.random.default_rng(0), motion=StaticMotion(0.0),
+                            config=SessionConfig(min_replan_interval_s=0.5,
+                                                 replan_period_s=100.0), known_map=known)
+    session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+    session.plan(0.0, {"r1": (0.5, 0.5, 0.0)}, ("start",))
+    both = {"r1": (0.5, 0.5), "r2": (1.0, 0.5)}
+    session.request_replan("team-changed")
+    assert session.replan_reasons(0.0, both) == ("r2:joined", "team-changed")
+    session.plan(0.0, {"r1": (0.5, 0.5, 0.0), "r2": (1.0, 0.5, 0.0)}, ("r2:joined",))
+    assert session.plans_of("r2") == 1
+    session.request_replan("r1:arrived")
+    for t in (0.1, 0.2, 0.4):
+        assert session.replan_reasons(t, both) == ()
+    assert session.replan_reasons(0.5, both) == ("r1:arrived",)
+
+
 def test_known_walls_never_block_a_path_but_new_obstacles_do() -> None:
     frame, known = _corridor()
     session = _session(frame, known)

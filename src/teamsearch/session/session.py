@@ -18,7 +18,8 @@ inputs come from:
   ``"<robot>:stuck"``, ``"team-changed"``, …); the session adds ``"start"``, ``"period"`` and
   ``"<robot>:blocked"`` (the rest of a path passes near an obstacle that was NOT known when the
   path was planned) and replans the team at most once per ``min_replan_interval_s``; the first
-  plan waits for the first sensing step;
+  plan waits for the first sensing step; a robot that joins after it (``"<robot>:joined"``)
+  is planned at once, once;
 - **plan application**: each robot's path and goal (goal commitment), with a guard that no
   path crosses a known wall of the map it was planned on (checked on the dense path);
 - **tracking**: in continuous search, once the target is localised (the ``found`` event), the
@@ -442,19 +443,28 @@ class SearchSession:
                        ) -> tuple[str, ...]:
         """Why the team should be replanned now (empty: not now).
 
-        ``start`` (never planned; waits for the first sensing step), ``period``, the events
+        ``start`` (never planned; waits for the first sensing step), ``<robot>:joined`` (a
+        robot in ``robots_xy`` that no plan has included yet), ``period``, the events
         reported with :meth:`request_replan`, and ``<robot>:blocked`` for the robots in
         ``robots_xy`` whose path is blocked (:meth:`blocked`). Reasons that arrive within
-        ``min_replan_interval_s`` of the last plan wait (they are reported again later).
+        ``min_replan_interval_s`` of the last plan wait (they are reported again later),
+        except ``joined``, which is served at once.
         """
         if not self._sensed or not robots_xy:
             return ()
         reasons = list(self._pending)
         if self.last_plan_s is None:
             return ("start", *reasons)
+        # A robot no team plan has included yet (it joined after the first) gets one at
+        # once: at most once per robot, so it cannot storm, and a clock held until every
+        # robot has a path (``ros sim --wait-for-plans``) is never waited on. (Decentralised
+        # agents apply no team plans: they rate-limit their own plans.)
+        joined = [] if self.last_plan is None else [
+            f"{n}:joined" for n in robots_xy if n in self._tracks and self._tracks[n].plans == 0]
         since = now_s - self.last_plan_s
         if since < self.config.min_replan_interval_s - 1e-9:
-            return ()
+            return (*joined, *reasons) if joined else ()
+        reasons[:0] = joined
         if since >= self.config.replan_period_s - 1e-9:
             reasons.append("period")
         reasons.extend(f"{name}:blocked" for name, xy in robots_xy.items()
