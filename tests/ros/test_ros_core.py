@@ -15,6 +15,7 @@ from teamsearch.planning.types import PlannerConfig, PlanningView, RobotState
 from teamsearch.ros.core import (
     ClaimedPath,
     SearchCore,
+    own_reasons,
     plan_with_claims,
     robot_spec,
 )
@@ -178,6 +179,27 @@ def test_path_blocked_event() -> None:
     blocked[0, 5] = 100
     core.on_map(OccupancyMap(frame, blocked))
     assert core.replan_reasons(0.6) == ("robot1:blocked",)
+
+
+def test_an_agent_acts_on_its_own_events_and_the_team_wide_ones_only() -> None:
+    """Decentralised: each agent's core records its own path (``set_goal``) and spends its
+    cycles with ``mark_planned``; it replans on its own robot's events, not on its peers'."""
+    frame = Frame(0.0, 0.0, 1.0, 1, 6)
+    core = _core()
+    core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+    core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+    core.on_pose("robot2", Pose2D(1.5, 0.5, 0.0, 0.0), now_s=0.0)
+    core.sense(0.0)
+    core.mark_planned(0.0)
+    core.set_goal("robot1", np.array([[0.5, 0.5], [5.5, 0.5]]))
+    core.set_goal("robot2", np.array([[1.5, 0.5], [3.5, 0.5]]))
+    core.on_pose("robot1", Pose2D(5.5, 0.5, 0.0, 0.0), now_s=0.6)
+    reasons = core.replan_reasons(0.6)
+    assert reasons == ("robot1:arrived",)  # no team plan applied: nobody counts as "joined"
+    assert own_reasons(reasons, "robot1") == ["robot1:arrived"]
+    assert own_reasons(reasons, "robot2") == []
+    assert own_reasons(("period", "robot2:stuck", "team-changed"), "robot2") == [
+        "period", "robot2:stuck", "team-changed"]
 
 
 def test_growing_map_keeps_what_was_seen() -> None:

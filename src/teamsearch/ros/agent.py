@@ -42,6 +42,7 @@ from teamsearch.planning.registry import make_planner
 from teamsearch.ros.core import (
     ClaimedPath,
     SearchCore,
+    own_reasons,
     plan_with_claims,
     planner_config,
     warm_up,
@@ -267,9 +268,7 @@ class SearchAgent:
             self._pending.append("position-changed")
         if self.core.status(self.name).pose is None or not self.core.has_map:
             return
-        reasons = [
-            r for r in self.core.replan_reasons(t) if ":" not in r or r.endswith(f":{self.name}")
-        ]
+        reasons = own_reasons(self.core.replan_reasons(t), self.name)
         if self.position > 1:
             # Followers follow the leaders' cycles; the period is only a fallback.
             reasons = [r for r in reasons if r != "period"]

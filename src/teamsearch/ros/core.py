@@ -490,6 +490,12 @@ def warm_up(planner: Planner, robots: Sequence[RobotParams]) -> None:
     )
 
 
+def own_reasons(reasons: Sequence[str], robot: str) -> list[str]:
+    """The replanning reasons a decentralised agent for ``robot`` acts on: the team-wide ones
+    (``start``, ``period``, ``team-changed``, …) and its own ``<robot>:<event>``."""
+    return [r for r in reasons if ":" not in r or r.split(":", 1)[0] == robot]
+
+
 def plans_summary(plans: Sequence[RobotPlan]) -> dict[str, dict[str, object]]:
     """A JSON-ready summary of plans (for logs and the benchmark)."""
     return {
