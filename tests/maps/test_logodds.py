@@ -66,6 +66,22 @@ def test_log_odds_stay_clamped_and_entropy_in_bounds(a: list) -> None:
     assert np.all(parts == 1)
 
 
+@settings(max_examples=40, deadline=None)
+@given(cells_st, st.lists(st.booleans(), min_size=FRAME.size, max_size=FRAME.size))
+def test_entropy_of_some_cells_is_the_entropy_of_their_probability(a: list, pick: list) -> None:
+    """Against the formula on the probabilities: the whole grid, and a mask of it (the cells
+    outside the mask are 0 bits)."""
+    g = OccupancyGridMap(FRAME)
+    g.update(*_split(a))
+    oracle = binary_entropy_bits(1.0 / (1.0 + np.exp(-g.log_odds)))
+    np.testing.assert_allclose(g.entropy_bits(), oracle, rtol=0, atol=1e-15)
+    where = np.array(pick, dtype=bool).reshape(FRAME.shape)
+    np.testing.assert_allclose(g.entropy_bits(where=where), np.where(where, oracle, 0.0),
+                               rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match="shape"):
+        g.entropy_bits(where=where[:, :-1])
+
+
 def test_repeated_cell_counts_each_time_then_clamps_once() -> None:
     model = InverseSensorModel()
     g = OccupancyGridMap(FRAME, model)

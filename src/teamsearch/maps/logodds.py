@@ -323,14 +323,30 @@ class OccupancyGridMap:
         result: NDArray[np.float64] = 1.0 / (1.0 + np.exp(-self._logodds))
         return result
 
-    def entropy_bits(self, *, known_as_zero: bool = False) -> NDArray[np.float64]:
+    def entropy_bits(
+        self, *, known_as_zero: bool = False, where: NDArray[np.bool_] | None = None
+    ) -> NDArray[np.float64]:
         """Binary entropy ``H(p)`` of each cell, bits (1 for unknown, → 0 as p → 0 or 1).
 
         Args:
             known_as_zero: give known cells 0 bits, the paper's ternary entropy map in which a
                 known cell is 0.0 or 1.0 exactly.
+            where: compute only these cells (a mask of the grid's shape); the others are 0.
+
+        Cells at the prior (``l = 0``) are 1 bit without a transcendental, so a mostly
+        unexplored map (or a mask of the cells still to search) costs little.
         """
-        h = binary_entropy_bits(self.probability())
+        if where is None:
+            h = np.ones(self._logodds.shape, dtype=np.float64)
+            cells = np.flatnonzero(self._logodds)
+        else:
+            if where.shape != self._logodds.shape:
+                raise ValueError(f"where has shape {where.shape}, the grid {self._logodds.shape}")
+            h = np.zeros(self._logodds.shape, dtype=np.float64)
+            h[where] = 1.0
+            cells = np.flatnonzero(where & (self._logodds != 0.0))
+        lo = self._logodds.ravel()[cells]
+        h.ravel()[cells] = binary_entropy_bits(1.0 / (1.0 + np.exp(-lo)))
         if known_as_zero:
             h[self.known_mask()] = 0.0
         return h

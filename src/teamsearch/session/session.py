@@ -391,14 +391,15 @@ class SearchSession:
     def planning_view(self) -> PlanningView:
         """The planner's frozen input: map layer, value ``max(H, 1 − s)``, belief, unsearched."""
         known = self.known_map()
-        if self._prebuilt is None:
-            entropy = self.grid_map.entropy_bits()
-        else:
-            entropy = known.unknown_mask.astype(np.float64)
-        value = np.maximum(entropy, 1.0 - self.searched.probability)
         unsearched = self._unsearched(known, self._unobservable(known))
         # what the team has looked at is worth nothing more, whatever its occupancy entropy
-        # (a cell beside a wall that rays both hit and pass keeps H ≈ 1 bit for ever)
+        # (a cell beside a wall that rays both hit and pass keeps H ≈ 1 bit for ever): the
+        # entropy is computed on the unsearched cells only
+        if self._prebuilt is None:
+            entropy = self.grid_map.entropy_bits(where=unsearched)
+        else:
+            entropy = (known.unknown_mask & unsearched).astype(np.float64)
+        value = np.maximum(entropy, 1.0 - self.searched.probability)
         value[~unsearched] = 0.0
         return PlanningView(self._frame, known, value,
                             np.asarray(self.belief.probabilities, dtype=np.float64),
