@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,6 +16,11 @@ FREE: int = 0
 """Occupancy value of a free cell."""
 OCCUPIED: int = 100
 """Occupancy value of an occupied cell."""
+
+
+def _read_only(mask: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    mask.setflags(write=False)
+    return mask
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,20 +70,21 @@ class OccupancyMap:
         """``(rows, cols)``."""
         return self.frame.shape
 
-    @property
+    @cached_property
     def free_mask(self) -> NDArray[np.bool_]:
-        """Cells known to be free (value 0)."""
-        return np.equal(self.occupancy, FREE)
+        """Cells known to be free (value 0). Computed once, read-only."""
+        return _read_only(np.equal(self.occupancy, FREE))
 
-    @property
+    @cached_property
     def occupied_mask(self) -> NDArray[np.bool_]:
-        """Cells known to be occupied (value 100; scale maps: value ≥ 50)."""
-        return np.greater_equal(self.occupancy, 50)
+        """Cells known to be occupied (value 100; scale maps: value ≥ 50). Computed once,
+        read-only."""
+        return _read_only(np.greater_equal(self.occupancy, 50))
 
-    @property
+    @cached_property
     def unknown_mask(self) -> NDArray[np.bool_]:
-        """Cells of unknown state (value -1)."""
-        return np.equal(self.occupancy, UNKNOWN)
+        """Cells of unknown state (value -1). Computed once, read-only."""
+        return _read_only(np.equal(self.occupancy, UNKNOWN))
 
     def passable(self, *, unknown_is_free: bool = False) -> NDArray[np.bool_]:
         """Boolean ``[row, col]`` grid of cells a point robot may enter."""
