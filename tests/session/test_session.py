@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from teamsearch.belief import StaticMotion
 from teamsearch.geometry import Frame
@@ -106,6 +108,39 @@ def test_known_walls_never_block_a_path_but_new_obstacles_do() -> None:
     session.set_map(OccupancyMap(frame, occ))
     assert session.blocked("r1", (0.5, 0.5))
     assert not session.blocked("r1", (9.4, 0.5))  # behind the robot now
+
+
+# obstacles anywhere from 1 m on (the robot stands at 0.5 m; its own cell never blocks it)
+_cells_st = st.lists(st.tuples(st.integers(0, 11), st.integers(4, 39)), max_size=6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(before=_cells_st, steps=st.lists(_cells_st, min_size=1, max_size=3))
+def test_a_sensed_obstacle_blocks_a_path_only_when_it_is_new_and_on_it(
+    before: list[tuple[int, int]], steps: list[list[tuple[int, int]]]
+) -> None:
+    """A map built by sensing: the path runs along y = 1.5 m from x = 0.5 to 9.5 m. After each
+    step it is blocked iff some obstacle sensed after it was planned has its centre within
+    ¾ of a cell (0.1875 m) of the path; obstacles sensed before never block it."""
+    frame = Frame(0.0, 0.0, 0.25, 12, 40)
+    session = _session(frame)
+
+    def sense(cells: list[tuple[int, int]]) -> None:
+        arr = np.array(cells, dtype=np.int64).reshape(-1, 2)
+        session.integrate([Observation("r1", 0.5, 1.5, SENSOR, arr,
+                                       np.ones(len(arr), dtype=bool), detected=False)], 0.1)
+
+    sense(before)
+    session.set_path("r1", np.array([[0.5, 1.5], [9.5, 1.5]]))
+    known_then = set(before)
+    new: set[tuple[int, int]] = set()
+    for cells in steps:
+        sense(cells)
+        new |= set(cells) - known_then
+        centres = frame.cell_to_world(np.array(sorted(new), dtype=np.int64).reshape(-1, 2))
+        near = (np.abs(centres[:, 1] - 1.5) < 0.1875) & (np.hypot(
+            np.maximum(centres[:, 0] - 9.5, 0.0), centres[:, 1] - 1.5) < 0.1875)
+        assert session.blocked("r1", (0.5, 1.5)) == bool(near.any()), sorted(new)
 
 
 def test_a_plan_that_crosses_a_known_wall_between_waypoints_is_rejected() -> None:

@@ -157,6 +157,8 @@ class _Track:
         self.goal_xy: tuple[float, float] | None = None
         self.obstacles_at_plan: NDArray[np.bool_] | None = None
         self.obstacle_count_at_plan = 0
+        # (obstacle epoch, length of the sensed-obstacle log) when the path was planned
+        self.log_at_plan: tuple[int, int] | None = None
         self.plans = 0
 
 
@@ -225,6 +227,10 @@ class SearchSession:
         self._sensed_obstacles = np.zeros(frame.shape, dtype=bool)
         self.obstacles = np.zeros(frame.shape, dtype=bool)
         self._obstacle_count = 0
+        # Within one epoch obstacles only grow, by the sensed cells logged here, so the ones a
+        # path did not know are the log's tail; a new map starts a new epoch.
+        self._obstacle_log: list[NDArray[np.int64]] = []
+        self._obstacle_epoch = 0
         if known_map is not None:
             if known_map.frame != frame:
                 raise ValueError("known_map is not on the session's frame")
@@ -267,6 +273,8 @@ class SearchSession:
             obstacles |= self._prebuilt.occupied_mask
         self.obstacles = obstacles
         self._obstacle_count = int(obstacles.sum())
+        self._obstacle_log = []
+        self._obstacle_epoch += 1
 
     def set_map(self, occupancy_map: OccupancyMap) -> bool:
         """Take a new prebuilt/received map; True when its frame differs from the session's.
@@ -328,9 +336,11 @@ class SearchSession:
                 new_cells = empty
             elif len(new_cells):
                 self._sensed_obstacles[new_cells[:, 0], new_cells[:, 1]] = True
-                fresh = new_cells[~self.obstacles[new_cells[:, 0], new_cells[:, 1]]]
+                fresh = np.unique(new_cells[~self.obstacles[new_cells[:, 0], new_cells[:, 1]]],
+                                  axis=0)
                 self.obstacles[fresh[:, 0], fresh[:, 1]] = True
-                self._obstacle_count += len(np.unique(fresh, axis=0))
+                self._obstacle_count += len(fresh)
+                self._obstacle_log.append(fresh)
                 new_cells = fresh
         if observations:
             self._sensed = True
@@ -346,8 +356,7 @@ class SearchSession:
         found_now = False
         if detections and self.found_s is None:
             found_now = self.estimate().found
-        return FuseResult(np.unique(new_cells, axis=0) if len(new_cells) else empty,
-                          detections, found_now)
+        return FuseResult(new_cells if len(new_cells) else empty, detections, found_now)
 
     @property
     def sensed(self) -> bool:
@@ -420,7 +429,12 @@ class SearchSession:
             return False
         if self._obstacle_count == track.obstacle_count_at_plan:
             return False
-        new = np.argwhere(self.obstacles & ~at_plan)
+        mark = track.log_at_plan
+        if mark is not None and mark[0] == self._obstacle_epoch:
+            tail = self._obstacle_log[mark[1]:]
+            new = np.concatenate(tail) if tail else np.zeros((0, 2), np.int64)
+        else:
+            new = np.argwhere(self.obstacles & ~at_plan)
         if len(new) == 0:
             return False
         wp = track.waypoints_xy
@@ -543,6 +557,7 @@ class SearchSession:
             track.goal_xy = rp.goal_xy if rp.ok else None
             track.obstacles_at_plan = snapshot
             track.obstacle_count_at_plan = self._obstacle_count
+            track.log_at_plan = (self._obstacle_epoch, len(self._obstacle_log))
             track.plans += 1
         any_ok = any(rp.ok and len(rp.waypoints_xy) for rp in plan.plans)
         self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
@@ -583,3 +598,4 @@ class SearchSession:
                          if len(track.waypoints_xy) else None)
         track.obstacles_at_plan = self.obstacles.copy()
         track.obstacle_count_at_plan = self._obstacle_count
+        track.log_at_plan = (self._obstacle_epoch, len(self._obstacle_log))
