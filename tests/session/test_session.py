@@ -74,8 +74,8 @@ def test_events_inside_the_minimum_interval_wait_and_are_served_later() -> None:
 
 def test_a_robot_that_joins_after_the_first_plan_is_planned_at_once_and_once() -> None:
     """Inside the minimum interval, a robot no plan has included yet is planned at once (a
-    clock held until every robot has a path must not wait on the interval); once planned,
-    it waits like any other event."""
+    clock held until every robot has a path must not wait on the interval), once: after
+    that cycle, failed or not, it waits like any other event."""
     frame, known = _corridor()
     second = dataclasses.replace(SPEC, name="r2", rank=2)
     session = SearchSession(frame, [SPEC, second], make_planner("hierarchical"),
@@ -87,6 +87,8 @@ def test_a_robot_that_joins_after_the_first_plan_is_planned_at_once_and_once() -
     both = {"r1": (0.5, 0.5), "r2": (1.0, 0.5)}
     session.request_replan("team-changed")
     assert session.replan_reasons(0.0, both) == ("r2:joined", "team-changed")
+    session.mark_planned(0.0)  # that plan failed (e.g. r2 reported inside a wall): no storm
+    assert session.replan_reasons(0.1, both) == ()
     session.plan(0.0, {"r1": (0.5, 0.5, 0.0), "r2": (1.0, 0.5, 0.0)}, ("r2:joined",))
     assert session.plans_of("r2") == 1
     session.request_replan("r1:arrived")

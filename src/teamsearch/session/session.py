@@ -239,6 +239,7 @@ class SearchSession:
         self.belief = TargetBelief.uniform(frame, prior & ~self.obstacles)
         self._sensed = False
         self._pending: list[str] = []
+        self._joined_served: set[str] = set()
         self.last_plan: TeamPlan | None = None
         self.last_plan_s: float | None = None
         self.plan_ms: list[float] = []
@@ -471,11 +472,14 @@ class SearchSession:
         if self.last_plan_s is None:
             return ("start", *reasons)
         # A robot no team plan has included yet (it joined after the first) gets one at
-        # once: at most once per robot, so it cannot storm, and a clock held until every
-        # robot has a path (``ros sim --wait-for-plans``) is never waited on. (Decentralised
-        # agents apply no team plans: they rate-limit their own plans.)
-        joined = [] if self.last_plan is None else [
-            f"{n}:joined" for n in robots_xy if n in self._tracks and self._tracks[n].plans == 0]
+        # once: once per robot, even if that plan fails, so it cannot storm, and a clock held
+        # until every robot has a path (``ros sim --wait-for-plans``) is never waited on.
+        # (Decentralised agents apply no team plans: they rate-limit their own plans.)
+        new = [] if self.last_plan is None else [
+            n for n in robots_xy if n in self._tracks and self._tracks[n].plans == 0
+            and n not in self._joined_served]
+        self._joined_served.update(new)
+        joined = [f"{n}:joined" for n in new]
         since = now_s - self.last_plan_s
         if since < self.config.min_replan_interval_s - 1e-9:
             return (*joined, *reasons) if joined else ()
