@@ -285,8 +285,11 @@ class SearchAgent:
             return
         if self._last_plan_s is not None and (
             t - self._last_plan_s < self.params.min_replan_interval_s
-        ):
-            return  # at most one plan per min_replan_interval_s, whatever the events
+        ) and "position-changed" not in reasons:
+            # at most one plan per min_replan_interval_s, whatever the events; a new place in
+            # the hierarchy (a peer declared dead after heartbeat_timeout_s, or back) is
+            # served at once: it is rare, and a new leader must not wait
+            return
         if self.position > 1:
             newest = max((p.plan_cycle_s for p in higher), default=-1.0)
             waiting = [p.name for p in higher if not self._fresh(p, t) or p.plan_cycle_s < newest]
