@@ -54,7 +54,7 @@ from teamsearch.planning.types import (
 from teamsearch.ros.messages import Detection, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
-from teamsearch.session import SearchSession, SessionConfig, TargetEstimate
+from teamsearch.session import SearchSession, SessionConfig, TargetEstimate, split_reason
 
 
 def robot_spec(robot: RobotParams) -> RobotSpec:
@@ -493,7 +493,7 @@ def warm_up(planner: Planner, robots: Sequence[RobotParams]) -> None:
 def own_reasons(reasons: Sequence[str], robot: str) -> list[str]:
     """The replanning reasons a decentralised agent for ``robot`` acts on: the team-wide ones
     (``start``, ``period``, ``team-changed``, …) and its own ``<robot>:<event>``."""
-    return [r for r in reasons if ":" not in r or r.split(":", 1)[0] == robot]
+    return [r for r in reasons if split_reason(r)[0] in (None, robot)]
 
 
 def plans_summary(plans: Sequence[RobotPlan]) -> dict[str, dict[str, object]]:

@@ -11,6 +11,7 @@ from teamsearch.session.session import (
     SessionConfig,
     TargetEstimate,
     dense_path_crosses,
+    split_reason,
 )
 
 __all__ = [
@@ -21,4 +22,5 @@ __all__ = [
     "TargetEstimate",
     "dense_path_crosses",
     "resample_to_frame",
+    "split_reason",
 ]

@@ -59,10 +59,23 @@ from teamsearch.planning.types import (
 from teamsearch.sensing import Observation
 from teamsearch.session.layers import SearchedLayer, resample_to_frame
 
-__all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses"]
+__all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses",
+           "split_reason"]
 
 RELEASING_EVENTS = ("stuck", "blocked")
 """Events after which a robot is free to give up the goal it was committed to."""
+
+
+def split_reason(reason: str) -> tuple[str | None, str]:
+    """A replanning reason as ``(robot, event)``: ``"<robot>:<event>"`` (``"r1:arrived"``) is
+    about one robot; a team-wide one (``"period"``, ``"team-changed"``) has robot None.
+
+    >>> split_reason("r1:blocked"), split_reason("period")
+    (('r1', 'blocked'), (None, 'period'))
+    """
+    if ":" not in reason:
+        return None, reason
+    return reason.partition(":")[0], reason.rpartition(":")[2]
 
 
 @dataclass(frozen=True)
@@ -494,8 +507,8 @@ class SearchSession:
                      reasons: Sequence[str] = ()) -> list[RobotState]:
         """The planner's states of the robots in ``poses``, each with the goal it follows
         (goal commitment), except robots released by a ``stuck``/``blocked`` reason."""
-        release = {r.split(":", 1)[0] for r in reasons
-                   if ":" in r and r.rsplit(":", 1)[1] in RELEASING_EVENTS}
+        release = {robot for robot, event in map(split_reason, reasons)
+                   if robot is not None and event in RELEASING_EVENTS}
         return [RobotState(self._tracks[n].spec, x, y, th,
                            None if n in release else self._tracks[n].goal_xy)
                 for n, (x, y, th) in poses.items()]
