@@ -417,11 +417,11 @@ class SearchSession:
         unsearched = self._unsearched(known, self._unobservable(known))
         # what the team has looked at is worth nothing more, whatever its occupancy entropy
         # (a cell beside a wall that rays both hit and pass keeps H ≈ 1 bit for ever): the
-        # entropy is computed on the unsearched cells only
+        # entropy is computed on the unsearched cells only, and the value zeroed elsewhere
         if self._prebuilt is None:
             entropy = self.grid_map.entropy_bits(where=unsearched)
         else:
-            entropy = (known.unknown_mask & unsearched).astype(np.float64)
+            entropy = known.unknown_mask.astype(np.float64)
         value = np.maximum(entropy, 1.0 - self.searched.probability)
         value[~unsearched] = 0.0
         return PlanningView(self._frame, known, value,
