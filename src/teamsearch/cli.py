@@ -562,12 +562,12 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
 def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
     """The per (world, start, team, planner) table and, with baselines, the aggregate one."""
     from teamsearch.experiments.bench import reference_baselines
-    from teamsearch.experiments.quality import aggregate, cell_labels
+    from teamsearch.experiments.quality import FACTORS, aggregate, cell_labels
 
     coverage = settings.mode == "coverage"
     rows = [["world", "start", "robots", "planner", "found" if not coverage else "covered",
              "mean [95 % CI] s", "median", "p90", "worst", "exh.", "find eff.",
-             "cov. eff.", "driven/planned", "plan ms"]]
+             "cov. eff.", "speed", "sweep", "order", "driven/planned", "plan ms"]]
     for g in groups:
         world, start = cell_labels(str(g["scenario"]), settings.start)
         t = g["time_to_find_s"] if not coverage else g["time_to_95_coverage_s"]
@@ -577,7 +577,9 @@ def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
             world, start, str(g["agents"]), g["planner"], f"{done}/{g['episodes']}",
             f"{_fmt(t['mean'])} {ci}".strip(), _fmt(t["median"]), _fmt(t.get("p90")),
             _fmt(t.get("worst")), str(g.get("exhausted", 0)), _fmt(g.get("find_efficiency"), ".2f"),
-            _fmt(g["coverage_efficiency"]["mean"], ".2f"), _fmt(g["path_ratio"]["mean"], ".2f"),
+            _fmt(g["coverage_efficiency"]["mean"], ".2f"),
+            *(_fmt((g.get("time_decomposition") or {}).get(k), ".2f") for k in FACTORS),
+            _fmt(g["path_ratio"]["mean"], ".2f"),
             _fmt(g["plan_ms"]["median"]),
         ])
     _table(rows, stdout)
@@ -587,11 +589,12 @@ def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
     stdout.write(f"\nover worlds, against the best of {', '.join(baselines)} per world "
                  "(geometric mean of the per-world ratios; < 1 = faster):\n")
     agg = [["start", "robots", "planner", "worlds", "mean ratio", "p90 ratio", "success",
-            "exhausted"]]
+            "exhausted", "speed", "sweep", "order"]]
     for a in aggregate(groups, baselines, settings.start):
         agg.append([a["start"], str(a["agents"]), a["planner"], str(a["worlds"]),
                     _fmt(a["ratio_of_means"], ".2f"), _fmt(a["p90_ratio"], ".2f"),
-                    _fmt(100 * (a["success_rate"] or 0.0), ".0f", " %"), str(a["exhausted"])])
+                    _fmt(100 * (a["success_rate"] or 0.0), ".0f", " %"), str(a["exhausted"]),
+                    *(_fmt(a.get(k), ".2f") for k in FACTORS)])
     _table(agg, stdout)
 
 

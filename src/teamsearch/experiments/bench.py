@@ -16,6 +16,7 @@ The driver :func:`run_bench` writes into one folder:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -26,7 +27,7 @@ from typing import Any, Protocol, TypeVar
 import numpy as np
 
 from teamsearch.errors import InputError
-from teamsearch.experiments.quality import aggregate, compare, time_quantiles
+from teamsearch.experiments.quality import FACTORS, aggregate, compare, time_quantiles
 from teamsearch.experiments.results import (
     KEY_COLUMNS,
     ResultsTable,
@@ -35,6 +36,7 @@ from teamsearch.experiments.results import (
     row_key,
 )
 from teamsearch.experiments.stats import success_rate, summarize
+from teamsearch.sim.metrics import TimeDecomposition
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -403,6 +405,7 @@ def summarize_rows(
                 "exhausted": sum(r.get("end_reason") == "exhausted" for r in rs),
                 "covered": sum(r.get("end_reason") == "covered" for r in rs),
                 "find_efficiency": _find_efficiency(times, col("find_bound_s")),
+                "time_decomposition": pooled_decomposition(rs),
                 "path_ratio": {
                     **summarize(col("path_ratio"), confidence=confidence).to_dict(),
                     "max": max((v for v in col("path_ratio") if v is not None), default=None),
@@ -410,6 +413,19 @@ def summarize_rows(
             }
         )
     return out
+
+
+def pooled_decomposition(rows: Sequence[Mapping[str, Any]]) -> dict[str, float | None]:
+    """The time decomposition of a group's mean time over its bound (the episodes' sums
+    pooled, :meth:`~teamsearch.sim.metrics.TimeDecomposition.pooled`): ``speed_efficiency``,
+    ``sweep_efficiency``, ``order_factor`` and ``time_ratio`` (None without the columns)."""
+    keys = [f.name for f in dataclasses.fields(TimeDecomposition)]
+    parts = [TimeDecomposition(**{k: float(r[f"decomposition_{k}"]) for k in keys})
+             for r in rows if all(r.get(f"decomposition_{k}") is not None for k in keys)]
+    d = TimeDecomposition.pooled(parts) if len(parts) == len(rows) else None
+    if d is None:
+        return dict.fromkeys(("time_ratio", *FACTORS))
+    return {"time_ratio": d.time_ratio, **{k: getattr(d, k) for k in FACTORS}}
 
 
 def _find_efficiency(times: Sequence[float], bounds: Sequence[float | None]) -> float | None:

@@ -198,12 +198,18 @@ def _geomean(values: Sequence[float]) -> float | None:
     return float(math.exp(sum(math.log(x) for x in v) / len(v)))
 
 
+FACTORS: tuple[str, ...] = ("speed_efficiency", "sweep_efficiency", "order_factor")
+"""The factors of :class:`~teamsearch.sim.metrics.TimeDecomposition` a bench reports."""
+
+
 def aggregate(groups: Sequence[Mapping[str, Any]], frontier_baselines: Sequence[str],
               start: str | None = None) -> list[dict[str, Any]]:
     """Per (planner, team size, start) over worlds: ``ratio_of_means`` and ``p90_ratio`` (the
     geometric means over worlds of the planner's mean / p90 time to find divided by the best
     frontier baseline's of that world; ``None`` when some world has no finite value),
-    ``worlds``, ``episodes``, ``success_rate``, ``exhausted``.
+    ``worlds``, ``episodes``, ``success_rate``, ``exhausted``, and the geometric means over
+    worlds of the time decomposition's factors (``speed_efficiency``, ``sweep_efficiency``,
+    ``order_factor``; :class:`~teamsearch.sim.metrics.TimeDecomposition`).
 
     ``groups`` are :func:`~teamsearch.experiments.bench.summarize_rows` statistics.
     """
@@ -221,7 +227,8 @@ def aggregate(groups: Sequence[Mapping[str, Any]], frontier_baselines: Sequence[
         for planner, g in planners.items():
             a = acc.setdefault((planner, agents, st), {
                 "planner": planner, "agents": agents, "start": st, "worlds": 0,
-                "episodes": 0, "found": 0, "exhausted": 0, "_r": [], "_p": []})
+                "episodes": 0, "found": 0, "exhausted": 0, "_r": [], "_p": [],
+                **{f"_{k}": [] for k in FACTORS}})
             t = g["time_to_find_s"]
             a["worlds"] += 1
             a["episodes"] += int(g["episodes"])
@@ -230,8 +237,13 @@ def aggregate(groups: Sequence[Mapping[str, Any]], frontier_baselines: Sequence[
             a["_r"].append(t["mean"] / best_mean if t.get("mean") and best_mean else None)
             p90 = t.get("p90")
             a["_p"].append(p90 / best_p90 if p90 and best_p90 else None)
+            factors = g.get("time_decomposition") or {}
+            for k in FACTORS:
+                a[f"_{k}"].append(factors.get(k))
     out = []
     for a in acc.values():
+        for k in FACTORS:
+            a[k] = _geomean(a.pop(f"_{k}"))
         r, p = a.pop("_r"), a.pop("_p")
         a["ratio_of_means"] = _geomean(r)
         a["p90_ratio"] = _geomean(p)

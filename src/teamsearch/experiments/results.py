@@ -33,7 +33,7 @@ Row = dict[str, Cell]
 KEY_COLUMNS: tuple[str, ...] = ("scenario", "planner", "agents", "episode")
 """The columns that identify an episode of a bench."""
 
-FLATTENED_DICTS: frozenset[str] = frozenset({"plan_ms"})
+FLATTENED_DICTS: frozenset[str] = frozenset({"plan_ms", "decomposition"})
 """Summary fields that are dicts of statistics, flattened to ``<field>_<stat>`` columns."""
 
 

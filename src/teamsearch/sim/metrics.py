@@ -25,6 +25,7 @@ __all__ = [
     "History",
     "PlanEvent",
     "Snapshot",
+    "TimeDecomposition",
     "coverage_done",
     "coverage_efficiency",
     "coverage_lower_bound_s",
@@ -32,6 +33,7 @@ __all__ = [
     "path_following",
     "plan_time_stats",
     "subsample_curve",
+    "time_decomposition",
 ]
 
 
@@ -77,6 +79,118 @@ def find_time_lower_bound_s(
     10.0
     """
     return 0.5 * coverage_lower_bound_s(area_m2, fov_half_widths_m, speeds_mps) / COVERAGE_GOAL
+
+
+@dataclass(frozen=True)
+class TimeDecomposition:
+    """Where a search's time goes: ``T / T_lb = (1 / speed) × (1 / sweep) × order`` (exact).
+
+    With ``d_i`` the distance robot ``i`` drove by ``T``, ``v_i`` its top speed, ``a_i`` its
+    field-of-view half-width and ``A_seen`` the reachable free area seen by ``T``:
+
+    * ``speed_efficiency = Σ d_i / (T · Σ v_i)`` — execution: accelerating, turning, slowing
+      near walls and robots, stopping at goals;
+    * ``sweep_efficiency = A_seen / Σ 2 a_i d_i`` — overlap with what was already seen,
+      occlusion, driving through known space;
+    * ``order_factor = (T / T_lb) · speed · sweep`` — the rest: the order of the visits and
+      the tail.
+
+    It keeps the sums, so that :meth:`pooled` over episodes gives factors whose product is the
+    mean of ``T / T_lb`` exactly.
+
+    Attributes:
+        time_s: ``T`` (summed over the episodes when pooled), s.
+        time_ratio: ``T / T_lb`` (its mean when pooled).
+        driven_m: ``Σ d_i``, m.
+        swept_m2: ``Σ 2 a_i d_i``, m².
+        seen_m2: ``A_seen``, m².
+        top_speed_mps: ``Σ v_i``, m/s.
+    """
+
+    time_s: float
+    time_ratio: float
+    driven_m: float
+    swept_m2: float
+    seen_m2: float
+    top_speed_mps: float
+
+    @property
+    def speed_efficiency(self) -> float | None:
+        """``Σ d_i / (T · Σ v_i)`` (None when ``T`` is 0)."""
+        den = self.time_s * self.top_speed_mps
+        return self.driven_m / den if den > 0 else None
+
+    @property
+    def sweep_efficiency(self) -> float | None:
+        """``A_seen / Σ 2 a_i d_i`` (None when nothing was driven)."""
+        return self.seen_m2 / self.swept_m2 if self.swept_m2 > 0 else None
+
+    @property
+    def order_factor(self) -> float | None:
+        """``(T / T_lb) · speed · sweep`` (None when either factor is)."""
+        speed, sweep = self.speed_efficiency, self.sweep_efficiency
+        return None if speed is None or sweep is None else self.time_ratio * speed * sweep
+
+    def to_dict(self) -> dict[str, float]:
+        """The sums, for a results row (:meth:`from_dict` reads them back)."""
+        return {"time_s": self.time_s, "time_ratio": self.time_ratio, "driven_m": self.driven_m,
+                "swept_m2": self.swept_m2, "seen_m2": self.seen_m2,
+                "top_speed_mps": self.top_speed_mps}
+
+    @classmethod
+    def pooled(cls, parts: Sequence[TimeDecomposition]) -> TimeDecomposition | None:
+        """The decomposition of the mean ``T / T_lb`` over episodes of one team: times,
+        distances and areas summed, the ratio averaged (None for no episodes).
+
+        >>> a = time_decomposition(20.0, 10.0, [8.0, 6.0], [1.0, 0.5], [1.0, 1.0], 21.0)
+        >>> b = time_decomposition(10.0, 10.0, [5.0, 2.0], [1.0, 0.5], [1.0, 1.0], 9.0)
+        >>> p = TimeDecomposition.pooled([a, b])
+        >>> p.time_ratio, round(p.speed_efficiency * 45.0, 9), round(p.sweep_efficiency * 42, 9)
+        (1.5, 21.0, 30.0)
+        """
+        if not parts:
+            return None
+        return cls(
+            time_s=sum(p.time_s for p in parts),
+            time_ratio=sum(p.time_ratio for p in parts) / len(parts),
+            driven_m=sum(p.driven_m for p in parts),
+            swept_m2=sum(p.swept_m2 for p in parts),
+            seen_m2=sum(p.seen_m2 for p in parts),
+            top_speed_mps=parts[0].top_speed_mps,
+        )
+
+
+def time_decomposition(
+    time_s: float, t_lb_s: float, distances_m: Sequence[float], speeds_mps: Sequence[float],
+    fov_half_widths_m: Sequence[float], seen_area_m2: float,
+) -> TimeDecomposition:
+    """Split ``T / T_lb`` into speed, sweep and order (:class:`TimeDecomposition`).
+
+    Args:
+        time_s: ``T``, s (≥ 0).
+        t_lb_s: the bound ``T_lb``, s (> 0).
+        distances_m: distance driven by each robot by ``T``, m.
+        speeds_mps: each robot's top speed, m/s.
+        fov_half_widths_m: each robot's field-of-view half-width, m.
+        seen_area_m2: reachable free area seen by ``T``, m².
+
+    >>> d = time_decomposition(20.0, 10.0, [8.0, 6.0], [1.0, 0.5], [1.0, 1.0], 21.0)
+    >>> round(d.speed_efficiency, 4), d.sweep_efficiency, round(d.order_factor, 9)
+    (0.4667, 0.75, 0.7)
+    >>> abs(d.order_factor / (d.speed_efficiency * d.sweep_efficiency) - d.time_ratio) < 1e-12
+    True
+    """
+    if not (t_lb_s > 0 and math.isfinite(t_lb_s)):
+        raise ValueError(f"t_lb_s must be finite and > 0, got {t_lb_s}")
+    return TimeDecomposition(
+        time_s=float(time_s),
+        time_ratio=float(time_s) / t_lb_s,
+        driven_m=float(sum(distances_m)),
+        swept_m2=float(sum(2.0 * a * d
+                           for a, d in zip(fov_half_widths_m, distances_m, strict=True))),
+        seen_m2=float(seen_area_m2),
+        top_speed_mps=float(sum(speeds_mps)),
+    )
 
 
 def _arc_length_at(polyline: NDArray[np.float64], point: NDArray[np.float64]) -> float:
@@ -250,6 +364,9 @@ class EpisodeResult:
         coverage_curve: ``(N, 2)`` [time, covered fraction of the reachable free area].
         config: the resolved configuration.
         history: per-step record, if asked for (not part of the summary).
+        decomposition: :class:`TimeDecomposition` of the time to find (or, unfound, of the
+            whole episode) over the find bound; in ``mode: coverage`` of ``T_95`` (or the
+            whole episode) over ``T_lb``.
     """
 
     scenario: str
@@ -280,6 +397,7 @@ class EpisodeResult:
     coverage_curve: NDArray[np.float64] = field(repr=False)
     config: Mapping[str, Any] = field(repr=False)
     history: History | None = field(default=None, repr=False, compare=False)
+    decomposition: TimeDecomposition | None = None
 
     WALL_CLOCK_FIELDS = ("plan_ms", "wall_s")
     """Summary keys that depend on the machine, not on the seed."""
@@ -290,6 +408,7 @@ class EpisodeResult:
         def num(x: float | None) -> float | None:
             return None if x is None or not math.isfinite(x) else float(x)
 
+        d = self.decomposition
         return {
             "scenario": self.scenario,
             "planner": self.planner,
@@ -315,6 +434,10 @@ class EpisodeResult:
             "plan_ms": plan_time_stats(self.plan_ms),
             "wall_s": float(self.wall_s),
             "path_length_m": {k: float(v) for k, v in self.path_length_m.items()},
+            "speed_efficiency": num(d.speed_efficiency) if d else None,
+            "sweep_efficiency": num(d.sweep_efficiency) if d else None,
+            "order_factor": num(d.order_factor) if d else None,
+            "decomposition": d.to_dict() if d else None,
             "entropy_curve": subsample_curve(self.entropy_curve, max_curve_points).tolist(),
             "coverage_curve": subsample_curve(self.coverage_curve, max_curve_points).tolist(),
             "config": dict(self.config),

@@ -64,16 +64,23 @@ from teamsearch.sim.config import (
     reachable_region,
 )
 from teamsearch.sim.metrics import (
+    COVERAGE_GOAL,
     EpisodeResult,
     History,
     PlanEvent,
     Snapshot,
+    TimeDecomposition,
     coverage_done,
     coverage_efficiency,
     coverage_lower_bound_s,
+    time_decomposition,
 )
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
+
+REPLAN_AHEAD_S = 0.0
+"""Ask for a robot's next plan when its path has this long left at top speed, s (0: at the
+goal)."""
 
 ControllerFactory = Callable[[AgentSpec, ScenarioSpec], Controller]
 
@@ -300,6 +307,7 @@ class Robot:
     planning_spec: RobotSpec
     path_length_m: float = 0.0
     has_plan: bool = False
+    approach_asked: bool = False
 
     @property
     def name(self) -> str:
@@ -460,7 +468,7 @@ class Simulator:
                               agent.range_m, planning_footprint_m(
                                   agent, frame.resolution_m, spec.control.safety_margin_m),
                               agent.rank,
-                              agent.detection_probability)
+                              agent.detection_probability, agent.max_yaw_rate_rps)
             self.robots.append(Robot(agent, UnicycleState(*(float(p) for p in pose)), sensor,
                                      self._controller_factory(agent, spec),
                                      np.random.default_rng(s), pspec))
@@ -480,6 +488,7 @@ class Simulator:
             known_map=spec.true_map if search.known_map else None)
         self._seen = np.zeros(frame.shape, dtype=bool)
         self._covered = 0
+        self._driven_at_find: tuple[tuple[float, ...], int] | None = None
         self._clearance = ClearanceField.from_occupied(frame, self.session.obstacles)
         self.time_s = 0.0
         self.steps = 0
@@ -512,6 +521,7 @@ class Simulator:
         self._pose_stride = 1
         self._sense_and_fuse()
         self._record_step()
+        self._note_find()
         if self.found and spec.mode == "one-time":
             self.end_reason = "found"  # in view from the start: nothing to plan
             return StepInfo(0.0, True, self.false_alarms, 0, False, True)
@@ -574,6 +584,9 @@ class Simulator:
             cmd = robot.controller.command(robot.state, self._clearance, others)
             if cmd.replan:
                 reasons.append(f"{robot.name}:{'arrived' if cmd.arrived else 'stuck'}")
+            elif self._approaching(robot):
+                robot.approach_asked = True
+                reasons.append(f"{robot.name}:approaching")
             nxt = unicycle_step(robot.state, cmd.v_mps, cmd.omega_rps, dt)
             if self._blocked_true(nxt.x_m, nxt.y_m):
                 self.collisions += 1
@@ -594,6 +607,7 @@ class Simulator:
         self.steps += 1
         self._sense_and_fuse()
         self._record_step()
+        self._note_find()
         if self.found and spec.mode == "one-time":
             self.end_reason = "found"
         elif coverage_done(spec.mode, self.coverage):  # mode: coverage ends at 95 % seen
@@ -711,6 +725,17 @@ class Simulator:
         """
         self._apply(self.session.apply(plan, self.time_s), (reason,), 0.0)
 
+    def _approaching(self, robot: Robot) -> bool:
+        """The robot is within ``REPLAN_AHEAD_S`` of top-speed driving of its goal and has
+        not asked for the next plan on this path yet: ask now, so that the plan comes while
+        it still drives (no stop at a goal)."""
+        if robot.approach_asked or not robot.has_plan or REPLAN_AHEAD_S <= 0:
+            return False
+        remaining = getattr(robot.controller, "remaining_m", None)
+        if remaining is None:
+            return False
+        return float(remaining) <= REPLAN_AHEAD_S * robot.spec.max_speed_mps
+
     def _replan(self, reasons: tuple[str, ...]) -> None:
         plan = self.session.plan(self.time_s, self._poses(), reasons)
         self._apply(plan, reasons, self.session.plan_ms[-1])
@@ -724,6 +749,7 @@ class Simulator:
             ok = rp.ok and len(rp.waypoints_xy) > 0
             robot.controller.set_path(np.asarray(rp.waypoints_xy) if ok else np.zeros((0, 2)))
             robot.has_plan = ok
+            robot.approach_asked = False
         if self.session.exhausted and self.spec.mode == "one-time" and not self.done:
             self.end_reason = "exhausted"
         if self._record:
@@ -761,6 +787,27 @@ class Simulator:
                                        for r in self.robots]))
         self._h_target.append(self._target.xy.copy())
         self._h_view.append(self._in_view_prev)
+
+    def _note_find(self) -> None:
+        """Keep the distances driven and the area seen at the first find (the decomposition
+        of the time to find is taken there, also in continuous search, which goes on)."""
+        if self.found and self._driven_at_find is None:
+            self._driven_at_find = (tuple(r.path_length_m for r in self.robots), self._covered)
+
+    def decomposition(self) -> TimeDecomposition:
+        """:func:`~teamsearch.sim.metrics.time_decomposition` of the time to find (of
+        ``T_95`` in coverage mode; of the episode so far while neither happened)."""
+        res2 = self.spec.true_map.frame.resolution_m ** 2
+        coverage = self.spec.mode == "coverage"
+        bound = self.t_lb_s if coverage else self.t_lb_s / (2.0 * COVERAGE_GOAL)
+        if self._driven_at_find is not None and self.time_to_find_s is not None:
+            t, (dist, covered) = self.time_to_find_s, self._driven_at_find
+        else:
+            t = self.time_s
+            dist, covered = tuple(r.path_length_m for r in self.robots), self._covered
+        return time_decomposition(t, bound, dist, [r.spec.max_speed_mps for r in self.robots],
+                                  [r.spec.fov_half_width_m for r in self.robots],
+                                  covered * res2)
 
     # ------------------------------------------------------------------ result
     @property
@@ -816,6 +863,7 @@ class Simulator:
             coverage_curve=np.array(self._coverage_curve).reshape(-1, 2),
             config=dict(self.spec.resolved),
             history=history,
+            decomposition=self.decomposition(),
         )
 
 
