@@ -85,6 +85,31 @@ _FALLBACK_VIEWS_TRIED = 64
 an unsearched cell."""
 
 
+TURN_PROBE_M = 0.5
+"""A path's heading is the bearing from its start to its first point this far (m) from it."""
+
+
+def initial_turn_rad(waypoints_xy: NDArray[np.float64], heading_rad: float) -> float:
+    """|Δθ| ∈ [0, π] between ``heading_rad`` and a path's heading: the bearing from its first
+    point to its first point at least :data:`TURN_PROBE_M` away (its last, if none; 0 for a
+    path of one point).
+
+    >>> round(initial_turn_rad(np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 2.0]]), 0.0), 4)
+    1.5708
+    >>> initial_turn_rad(np.array([[0.0, 0.0], [-1.0, 0.0]]), 0.5 * math.pi)
+    1.5707963267948966
+    """
+    if len(waypoints_xy) < 2:
+        return 0.0
+    d = np.hypot(waypoints_xy[1:, 0] - waypoints_xy[0, 0], waypoints_xy[1:, 1] - waypoints_xy[0, 1])
+    far = np.flatnonzero(d >= TURN_PROBE_M)
+    k = 1 + (int(far[0]) if far.size else len(d) - 1)
+    dx, dy = waypoints_xy[k] - waypoints_xy[0]
+    if dx == 0.0 and dy == 0.0:
+        return 0.0
+    return abs((math.atan2(dy, dx) - heading_rad + math.pi) % (2.0 * math.pi) - math.pi)
+
+
 def order_robots(robots: Sequence[RobotState]) -> list[RobotState]:
     """Robots in hierarchy order: by ``spec.rank`` (1 = leader), ties by name.
 
@@ -584,14 +609,28 @@ class PlanContext:
         """The robot's FOV half-width in full-resolution cells."""
         return fov_half_width_cells(robot.spec.fov_half_width_m, self.frame.resolution_m)
 
-    def _price(self, robot: RobotState, ig: NDArray[np.float64], length_m: NDArray[np.float64]
+    def _price(self, robot: RobotState, ig: NDArray[np.float64], length_m: NDArray[np.float64],
+               turn_s: NDArray[np.float64] | float = 0.0,
                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """(IG, cost) with Pd applied for the target objective; c = w_c·(|s|/v_i)·R_i."""
+        """(IG, cost) with Pd applied for the target objective; c = w_c·(|s|/v_i + t_turn)·R_i
+        (``t_turn`` = 0 unless ``PlannerConfig.turn_cost``)."""
         spec, cfg = robot.spec, self.config
         if cfg.objective == "target":
             ig = ig * spec.detection_probability
         rate = self.information_rate(robot)
-        return ig, cfg.travel_cost_weight * rate * length_m / spec.max_speed_mps
+        return ig, cfg.travel_cost_weight * rate * (length_m / spec.max_speed_mps + turn_s)
+
+    def turn_s(self, robot: RobotState, waypoints_xy: NDArray[np.float64],
+               offsets: NDArray[np.int64]) -> NDArray[np.float64]:
+        """Per path (``waypoints_xy[offsets[k]:offsets[k+1]]``): the time to turn from the
+        robot's heading onto it, |Δθ| / ω_max, s (zeros unless ``PlannerConfig.turn_cost``)."""
+        out = np.zeros(len(offsets) - 1)
+        if not self.config.turn_cost:
+            return out
+        for k in range(len(out)):
+            wp = waypoints_xy[offsets[k] : offsets[k + 1]]
+            out[k] = initial_turn_rad(wp, robot.theta_rad) / robot.spec.max_yaw_rate_rps
+        return out
 
     def utilities(self, robot: RobotState, ig: NDArray[np.float64], cost: NDArray[np.float64],
                   length_m: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -619,7 +658,8 @@ class PlanContext:
         cells = self.sample_cells(samples)
         ig0 = ledger.gain(cells, self.half_width(robot))
         length = path_length_m(waypoints_xy)
-        ig, cost = self._price(robot, np.array([ig0]), np.array([length]))
+        turn = self.turn_s(robot, waypoints_xy, np.array([0, len(waypoints_xy)]))
+        ig, cost = self._price(robot, np.array([ig0]), np.array([length]), turn)
         util = self.utilities(robot, ig, cost, np.array([length]))
         return Candidate(kind, (int(goal[0]), int(goal[1])), path_cells, waypoints_xy, samples,
                          float(ig[0]), float(cost[0]), float(util[0]), length,
@@ -641,7 +681,8 @@ class PlanContext:
             return ()
         b = self.geometry(robot, goals) if batch is None else batch
         ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
-                                                   self.half_width(robot)), b.length_m)
+                                                   self.half_width(robot)), b.length_m,
+                               self.turn_s(robot, b.waypoints_xy, b.waypoint_offsets))
         util = self.utilities(robot, ig, cost, b.length_m)
         keep = np.flatnonzero(b.reached)
         ks = keep.tolist()

@@ -84,6 +84,8 @@ class RobotSpec:
         radius_m: footprint radius, metres (≥ 0); obstacles are inflated by it.
         rank: place in the hierarchy, 1 = leader; lower ranks plan first.
         detection_probability: Pd of the target detector, scales the ``target`` objective.
+        max_yaw_rate_rps: top turn rate, rad/s (> 0); prices a path's initial turn when
+            ``PlannerConfig.turn_cost`` is on.
 
     >>> RobotSpec("r1", 1.0, 1.0, 2.0, 0.2, rank=1).rank
     1
@@ -96,11 +98,13 @@ class RobotSpec:
     radius_m: float = 0.0
     rank: int = 1
     detection_probability: float = 1.0
+    max_yaw_rate_rps: float = 1.5
 
     def __post_init__(self) -> None:
         if not self.name:
             raise ValueError("RobotSpec.name must be non-empty")
         _positive("max_speed_mps", self.max_speed_mps)
+        _positive("max_yaw_rate_rps", self.max_yaw_rate_rps)
         _positive("range_m", self.range_m)
         for key in ("fov_half_width_m", "radius_m"):
             v = getattr(self, key)
@@ -345,6 +349,10 @@ class PlannerConfig:
             paper: only the claims of the higher ranks split the team).
         allocation_slack_s: the margin of that comparison, seconds (≥ 0): robots that reach a
             region within it of each other share it (robots starting together share all).
+        turn_cost: price the turn onto a path as travel time: the path's heading
+            (toward its point ``TURN_PROBE_M`` ahead) differs from the robot's by Δθ, which
+            takes |Δθ| / ω_max (``RobotSpec.max_yaw_rate_rps``) to turn through, charged at
+            the robot's information rate like the driving time. Our addition.
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -376,6 +384,7 @@ class PlannerConfig:
     fallback: bool = True
     allocation_share: float = 1.0
     allocation_slack_s: float = 2.0
+    turn_cost: bool = False
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -417,7 +426,7 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig.utility must be 'difference' or 'rate', got {self.utility!r}"
             )
-        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion"):
+        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion", "turn_cost"):
             if not isinstance(getattr(self, key), bool):
                 raise ValueError(f"PlannerConfig.{key} must be true or false, "
                                  f"got {getattr(self, key)!r}")
