@@ -95,7 +95,7 @@ def _idle(robot: Robot) -> bool:
 
 def piece_costs_ms(spec: ScenarioSpec, reps: int) -> dict[str, float]:
     """Median per-call cost of the pieces of one step, for the robots of ``spec``."""
-    from teamsearch.control.dwa import ClearanceField
+    from teamsearch.control.clearance import ClearanceField
 
     sim = Simulator(spec, "nearest-frontier", 0)
     for _ in range(20):

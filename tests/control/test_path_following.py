@@ -14,13 +14,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from teamsearch.control.dwa import (
-    ClearanceField,
-    DWAController,
-    UnicycleState,
-    turn_speed_cap,
-    unicycle_step,
-)
+from teamsearch.control.clearance import ClearanceField
+from teamsearch.control.controller import DWAController
+from teamsearch.control.dwa import turn_speed_cap
+from teamsearch.control.unicycle import UnicycleState, unicycle_step
 from teamsearch.planning.paths import shortest_path, traversal_cost
 from teamsearch.planning.reparam import path_length_m
 from teamsearch.sim import get_scenario

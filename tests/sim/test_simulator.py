@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from teamsearch.control import ControlCommand, UnicycleState
-from teamsearch.control.dwa import ClearanceField
+from teamsearch.control.clearance import ClearanceField
 from teamsearch.planning.types import RobotPlan, TeamPlan
 from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
 from teamsearch.sim.config import AgentSpec, ScenarioSpec

@@ -19,18 +19,10 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from teamsearch.control.dwa import (
-    ClearanceField,
-    ControlCommand,
-    DWAConfig,
-    Mode,
-    UnicycleState,
-    _densify,
-    _wrap,
-    dynamic_window,
-    lookahead_index,
-    ray_clearance,
-)
+from teamsearch.control.clearance import ClearanceField, ray_clearance
+from teamsearch.control.controller import ControlCommand, Mode, _densify, lookahead_index
+from teamsearch.control.dwa import DWAConfig, dynamic_window
+from teamsearch.control.unicycle import UnicycleState, _wrap
 
 __all__ = ["PurePursuitController"]
 
@@ -50,7 +42,7 @@ class PurePursuitController:
     >>> pp = PurePursuitController(DWAConfig())
     >>> pp.set_path(np.array([[1.0, 2.0], [5.0, 2.0]]))
     >>> s = UnicycleState(1.0, 2.0, 0.0)
-    >>> from teamsearch.control.dwa import unicycle_step
+    >>> from teamsearch.control.unicycle import unicycle_step
     >>> for _ in range(80):
     ...     cmd = pp.command(s, field, np.zeros((0, 2)))
     ...     s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, 0.1)

@@ -44,14 +44,10 @@ from teamsearch.belief import (
     StaticMotion,
     TargetBelief,
 )
-from teamsearch.control.dwa import (
-    ClearanceField,
-    Controller,
-    DWAConfig,
-    DWAController,
-    UnicycleState,
-    unicycle_step,
-)
+from teamsearch.control.clearance import ClearanceField
+from teamsearch.control.controller import Controller, DWAController
+from teamsearch.control.dwa import DWAConfig
+from teamsearch.control.unicycle import UnicycleState, unicycle_step
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
