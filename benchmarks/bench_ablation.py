@@ -67,7 +67,7 @@ _SPECS: dict[tuple[str, int], Any] = {}
 
 
 def base_spec(world: str, agents: int) -> Any:
-    from teamsearch.sim.config import scenario_from_dict
+    from teamsearch.sim.loading import scenario_from_dict
 
     key = (world, agents)
     if key not in _SPECS:

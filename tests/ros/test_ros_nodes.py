@@ -161,7 +161,7 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
     searches of 20 s and more: the ROS times to find, seed by seed, against the in-process
     simulator's. A search is chaotic (a 0.2 s delay can send a robot round another obstacle),
     so the check is on the distribution over four seeds, not on each time."""
-    from teamsearch.sim.config import load_scenario
+    from teamsearch.sim.loading import load_scenario
     from teamsearch.sim.simulator import Simulator
 
     scenario = tmp_path / "far.yaml"

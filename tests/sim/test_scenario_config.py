@@ -11,7 +11,8 @@ import yaml
 
 from teamsearch.errors import InputError
 from teamsearch.sim import load_scenario, scenario_from_dict, scenario_from_map
-from teamsearch.sim.config import AGENT_DEFAULTS, DATA_ENV
+from teamsearch.sim.loading import DATA_ENV
+from teamsearch.sim.specs import AGENT_DEFAULTS
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO.parent / "shared" / "data"

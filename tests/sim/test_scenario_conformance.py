@@ -14,9 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from teamsearch.planning.region import fits_mask, reachable_region
 from teamsearch.sim import Simulator, get_scenario, list_scenarios, scenario_entries
-from teamsearch.sim.config import fits_mask, reachable_region
 from teamsearch.sim.simulator import place_agents
+from teamsearch.sim.specs import agent_footprints
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO.parent / "shared" / "data"
@@ -47,7 +48,7 @@ def test_scenario_conforms(scenario_id: str) -> None:
     assert spec.id == scenario_id
     m = spec.true_map
     frame = m.frame
-    region = reachable_region(m, spec.agents, spec.agents_start_cell_hint())
+    region = reachable_region(m, *agent_footprints(spec.agents), spec.agents_start_cell_hint())
     for seed in range(3):
         p = place_agents(spec, np.random.default_rng(seed))
         cells = frame.world_to_cell(p.poses[:, :2])

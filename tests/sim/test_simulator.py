@@ -14,9 +14,9 @@ from teamsearch.control import ControlCommand, UnicycleState
 from teamsearch.control.clearance import ClearanceField
 from teamsearch.planning.types import RobotPlan, TeamPlan
 from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
-from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import coverage_lower_bound_s
 from teamsearch.sim.simulator import place_agents
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec
 
 ROOM = {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 6.0, "y_max_m": 4.0}}
 

@@ -11,9 +11,10 @@ from hypothesis import strategies as st
 
 from teamsearch.errors import InputError
 from teamsearch.experiments.episode import resolve_scenario, with_team_size
+from teamsearch.planning.region import planning_footprint_m
 from teamsearch.sim import Simulator, scenario_from_dict
-from teamsearch.sim.config import ScenarioSpec, planning_footprint_m
 from teamsearch.sim.simulator import place_agents
+from teamsearch.sim.specs import ScenarioSpec
 
 HOUSE = "houseexpo-1eb932-3r-v1"
 
@@ -67,7 +68,7 @@ def test_the_target_is_never_placed_where_no_enterable_cell_sees_it() -> None:
 def test_the_door_really_is_too_narrow_for_the_planner() -> None:
     spec = _spec(CLOSET)
     a = spec.agents[0]
-    footprint = planning_footprint_m(a, 0.1, spec.control.safety_margin_m)
+    footprint = planning_footprint_m(a.radius_m, 0.1, spec.control.safety_margin_m)
     assert 2 * a.radius_m < 0.5 < 2 * footprint + 0.1  # the disc fits; the footprint not
     region = spec.search_region()
     cx, _ = spec.true_map.frame.cell_centers()

@@ -8,7 +8,7 @@ A *scenario reference* is what ``teamsearch run`` and ``teamsearch bench`` accep
 2. a scenario YAML file (a mapping with a ``world`` key; :func:`teamsearch.sim.load_scenario`);
 3. any map file the loader reads (ROS map YAML, Moving AI ``.map``, floor-plan image, world
    YAML with rectangles): :func:`teamsearch.sim.scenario_from_map` puts default robots on it
-   (1 m/s, 2 m field-of-view half-width, see :data:`teamsearch.sim.config.AGENT_DEFAULTS`),
+   (1 m/s, 2 m field-of-view half-width, see :data:`teamsearch.sim.specs.AGENT_DEFAULTS`),
    three unless a team size is given, with starts and target drawn from the episode seed.
 
 Changing the team size of a scenario (``--agents N``): with fewer robots than the scenario has,
@@ -31,10 +31,10 @@ from teamsearch.errors import InputError
 from teamsearch.experiments.bench import BenchTask
 from teamsearch.experiments.results import Row, flatten_summary
 from teamsearch.experiments.warmup import warm_up
-from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import COVERAGE_GOAL, EpisodeResult, Snapshot, path_following
 from teamsearch.sim.scenarios import resolve_scenario as _sim_resolve
 from teamsearch.sim.simulator import Simulator
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec
 
 
 def with_team_size(spec: ScenarioSpec, n: int) -> ScenarioSpec:
@@ -97,10 +97,10 @@ def resolve_scenario(
         agents: team size override, or ``None`` for the scenario's own.
         max_time_s: simulated time limit override, or ``None``.
         start: start mode override (``entry`` or ``random``, see
-            :meth:`~teamsearch.sim.config.ScenarioSpec.with_start_mode`), or ``None``.
+            :meth:`~teamsearch.sim.specs.ScenarioSpec.with_start_mode`), or ``None``.
         resolution_m: cell side of a bare map (a plain image needs it), or ``None``.
         mode: search mode override (``one-time``, ``continuous`` or ``coverage``, see
-            :meth:`~teamsearch.sim.config.ScenarioSpec.with_mode`), or ``None``.
+            :meth:`~teamsearch.sim.specs.ScenarioSpec.with_mode`), or ``None``.
 
     Raises:
         InputError: unknown id and no such file, unreadable or invalid file, bad overrides.

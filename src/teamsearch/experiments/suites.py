@@ -32,7 +32,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from teamsearch.errors import InputError
 from teamsearch.fileio import parse_yaml, read_text
-from teamsearch.sim.config import ScenarioSpec, scenario_from_dict
+from teamsearch.sim.loading import scenario_from_dict
+from teamsearch.sim.specs import ScenarioSpec
 from teamsearch.validation import input_error_from_validation
 
 __all__ = [

@@ -179,7 +179,7 @@ def warm_up() -> WarmUpReport:
     with _LOCK:
         if _DONE is not None:
             return _DONE
-        from teamsearch.sim.config import scenario_from_dict
+        from teamsearch.sim.loading import scenario_from_dict
         from teamsearch.sim.simulator import Simulator
 
         t0 = time.perf_counter()

@@ -159,7 +159,7 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def load_scenario_ref(name: str) -> Any:
     """A registered scenario id or a scenario YAML path, as a ``ScenarioSpec``."""
-    from teamsearch.sim.config import load_scenario
+    from teamsearch.sim.loading import load_scenario
     from teamsearch.sim.scenarios import get_scenario, list_scenarios
 
     if name in list_scenarios():

@@ -66,8 +66,8 @@ from teamsearch.ros.messages import (
 from teamsearch.ros.params import SIM_NODE, QosParams, RobotParams, RosParams
 from teamsearch.ros.ratelimit import RateLimitedLogger
 from teamsearch.ros.runtime import latched_qos, make_node, run_nodes, stream_qos
-from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.simulator import Simulator
+from teamsearch.sim.specs import ScenarioSpec
 
 
 def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:

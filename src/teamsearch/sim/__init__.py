@@ -6,14 +6,7 @@
 (10, 0, 'demo-3r-v1')
 """
 
-from teamsearch.sim.config import (
-    AgentSpec,
-    ScenarioSpec,
-    TargetSpec,
-    load_scenario,
-    scenario_from_dict,
-    scenario_from_map,
-)
+from teamsearch.sim.loading import load_scenario, scenario_from_dict, scenario_from_map
 from teamsearch.sim.metrics import EpisodeResult, History
 from teamsearch.sim.scenarios import (
     get_scenario,
@@ -23,6 +16,7 @@ from teamsearch.sim.scenarios import (
     scenario_entries,
 )
 from teamsearch.sim.simulator import Simulator, StepInfo, run_episode
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec, TargetSpec
 
 __all__ = [
     "AgentSpec",

@@ -3,8 +3,8 @@
 Ids end in ``-v<N>``; a scenario's behaviour never changes under the same id — a change gets a
 new version. The built-in scenarios are package-data YAML files
 (``teamsearch/data/scenarios/<id>.yaml``) validated by the same schema as a user's file
-(:func:`teamsearch.sim.config.load_scenario`). Those on real maps name them relative to the
-shared data folder (:func:`teamsearch.sim.config.data_dir`), resolved when loaded.
+(:func:`teamsearch.sim.loading.load_scenario`). Those on real maps name them relative to the
+shared data folder (:func:`teamsearch.sim.loading.data_dir`), resolved when loaded.
 
 >>> "paper-13m-3r-v1" in list_scenarios()
 True
@@ -20,7 +20,8 @@ from pathlib import Path
 import yaml
 
 from teamsearch.errors import InputError
-from teamsearch.sim.config import ScenarioSpec, load_scenario
+from teamsearch.sim.loading import load_scenario
+from teamsearch.sim.specs import ScenarioSpec
 
 __all__ = [
     "ScenarioEntry",
@@ -145,7 +146,7 @@ def resolve_scenario(name: str, *, agents: int | None = None,
     ``resolution_m`` is the cell side for a bare map (needed for a plain image; for other
     maps a whole multiple of their cells, to downsample); a scenario sets its own.
     """
-    from teamsearch.sim.config import scenario_from_map
+    from teamsearch.sim.loading import scenario_from_map
 
     def no_resolution() -> None:
         if resolution_m is not None:

@@ -49,16 +49,10 @@ from teamsearch.control.controller import Controller, DWAController
 from teamsearch.control.dwa import DWAConfig
 from teamsearch.control.unicycle import UnicycleState, unicycle_step
 from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.region import fits_mask, planning_footprint_m, reachable_region
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
 from teamsearch.session import SearchSession, SessionConfig
-from teamsearch.sim.config import (
-    AgentSpec,
-    ScenarioSpec,
-    fits_mask,
-    planning_footprint_m,
-    reachable_region,
-)
 from teamsearch.sim.metrics import (
     EpisodeResult,
     History,
@@ -68,6 +62,7 @@ from teamsearch.sim.metrics import (
     coverage_efficiency,
     coverage_lower_bound_s,
 )
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
 
@@ -88,7 +83,7 @@ class Placement:
 
 def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
     """Fill in random starts and target, drawn from ``rng`` (see
-    :meth:`~teamsearch.sim.config.ScenarioSpec.search_region`).
+    :meth:`~teamsearch.sim.specs.ScenarioSpec.search_region`).
 
     The target lies in a free cell some robot can see from a cell it can enter as the planner
     inflates obstacles (so a search never ends short of it behind a doorway too narrow for
@@ -229,7 +224,8 @@ class _TrueTarget:
             heading = float(rng.uniform(-math.pi, math.pi))
         self._v = spec.target.speed_mps * np.array([math.cos(heading), math.sin(heading)])
         self._path: NDArray[np.float64] = np.zeros((0, 2))
-        region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        region = reachable_region(spec.true_map, *agent_footprints(spec.agents),
+                                  spec.agents_start_cell_hint())
         self._goals = np.argwhere(region & self._passable)
 
     def _free(self, xy: NDArray[np.float64]) -> bool:
@@ -426,7 +422,8 @@ class Simulator:
         self._max_snapshots = max(2, int(max_snapshots))
         frame = spec.true_map.frame
         self._true_blocking = ~spec.true_map.passable()
-        self._region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        self._region = reachable_region(spec.true_map, *agent_footprints(spec.agents),
+                                  spec.agents_start_cell_hint())
         self._region_free = self._region & spec.true_map.passable()
         self._region_count = max(1, int(self._region_free.sum()))
         self.t_lb_s = coverage_lower_bound_s(
@@ -454,7 +451,7 @@ class Simulator:
                                           agent.detection_sigma_m))
             pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
                               agent.range_m, planning_footprint_m(
-                                  agent, frame.resolution_m, spec.control.safety_margin_m),
+                                  agent.radius_m, frame.resolution_m, spec.control.safety_margin_m),
                               agent.rank,
                               agent.detection_probability)
             self.robots.append(Robot(agent, UnicycleState(*(float(p) for p in pose)), sensor,

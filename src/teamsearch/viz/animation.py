@@ -31,8 +31,8 @@ from PIL import Image
 from teamsearch.errors import InputError
 from teamsearch.fileio import atomic_output
 from teamsearch.maps.grid import OccupancyMap
-from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.metrics import EpisodeResult, History, PlanEvent, Snapshot
+from teamsearch.sim.specs import ScenarioSpec
 from teamsearch.viz._io import new_figure
 from teamsearch.viz.episode_plots import map_rgb
 from teamsearch.viz.palette import TARGET_COLOR, robot_color

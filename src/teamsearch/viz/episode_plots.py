@@ -18,8 +18,8 @@ from matplotlib.patches import Patch
 from numpy.typing import NDArray
 
 from teamsearch.maps.grid import OccupancyMap
-from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.metrics import EpisodeResult
+from teamsearch.sim.specs import ScenarioSpec
 from teamsearch.viz._io import new_figure, save_figure
 from teamsearch.viz.palette import TARGET_COLOR, robot_color
 
