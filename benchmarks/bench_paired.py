@@ -126,8 +126,11 @@ def main() -> None:
     res: dict[str, dict[str, dict[int, dict[str, float]]]] = defaultdict(
         lambda: defaultdict(dict))
     with ProcessPoolExecutor(args.workers) as ex:
-        for ref, name, seed, out in ex.map(_episode, tasks, chunksize=1):
+        for k, (ref, name, seed, out) in enumerate(ex.map(_episode, tasks, chunksize=1)):
             res[ref][name][seed] = out
+            if (k + 1) % max(1, len(tasks) // 10) == 0:
+                print(f"  {k + 1}/{len(tasks)} episodes, {time.perf_counter() - t0:.0f} s",
+                      flush=True)
     wall = time.perf_counter() - t0
     names = [n for n, _ in variants]
     times = {ref: {n: np.array([res[ref][n][s]["time"] for s in seeds]) for n in names}

@@ -385,3 +385,38 @@ def test_replan_plans_the_team_now_and_the_robot_follows_the_new_plan() -> None:
         if h.plans[-1] is not sim.result().history.plans[-1]:  # type: ignore[union-attr]
             break  # the robot arrived (or got stuck) and the simulator replanned
     assert closest <= 0.35, (closest, p.goal_xy)
+
+
+def _goal_events(ahead_s: float) -> tuple[list[tuple[float, float]], int]:
+    """(speed when the next plan was asked for, v/v_max; arrivals) of one robot on the 13 m
+    world with ``control.replan_ahead_s = ahead_s``."""
+    import dataclasses
+
+    spec = get_scenario("paper-13m-1r-v1")
+    spec = dataclasses.replace(spec, control=dataclasses.replace(spec.control,
+                                                                 replan_ahead_s=ahead_s))
+    sim = Simulator(spec, "hierarchical", 2, record_history=True)
+    res = sim.run(max_time_s=30.0)
+    assert res.history is not None
+    h = res.history
+    v = np.hypot(*np.diff(h.poses[:, 0, :2], axis=0).T) / np.diff(h.times_s)
+    asked = []
+    arrivals = 0
+    for event in h.plans:
+        arrivals += "robot1:arrived" in event.reasons
+        if "robot1:approaching" in event.reasons:
+            k = int(np.searchsorted(h.times_s, event.time_s)) - 1
+            asked.append((event.time_s, float(v[k - 1]) / spec.agents[0].max_speed_mps))
+    return asked, arrivals
+
+
+def test_the_next_plan_is_asked_for_before_the_goal_and_the_robot_drives_on() -> None:
+    # With replan_ahead_s the robot asks for its next plan 1.5 s of driving before its goal,
+    # at speed, and the new path replaces the old one before the goal: it never arrives.
+    asked, arrivals = _goal_events(1.5)
+    assert len(asked) >= 3
+    assert all(frac > 0.5 for _, frac in asked)
+    assert arrivals == 0
+    # without it, the same robot reaches its goals and asks only then
+    asked0, arrivals0 = _goal_events(0.0)
+    assert asked0 == [] and arrivals0 >= 3

@@ -123,8 +123,9 @@ class Controller(Protocol):
     The simulator calls :meth:`set_path` whenever a robot receives a new plan and
     :meth:`command` once per control period. The command must respect the robot's limits.
     Optional extras the simulator uses when present: ``remaining_waypoints_xy`` (the path
-    still ahead, checked against newly seen obstacles to trigger a replan), ``mode`` and
-    ``recoveries`` (reported in the metrics).
+    still ahead, checked against newly seen obstacles to trigger a replan), ``remaining_m``
+    (the path length left: the next plan is asked for before the goal, see
+    ``ControlSpec.replan_ahead_s``), ``mode`` and ``recoveries`` (reported in the metrics).
     """
 
     def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:
@@ -246,6 +247,16 @@ class DWAController:
         if self._mode in ("idle", "arrived"):
             return self._waypoints[:0]
         return self._waypoints[self._index :]
+
+    @property
+    def remaining_m(self) -> float:
+        """Arc length of the path left from the robot's projection on it, m (0 when idle or
+        arrived): the driver asks for the next plan before this reaches 0, so the robot
+        never stops at a goal."""
+        rest = self.remaining_waypoints_xy
+        if len(rest) < 2:
+            return 0.0
+        return float(np.hypot(*np.diff(rest, axis=0).T).sum())
 
     def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:
         """Follow a new path (resampled); a recovery under way finishes first."""

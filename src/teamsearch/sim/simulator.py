@@ -69,10 +69,6 @@ from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
 
-REPLAN_AHEAD_S = 0.0
-"""Ask for a robot's next plan when its path has this long left at top speed, s (0: at the
-goal)."""
-
 ControllerFactory = Callable[[AgentSpec, ScenarioSpec], Controller]
 
 MAX_HISTORY_STEPS = 50_000
@@ -719,15 +715,16 @@ class Simulator:
         self._apply(self.session.apply(plan, self.time_s), (reason,), 0.0)
 
     def _approaching(self, robot: Robot) -> bool:
-        """The robot is within ``REPLAN_AHEAD_S`` of top-speed driving of its goal and has
-        not asked for the next plan on this path yet: ask now, so that the plan comes while
-        it still drives (no stop at a goal)."""
-        if robot.approach_asked or not robot.has_plan or REPLAN_AHEAD_S <= 0:
+        """The robot is within ``control.replan_ahead_s`` of top-speed driving of its goal and
+        has not asked for the next plan on this path yet: ask now, so that the plan comes
+        while it still drives (no stop at a goal)."""
+        ahead_s = self.spec.control.replan_ahead_s
+        if robot.approach_asked or not robot.has_plan or ahead_s <= 0:
             return False
         remaining = getattr(robot.controller, "remaining_m", None)
         if remaining is None:
             return False
-        return float(remaining) <= REPLAN_AHEAD_S * robot.spec.max_speed_mps
+        return float(remaining) <= ahead_s * robot.spec.max_speed_mps
 
     def _replan(self, reasons: tuple[str, ...]) -> None:
         plan = self.session.plan(self.time_s, self._poses(), reasons)

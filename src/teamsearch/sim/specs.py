@@ -144,7 +144,12 @@ class MotionSpec:
 
 @dataclass(frozen=True)
 class ControlSpec:
-    """DWA tuning shared by the robots (limits come from each :class:`AgentSpec`)."""
+    """DWA tuning shared by the robots (limits come from each :class:`AgentSpec`).
+
+    ``replan_ahead_s``: a robot asks for its next plan when the path it follows has this
+    long left at its top speed (``<robot>:approaching``), so that the plan comes while it still
+    drives; 0 asks only on arrival (the robot brakes at its goal and waits for the plan).
+    """
 
     predict_time_s: float = DWAConfig.predict_time_s
     v_samples: int = DWAConfig.v_samples
@@ -156,6 +161,7 @@ class ControlSpec:
     safety_margin_m: float = DWAConfig.safety_margin_m
     lookahead_m: float = 1.0
     goal_tolerance_m: float = 0.3
+    replan_ahead_s: float = 0.0
 
 
 @dataclass(frozen=True)
