@@ -231,3 +231,12 @@ def test_tiny_false_alarm_probability_neither_overflows_nor_resets() -> None:
     assert not result.reset
     np.testing.assert_allclose(belief.probabilities, [[1.0, 0.0, 0.0, 0.0]])
     assert result.evidence == pytest.approx(0.25)
+
+
+def test_an_observation_with_a_cell_off_the_grid_is_refused_and_changes_nothing() -> None:
+    b = TargetBelief(LINE, [[0.1, 0.2, 0.3, 0.4]])
+    before = b.probabilities.copy()
+    for detected in (False, True):
+        with pytest.raises(OutOfBoundsError):
+            b.update([_obs([[0, 1]], False), _obs([[0, 0], [0, 4]], detected)])
+        np.testing.assert_array_equal(b.probabilities, before)

@@ -199,3 +199,24 @@ def test_integrate_equals_one_update_of_all_scans() -> None:
     assert a.occupied_mask()[5, 2:8].any() and not a.occupied_mask()[:5].any()
     a.integrate([])
     np.testing.assert_array_equal(a.log_odds, b.log_odds)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.one_of(cells_st, st.just("decay"), st.just("query")), max_size=8))
+def test_entropy_kept_between_queries_is_the_fresh_formula_exactly(ops: list) -> None:
+    """The map keeps H per cell between queries and refreshes only the updated cells: after
+    any mix of updates, decays and queries every value (and the total) is bit-identical to
+    the formula applied to the whole grid now."""
+    g = OccupancyGridMap(FRAME)
+    g.total_entropy_bits()  # the kept grid exists from the start
+    for op in [*ops, "query"]:
+        if op == "decay":
+            g.decay(1.0, 2.0)
+        elif op != "query":
+            g.update(*_split(op))
+        oracle = binary_entropy_bits(1.0 / (1.0 + np.exp(-g.log_odds)))
+        np.testing.assert_array_equal(g.entropy_bits(), oracle)
+        assert g.total_entropy_bits() == float(oracle.sum())
+        known = g.known_mask()
+        assert g.total_entropy_bits(known_as_zero=True) == float(
+            np.where(known, 0.0, oracle).sum())

@@ -322,3 +322,59 @@ def test_cells_no_look_resolves_next_to_a_wall_stop_counting_as_unsearched() -> 
     assert session.planning_view().unsearched_mask[6, 6]
     session.integrate([look], 0.0)
     assert not session.planning_view().unsearched_mask[6, 6]
+
+
+def _missed_reference(frame: Frame, looks: list[Observation]) -> np.ndarray:
+    """The missed-look rule written over the whole grid: +1 on every cell of a look's square
+    window (half-width ⌈w / δ⌉ cells) whose centre-to-centre distance to the observer's cell
+    is within range, unless the look lists it."""
+    rr, cc = np.indices(frame.shape)
+    out = np.zeros(frame.shape, np.int32)
+    for o in looks:
+        r0, c0 = frame.point_to_cell(o.x_m, o.y_m)
+        h = int(np.ceil(o.spec.fov_half_width_m / frame.resolution_m))
+        foot = ((np.abs(rr - r0) <= h) & (np.abs(cc - c0) <= h)
+                & (((rr - r0) ** 2 + (cc - c0) ** 2) * frame.resolution_m ** 2
+                   <= o.spec.range_m ** 2))
+        foot[o.cells[:, 0], o.cells[:, 1]] = False
+        out += foot
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.0, 2.99), st.floats(0.0, 1.99), st.floats(0.1, 1.2),
+                          st.floats(0.2, 2.0), st.floats(0.0, 1.0),
+                          st.lists(st.tuples(st.integers(0, 7), st.integers(0, 11)),
+                                   max_size=20)),
+                min_size=1, max_size=5))
+def test_the_searched_layer_folds_each_look_over_its_window_only(looks: list) -> None:
+    """s(x) = 1 − Π(1 − Pd) over the looks that list x (a cell listed twice in one look
+    counts once), and the missed looks equal the whole-grid rule, for looks anywhere on a
+    small grid (windows cut by its edges, cells listed outside the field of view)."""
+    from teamsearch.session.layers import SearchedLayer
+
+    frame = Frame(0.0, 0.0, 0.25, 8, 12)
+    layer = SearchedLayer(frame)
+    obs = [Observation("r", x, y, SensorSpec(w, rng, pd), np.array(cells, np.int64).reshape(-1, 2),
+                       [False] * len(cells), detected=False)
+           for x, y, w, rng, pd, cells in looks]
+    layer.integrate(obs)
+    miss = np.ones(frame.shape)
+    for o in obs:
+        listed = np.zeros(frame.shape, bool)
+        listed[o.cells[:, 0], o.cells[:, 1]] = True
+        miss[listed] *= 1.0 - o.spec.detection_probability
+    np.testing.assert_array_equal(layer.probability, 1.0 - miss)
+    np.testing.assert_array_equal(layer.missed_looks, _missed_reference(frame, obs))
+
+
+def test_a_look_with_a_cell_off_the_grid_is_refused_and_changes_nothing() -> None:
+    from teamsearch.errors import OutOfBoundsError
+    from teamsearch.session.layers import SearchedLayer
+
+    frame = Frame(0.0, 0.0, 0.25, 8, 12)
+    layer = SearchedLayer(frame)
+    bad = Observation("r", 0.5, 0.5, SENSOR, [[0, 0], [8, 0]], [False, False], detected=False)
+    with pytest.raises(OutOfBoundsError, match="off the grid"):
+        layer.integrate([bad])
+    assert not layer.probability.any() and not layer.missed_looks.any()

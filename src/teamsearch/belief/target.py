@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from teamsearch.belief.motion import MotionModel
@@ -55,6 +56,41 @@ def _allowed_from(frame: Frame, blocked: ArrayLike | None) -> NDArray[np.bool_]:
     if b.shape != frame.shape:
         raise ValueError(f"blocked mask shape {b.shape} != frame shape {frame.shape}")
     return ~b
+
+
+@njit(cache=True)
+def _masked_copy(p: NDArray[np.float64], blocked: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """``np.where(~blocked, p, 0.0)`` in one pass."""  # pragma: no cover - compiled
+    rows, cols = p.shape
+    out = np.empty((rows, cols))
+    for r in range(rows):
+        for c in range(cols):
+            out[r, c] = 0.0 if blocked[r, c] else p[r, c]
+    return out
+
+
+@njit(cache=True)
+def _scale_view(post: NDArray[np.float64], rows: NDArray[np.int64], cols: NDArray[np.int64],
+                ratio: float) -> float:  # pragma: no cover - compiled
+    """``post[rows, cols] *= ratio`` with numpy's fancy-index semantics (a cell listed twice
+    is scaled once), then the largest value on those cells (-inf when none); -2 when a
+    cell is off the grid (nothing changed)."""
+    n_rows, n_cols = post.shape
+    n = rows.shape[0]
+    for k in range(n):
+        if rows[k] < 0 or rows[k] >= n_rows or cols[k] < 0 or cols[k] >= n_cols:
+            return -2.0
+    scaled = np.empty(n)
+    for k in range(n):
+        scaled[k] = post[rows[k], cols[k]] * ratio
+    for k in range(n):
+        post[rows[k], cols[k]] = scaled[k]
+    peak = -np.inf
+    for k in range(n):
+        v = post[rows[k], cols[k]]
+        if v > peak:
+            peak = v
+    return peak
 
 
 class TargetBelief:
@@ -242,7 +278,7 @@ class TargetBelief:
         if predicted.shape != self._frame.shape:
             raise ValueError(f"motion model returned shape {predicted.shape}")
         predicted = np.where(allowed & np.isfinite(predicted), np.maximum(predicted, 0.0), 0.0)
-        self._set_normalised(predicted, allowed)
+        self._set_normalised(predicted, blocked)
 
     def update(
         self, observations: Iterable[Observation], blocked: ArrayLike | None = None
@@ -260,34 +296,47 @@ class TargetBelief:
         views with ``Pfa = 0``), the belief is reset to uniform over the allowed cells and
         ``reset`` is True: the evidence contradicts the model, so we start over.
         """
-        allowed = _allowed_from(self._frame, blocked)
-        post = np.where(allowed, self._p, 0.0)
+        if blocked is None:
+            post = self._p.copy()
+        else:
+            b = np.asarray(blocked, dtype=np.bool_)
+            if b.shape != self._frame.shape:
+                raise ValueError(f"blocked mask shape {b.shape} != frame shape "
+                                 f"{self._frame.shape}")
+            post = _masked_copy(self._p, b)
         log_common = 0.0
         restrict: NDArray[np.int32] | None = None
         n_restrict = 0
         for obs in observations:
             cells = obs.cells
-            if cells.shape[0] and not np.all(self._frame.contains_cell(cells)):
-                raise OutOfBoundsError(f"observation of {obs.agent!r} has cells off the grid")
             rows, cols = cells[:, 0], cells[:, 1]
             inside, outside = self._likelihood(obs)
             peak_in = float(np.max(inside, initial=0.0))
             if outside > 0.0 and peak_in <= _MAX_RATIO * outside:
                 log_common += math.log(outside)
-                # Fancy-index *= applies once per distinct cell, as the likelihood must.
-                post[rows, cols] *= np.asarray(inside) / outside
-                if cells.shape[0]:
-                    peak = float(post[rows, cols].max())
-                    if peak > _MAX_RATIO:  # keep many strong detections from overflowing
-                        post /= peak
-                        log_common += math.log(peak)
+                if isinstance(inside, float):  # the common case: one ratio for the view
+                    peak = _scale_view(post, np.ascontiguousarray(rows),
+                                       np.ascontiguousarray(cols), inside / outside)
+                    if peak == -2.0:
+                        raise OutOfBoundsError(
+                            f"observation of {obs.agent!r} has cells off the grid")
+                else:
+                    self._check_cells(obs)
+                    # Fancy-index *= applies once per distinct cell, as the likelihood must.
+                    post[rows, cols] *= np.asarray(inside) / outside
+                    peak = float(post[rows, cols].max()) if cells.shape[0] else -np.inf
+                if peak > _MAX_RATIO:  # keep many strong detections from overflowing
+                    post /= peak
+                    log_common += math.log(peak)
             elif outside > 0.0:
+                self._check_cells(obs)
                 # Nearly certain (e.g. Pfa ≈ 0): scale the outside down instead of the view up.
                 log_common += math.log(peak_in)
                 saved = post[rows, cols] * (np.asarray(inside) / peak_in)
                 post *= outside / peak_in
                 post[rows, cols] = saved
             else:
+                self._check_cells(obs)
                 # Nothing outside this view can explain z_i: keep only its cells.
                 if restrict is None:
                     restrict = np.zeros(self._frame.shape, dtype=np.int32)
@@ -298,8 +347,12 @@ class TargetBelief:
             post[restrict < n_restrict] = 0.0
         total = float(post.sum())
         evidence = total * math.exp(log_common)
-        reset = self._set_normalised(post, allowed)
+        reset = self._set_normalised(post, blocked)
         return CorrectionResult(evidence=evidence, reset=reset)
+
+    def _check_cells(self, obs: Observation) -> None:
+        if obs.cells.shape[0] and not np.all(self._frame.contains_cell(obs.cells)):
+            raise OutOfBoundsError(f"observation of {obs.agent!r} has cells off the grid")
 
     def _likelihood(self, obs: Observation) -> tuple[float | NDArray[np.float64], float]:
         """``(P(z | x) on the observed cells, P(z | x) outside the view)`` for one observation.
@@ -333,11 +386,12 @@ class TargetBelief:
         phi = np.exp(-0.5 * d2 / sigma**2) * (area / (2.0 * math.pi * sigma**2))
         return pd * phi + (1.0 - pd) * pfa / n, pfa / n
 
-    def _set_normalised(self, p: NDArray[np.float64], allowed: NDArray[np.bool_]) -> bool:
+    def _set_normalised(self, p: NDArray[np.float64], blocked: ArrayLike | None) -> bool:
         total = float(p.sum())
         if total > 0.0 and math.isfinite(total):
-            self._p = p / total
+            self._p = np.divide(p, total, out=p)  # p is this filter's own new array
             return False
+        allowed = _allowed_from(self._frame, blocked)
         if not allowed.any():
             raise ValueError("every cell is blocked: the belief has nowhere to be")
         self._p = allowed.astype(np.float64) / float(allowed.sum())

@@ -8,6 +8,7 @@ Cells are half-open: cell ``(r, c)`` covers
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -160,7 +161,13 @@ class Frame:
 
     def point_to_cell(self, x_m: float, y_m: float) -> tuple[int, int]:
         """``(row, col)`` of one world point; raises if outside."""
-        r, c = self.world_to_cell([[x_m, y_m]])[0]
+        x, y = float(x_m), float(y_m)
+        if math.isfinite(x) and math.isfinite(y):  # scalar fast path, the same floor rule
+            c = math.floor((x - self.origin_x_m) / self.resolution_m)
+            r = math.floor((y - self.origin_y_m) / self.resolution_m)
+            if 0 <= r < self.rows and 0 <= c < self.cols:
+                return r, c
+        r, c = self.world_to_cell([[x_m, y_m]])[0]  # outside: raises with the point
         return int(r), int(c)
 
     def cell_to_world(self, cells: ArrayLike) -> NDArray[np.float64]:

@@ -72,6 +72,11 @@ def binary_entropy_bits(p: ArrayLike) -> NDArray[np.float64]:
     return np.where((q <= 0.0) | (q >= 1.0), 0.0, h)
 
 
+def _entropy_of_log_odds(lo: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``H(p)`` bits of log-odds ``lo`` (``p = 1 / (1 + e^{-l})``; 1 bit exactly at ``l = 0``)."""
+    return binary_entropy_bits(1.0 / (1.0 + np.exp(-lo)))
+
+
 @dataclass(frozen=True)
 class InverseSensorModel:
     """The inverse sensor model of a log-odds occupancy grid.
@@ -188,6 +193,9 @@ class OccupancyGridMap:
         self._model = model if model is not None else InverseSensorModel()
         self._logodds = np.zeros(frame.shape, dtype=np.float64)
         self._seen = np.zeros(frame.shape, dtype=np.bool_)
+        # H(p) per cell, built on the first entropy query and then kept up to date on the
+        # updated cells only (a decay, which changes every cell, drops it)
+        self._entropy: NDArray[np.float64] | None = None
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -219,6 +227,7 @@ class OccupancyGridMap:
         other = OccupancyGridMap(self._frame, self._model)
         other._logodds = self._logodds.copy()
         other._seen = self._seen.copy()
+        other._entropy = None if self._entropy is None else self._entropy.copy()
         return other
 
     # ------------------------------------------------------------------ properties
@@ -285,6 +294,9 @@ class OccupancyGridMap:
             m.l_min,
             m.l_max,
         )
+        if self._entropy is not None:
+            flat = c[:, 0] * self._frame.cols + c[:, 1]
+            self._entropy.ravel()[flat] = _entropy_of_log_odds(self._logodds.ravel()[flat])
 
     def integrate(self, observations: Iterable[ScanLike]) -> None:
         """:meth:`update` with every observation's ``cells`` and ``occupied`` (any order).
@@ -316,6 +328,7 @@ class OccupancyGridMap:
         if dt_s == 0.0 or math.isinf(half_life_s):
             return
         self._logodds *= 2.0 ** (-dt_s / half_life_s)
+        self._entropy = None
 
     # ------------------------------------------------------------------ queries
     def probability(self) -> NDArray[np.float64]:
@@ -333,27 +346,35 @@ class OccupancyGridMap:
                 known cell is 0.0 or 1.0 exactly.
             where: compute only these cells (a mask of the grid's shape); the others are 0.
 
-        Cells at the prior (``l = 0``) are 1 bit without a transcendental, so a mostly
-        unexplored map (or a mask of the cells still to search) costs little.
+        The per-cell values are kept between calls and refreshed only on the cells that
+        :meth:`update` touches, so a query costs one pass over the grid.
         """
+        cached = self._entropy_grid()
         if where is None:
-            h = np.ones(self._logodds.shape, dtype=np.float64)
-            cells = np.flatnonzero(self._logodds)
+            h = cached.copy()
         else:
             if where.shape != self._logodds.shape:
                 raise ValueError(f"where has shape {where.shape}, the grid {self._logodds.shape}")
-            h = np.zeros(self._logodds.shape, dtype=np.float64)
-            h[where] = 1.0
-            cells = np.flatnonzero(where & (self._logodds != 0.0))
-        lo = self._logodds.ravel()[cells]
-        h.ravel()[cells] = binary_entropy_bits(1.0 / (1.0 + np.exp(-lo)))
+            h = np.where(where, cached, 0.0)
         if known_as_zero:
             h[self.known_mask()] = 0.0
         return h
 
+    def _entropy_grid(self) -> NDArray[np.float64]:
+        """The kept ``H(p)`` grid (built here when missing: cells at the prior ``l = 0`` are
+        1 bit without a transcendental, so a mostly unexplored map costs little)."""
+        if self._entropy is None:
+            h = np.ones(self._logodds.shape, dtype=np.float64)
+            cells = np.flatnonzero(self._logodds)
+            h.ravel()[cells] = _entropy_of_log_odds(self._logodds.ravel()[cells])
+            self._entropy = h
+        return self._entropy
+
     def total_entropy_bits(self, *, known_as_zero: bool = False) -> float:
         """Sum of :meth:`entropy_bits` over the grid, bits."""
-        return float(self.entropy_bits(known_as_zero=known_as_zero).sum())
+        if known_as_zero:
+            return float(self.entropy_bits(known_as_zero=True).sum())
+        return float(self._entropy_grid().sum())
 
     def occupied_mask(self) -> NDArray[np.bool_]:
         """Cells known occupied: ``p >= known_threshold``."""

@@ -23,8 +23,10 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
 
@@ -63,6 +65,43 @@ def _on_frame(values: ArrayLike | None, frame: Frame, dtype: type, what: str) ->
     return a
 
 
+@njit(cache=True)
+def _fold_look(
+    miss: NDArray[np.float64],
+    missed: NDArray[np.int32],
+    stamp: NDArray[np.int32],
+    token: int,
+    rows: NDArray[np.int64],
+    cols: NDArray[np.int64],
+    keep: float,
+    r0: int,
+    c0: int,
+    h: int,
+    res_m: float,
+    range2_m2: float,
+) -> int:  # pragma: no cover - compiled
+    """One look: ``miss *= keep`` once per distinct listed cell, then +1 missed look on the
+    cells of the square window of half-width ``h`` around ``(r0, c0)`` within range that the
+    look did not list. ``stamp == token`` marks the listed cells (no per-look grid). Returns
+    the index of the first cell off the grid (nothing changed), or -1."""
+    n_rows, n_cols = miss.shape
+    for k in range(rows.shape[0]):
+        if rows[k] < 0 or rows[k] >= n_rows or cols[k] < 0 or cols[k] >= n_cols:
+            return k
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        c = cols[k]
+        if stamp[r, c] != token:
+            stamp[r, c] = token
+            miss[r, c] *= keep
+    for r in range(max(r0 - h, 0), min(r0 + h + 1, n_rows)):
+        for c in range(max(c0 - h, 0), min(c0 + h + 1, n_cols)):
+            d2 = (r - r0) * (r - r0) + (c - c0) * (c - c0)
+            if d2 * res_m * res_m <= range2_m2 and stamp[r, c] != token:
+                missed[r, c] += 1
+    return -1
+
+
 class SearchedLayer:
     """``s(x)``, the probability that a target at ``x`` would have been detected so far.
 
@@ -84,11 +123,21 @@ class SearchedLayer:
         searched = _on_frame(values, frame, np.float64, "searched layer")
         self._miss: NDArray[np.float64] = 1.0 - np.clip(searched, 0.0, 1.0)
         self._missed = _on_frame(missed_looks, frame, np.int32, "missed-looks")
+        self._stamp = np.zeros(frame.shape, dtype=np.int32)  # see _fold_look
+        self._token = 0
 
     @property
     def frame(self) -> Frame:
         """The grid's frame."""
         return self._frame
+
+    @property
+    def missed_looks(self) -> NDArray[np.int32]:
+        """Per cell, the looks that had it in view (square, within range) and did not see
+        it (read-only view)."""
+        view = self._missed.view()
+        view.setflags(write=False)
+        return view
 
     @property
     def probability(self) -> NDArray[np.float64]:
@@ -97,31 +146,32 @@ class SearchedLayer:
 
     def integrate(self, observations: Iterable[Observation]) -> None:
         """Fold looks in: ``1 − s ← (1 − s)(1 − Pd)`` on each observation's cells (a cell
-        listed twice in one observation is looked at once)."""
-        for obs in observations:
-            if obs.cells.shape[0]:
-                self._miss[obs.cells[:, 0], obs.cells[:, 1]] *= (
-                    1.0 - obs.spec.detection_probability)
-            self._count_missed(obs)
+        listed twice in one observation is looked at once), and count the missed looks: +1
+        on the cells of each observation's field of view (square, within range) it did not
+        see. Work per look is its window, not the grid.
 
-    def _count_missed(self, obs: Observation) -> None:
-        """+1 on the cells of ``obs``'s field of view (square, within range) it did not see."""
+        Raises:
+            OutOfBoundsError: a listed cell or an observer lies off the grid.
+        """
         f = self._frame
         res = f.resolution_m
-        h = math.ceil(obs.spec.fov_half_width_m / res)
-        r0, c0 = f.point_to_cell(obs.x_m, obs.y_m)
-        rs, re = max(r0 - h, 0), min(r0 + h + 1, f.rows)
-        cs, ce = max(c0 - h, 0), min(c0 + h + 1, f.cols)
-        if rs >= re or cs >= ce:
-            return
-        rr, cc = np.ogrid[rs:re, cs:ce]
-        foot = ((rr - r0) ** 2 + (cc - c0) ** 2) * res * res <= obs.spec.range_m ** 2
-        cells = obs.cells
-        if cells.shape[0]:
-            inside = ((cells[:, 0] >= rs) & (cells[:, 0] < re)
-                      & (cells[:, 1] >= cs) & (cells[:, 1] < ce))
-            foot[cells[inside, 0] - rs, cells[inside, 1] - cs] = False
-        self._missed[rs:re, cs:ce] += foot
+        for obs in observations:
+            r0, c0 = f.point_to_cell(obs.x_m, obs.y_m)
+            if self._token >= np.iinfo(np.int32).max:
+                self._stamp[:] = 0
+                self._token = 0
+            self._token += 1
+            cells = obs.cells
+            bad = _fold_look(self._miss, self._missed, self._stamp, self._token,
+                             np.ascontiguousarray(cells[:, 0]),
+                             np.ascontiguousarray(cells[:, 1]),
+                             1.0 - obs.spec.detection_probability, r0, c0,
+                             math.ceil(obs.spec.fov_half_width_m / res), res,
+                             obs.spec.range_m ** 2)
+            if bad >= 0:
+                raise OutOfBoundsError(f"observation of {obs.agent!r}: cell "
+                                       f"({cells[bad, 0]}, {cells[bad, 1]}) is off the grid "
+                                       f"{f.shape}")
 
     def unobservable(self, obstacles: NDArray[np.bool_], min_looks: int) -> NDArray[np.bool_]:
         """Cells missed by at least ``min_looks`` looks that touch (8-neighbourhood) a cell of

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from teamsearch.belief import (
@@ -373,16 +374,24 @@ def _motion_model(spec: ScenarioSpec) -> MotionModel:
     return RandomWalkMotion(m.speed_sigma_mps)
 
 
-def _duplicated(keys: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Mask of the entries that repeat an earlier entry of ``keys``.
-
-    >>> _duplicated(np.array([3, 1, 3, 3])).tolist()
-    [False, False, True, True]
-    """
-    _, first = np.unique(keys, return_index=True)
-    dup = np.ones(len(keys), dtype=bool)
-    dup[first] = False
-    return dup
+@njit(cache=True)
+def _mark_seen(seen: NDArray[np.bool_], region_free: NDArray[np.bool_],
+               cells: NDArray[np.int64], target_r: int, target_c: int
+               ) -> tuple[int, bool]:  # pragma: no cover - compiled
+    """Mark ``cells`` seen; return how many cells of ``region_free`` were seen for the first
+    time (each once, however often listed) and whether the target's cell is among them."""
+    fresh = 0
+    in_view = False
+    for k in range(cells.shape[0]):
+        r = cells[k, 0]
+        c = cells[k, 1]
+        if r == target_r and c == target_c:
+            in_view = True
+        if not seen[r, c]:
+            seen[r, c] = True
+            if region_free[r, c]:
+                fresh += 1
+    return fresh, in_view
 
 
 # ============================================================================ simulator
@@ -626,13 +635,16 @@ class Simulator:
     # ------------------------------------------------------------------ pieces
     def _blocked_true(self, x_m: float, y_m: float) -> bool:
         """True when the point is off the map or in an occupied cell of the TRUE map."""
+        cell = self._cell_of(x_m, y_m)
+        return cell is None or bool(self._true_blocking[cell])
+
+    def _cell_of(self, x_m: float, y_m: float) -> tuple[int, int] | None:
+        """The true map's cell of a point, None off the map (the frame's half-open floor
+        rule, inlined: this runs for every robot every step)."""
         f = self.spec.true_map.frame
-        # the frame's half-open floor rule, inlined: this runs for every robot every step
         c = math.floor((x_m - f.origin_x_m) / f.resolution_m)
         r = math.floor((y_m - f.origin_y_m) / f.resolution_m)
-        if not (0 <= r < f.rows and 0 <= c < f.cols):
-            return True
-        return bool(self._true_blocking[r, c])
+        return (r, c) if 0 <= r < f.rows and 0 <= c < f.cols else None
 
     def _sense_and_fuse(self) -> None:
         spec = self.spec
@@ -651,19 +663,12 @@ class Simulator:
                     detected = True
         self.last_observations = tuple(obs)
         fused = self.session.integrate(obs, spec.dt_s if self.steps > 0 else 0.0)
-        cells = np.concatenate([o.cells for o in obs])
-        rows, cols = cells[:, 0], cells[:, 1]
-        fresh = ~self._seen[rows, cols]
-        if fresh.any():
-            fr, fc = rows[fresh], cols[fresh]
-            before = int(self._region_free[fr, fc].sum())
-            self._seen[fr, fc] = True
-            # a cell seen by two robots at once is listed twice: count it once
-            self._covered += before - int(np.count_nonzero(
-                self._region_free[fr, fc] & _duplicated(fr * frame.cols + fc)))
-        t_cell, t_inside = frame.world_to_cell_masked(targets)
-        in_view = bool(t_inside[0]) and bool(np.any((rows == t_cell[0, 0]) &
-                                                    (cols == t_cell[0, 1])))
+        t_cell = self._cell_of(float(targets[0, 0]), float(targets[0, 1])) or (-1, -1)
+        in_view = False
+        for o in obs:  # a cell seen by two robots at once is counted once
+            fresh, here = _mark_seen(self._seen, self._region_free, o.cells, *t_cell)
+            self._covered += fresh
+            in_view |= here
         new_cells = fused.new_obstacle_cells
         if len(new_cells):
             if len(new_cells) > 0.02 * frame.size:
