@@ -311,7 +311,8 @@ class TargetBelief:
             cells = obs.cells
             rows, cols = cells[:, 0], cells[:, 1]
             inside, outside = self._likelihood(obs)
-            peak_in = float(np.max(inside, initial=0.0))
+            peak_in = (max(inside, 0.0) if isinstance(inside, float)
+                       else float(np.max(inside, initial=0.0)))
             if outside > 0.0 and peak_in <= _MAX_RATIO * outside:
                 log_common += math.log(outside)
                 if isinstance(inside, float):  # the common case: one ratio for the view

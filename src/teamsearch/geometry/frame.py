@@ -161,14 +161,21 @@ class Frame:
 
     def point_to_cell(self, x_m: float, y_m: float) -> tuple[int, int]:
         """``(row, col)`` of one world point; raises if outside."""
-        x, y = float(x_m), float(y_m)
-        if math.isfinite(x) and math.isfinite(y):  # scalar fast path, the same floor rule
-            c = math.floor((x - self.origin_x_m) / self.resolution_m)
-            r = math.floor((y - self.origin_y_m) / self.resolution_m)
-            if 0 <= r < self.rows and 0 <= c < self.cols:
-                return r, c
+        cell = self.cell_of_point(x_m, y_m)
+        if cell is not None:
+            return cell
         r, c = self.world_to_cell([[x_m, y_m]])[0]  # outside: raises with the point
         return int(r), int(c)
+
+    def cell_of_point(self, x_m: float, y_m: float) -> tuple[int, int] | None:
+        """``(row, col)`` of one world point, ``None`` outside (or not finite): the floor
+        rule of :meth:`world_to_cell_unchecked` in scalar arithmetic, for hot loops."""
+        x, y = float(x_m), float(y_m)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        c = math.floor((x - self.origin_x_m) / self.resolution_m)
+        r = math.floor((y - self.origin_y_m) / self.resolution_m)
+        return (r, c) if 0 <= r < self.rows and 0 <= c < self.cols else None
 
     def cell_to_world(self, cells: ArrayLike) -> NDArray[np.float64]:
         """World ``[x, y]`` of each cell's centre; raises if any cell is off the grid."""

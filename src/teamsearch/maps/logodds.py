@@ -153,7 +153,12 @@ def _apply_update(
     l_miss: float,
     l_min: float,
     l_max: float,
-) -> None:  # pragma: no cover - compiled
+) -> int:  # pragma: no cover - compiled
+    """Returns the index of the first cell off the grid (nothing changed), or -1."""
+    n_rows, n_cols = logodds.shape
+    for k in range(rows.shape[0]):
+        if rows[k] < 0 or rows[k] >= n_rows or cols[k] < 0 or cols[k] >= n_cols:
+            return k
     # Sum every observation first, clamp once after: the result does not depend on their order.
     for k in range(rows.shape[0]):
         r = rows[k]
@@ -168,6 +173,22 @@ def _apply_update(
             logodds[r, c] = l_max
         elif v < l_min:
             logodds[r, c] = l_min
+    return -1
+
+
+@njit(cache=True)
+def _newly_dirty(dirty: NDArray[np.bool_], rows: NDArray[np.int64], cols: NDArray[np.int64]
+                 ) -> NDArray[np.int64]:  # pragma: no cover - compiled
+    """Mark the cells dirty; return the flat indices of those that were not, each once."""
+    n_cols = dirty.shape[1]
+    out = np.empty(rows.shape[0], dtype=np.int64)
+    n = 0
+    for k in range(rows.shape[0]):
+        if not dirty[rows[k], cols[k]]:
+            dirty[rows[k], cols[k]] = True
+            out[n] = rows[k] * n_cols + cols[k]
+            n += 1
+    return out[:n].copy()
 
 
 class OccupancyGridMap:
@@ -193,9 +214,11 @@ class OccupancyGridMap:
         self._model = model if model is not None else InverseSensorModel()
         self._logodds = np.zeros(frame.shape, dtype=np.float64)
         self._seen = np.zeros(frame.shape, dtype=np.bool_)
-        # H(p) per cell, built on the first entropy query and then kept up to date on the
-        # updated cells only (a decay, which changes every cell, drops it)
+        # H(p) per cell, built on the first entropy query and then refreshed at each query
+        # on the cells updated since (each once; a decay, which changes every cell, drops it)
         self._entropy: NDArray[np.float64] | None = None
+        self._dirty = np.zeros(frame.shape, dtype=np.bool_)
+        self._dirty_cells: list[NDArray[np.int64]] = []
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -228,6 +251,8 @@ class OccupancyGridMap:
         other._logodds = self._logodds.copy()
         other._seen = self._seen.copy()
         other._entropy = None if self._entropy is None else self._entropy.copy()
+        other._dirty = self._dirty.copy()
+        other._dirty_cells = list(self._dirty_cells)
         return other
 
     # ------------------------------------------------------------------ properties
@@ -277,26 +302,16 @@ class OccupancyGridMap:
                 f"{np.shape(occupied)}"
             )
         c = c.astype(np.int64, copy=False)
-        if not np.all(self._frame.contains_cell(c)):
-            bad = c[~self._frame.contains_cell(c)][0]
-            raise OutOfBoundsError(
-                f"cell ({bad[0]}, {bad[1]}) is outside the grid {self._frame.shape}"
-            )
+        rows, cols = np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1])
         m = self._model
-        _apply_update(
-            self._logodds,
-            self._seen,
-            np.ascontiguousarray(c[:, 0]),
-            np.ascontiguousarray(c[:, 1]),
-            np.ascontiguousarray(occ),
-            m.l_hit,
-            m.l_miss,
-            m.l_min,
-            m.l_max,
-        )
+        bad = _apply_update(self._logodds, self._seen, rows, cols, np.ascontiguousarray(occ),
+                            m.l_hit, m.l_miss, m.l_min, m.l_max)
+        if bad >= 0:
+            raise OutOfBoundsError(
+                f"cell ({c[bad, 0]}, {c[bad, 1]}) is outside the grid {self._frame.shape}"
+            )
         if self._entropy is not None:
-            flat = c[:, 0] * self._frame.cols + c[:, 1]
-            self._entropy.ravel()[flat] = _entropy_of_log_odds(self._logodds.ravel()[flat])
+            self._dirty_cells.append(_newly_dirty(self._dirty, rows, cols))
 
     def integrate(self, observations: Iterable[ScanLike]) -> None:
         """:meth:`update` with every observation's ``cells`` and ``occupied`` (any order).
@@ -329,6 +344,7 @@ class OccupancyGridMap:
             return
         self._logodds *= 2.0 ** (-dt_s / half_life_s)
         self._entropy = None
+        self._forget_dirty()
 
     # ------------------------------------------------------------------ queries
     def probability(self) -> NDArray[np.float64]:
@@ -368,7 +384,18 @@ class OccupancyGridMap:
             cells = np.flatnonzero(self._logodds)
             h.ravel()[cells] = _entropy_of_log_odds(self._logodds.ravel()[cells])
             self._entropy = h
+        elif self._dirty_cells:
+            flat = self._forget_dirty()
+            self._entropy.ravel()[flat] = _entropy_of_log_odds(self._logodds.ravel()[flat])
         return self._entropy
+
+    def _forget_dirty(self) -> NDArray[np.int64]:
+        """Clear the cells updated since the last entropy query; return them (flat, once)."""
+        flat = (np.concatenate(self._dirty_cells) if self._dirty_cells
+                else np.zeros(0, dtype=np.int64))
+        self._dirty_cells = []
+        self._dirty.ravel()[flat] = False
+        return flat
 
     def total_entropy_bits(self, *, known_as_zero: bool = False) -> float:
         """Sum of :meth:`entropy_bits` over the grid, bits."""

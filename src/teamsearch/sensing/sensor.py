@@ -14,13 +14,24 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.sensing.raycast import visible_cells
 
 __all__ = ["Observation", "RaySensor", "Sensor", "SensorSpec"]
+
+
+@njit(cache=True)
+def _lists(cells: NDArray[np.int64], r: int, c: int) -> bool:  # pragma: no cover - compiled
+    """Whether ``(r, c)`` is a row of ``cells``."""
+    for k in range(cells.shape[0]):  # noqa: SIM110 (numba compiles no generator any())
+        if cells[k, 0] == r and cells[k, 1] == c:
+            return True
+    return False
 
 
 @dataclass(frozen=True)
@@ -199,16 +210,16 @@ class RaySensor:
         detection_xy: tuple[float, float] | None = None
         false_alarm = False
         if targets.shape[0]:
-            t_cells, inside = frame.world_to_cell_masked(targets)
-            # O(K·T) membership test: cheaper than a full-grid mask for the few targets.
-            same = (cells[None, :, 0] == t_cells[:, None, 0]) & (
-                cells[None, :, 1] == t_cells[:, None, 1]
-            )
-            in_view = inside & same.any(axis=1)
-            hits = np.flatnonzero(in_view & (u_detect < self.spec.detection_probability))
-            if hits.size:
-                x, y = targets[hits[0]] + noise
-                detection_xy = (float(x), float(y))
+            if not np.all(np.isfinite(targets)):
+                raise OutOfBoundsError("world points must be finite")
+            for k, (tx, ty) in enumerate(targets.tolist()):
+                # O(K) membership test per target: cheaper than a full-grid mask
+                cell = frame.cell_of_point(tx, ty)
+                if (cell is not None and u_detect[k] < self.spec.detection_probability
+                        and _lists(cells, cell[0], cell[1])):
+                    x, y = targets[k] + noise
+                    detection_xy = (float(x), float(y))
+                    break
         if detection_xy is None and u_false < self.spec.false_alarm_probability:
             free_cells = cells[~occupied]
             if len(free_cells):

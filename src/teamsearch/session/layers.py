@@ -30,7 +30,7 @@ from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
 
-__all__ = ["FAR_LOOKS_FACTOR", "SearchedLayer", "resample_to_frame"]
+__all__ = ["FAR_LOOKS_FACTOR", "SearchedLayer", "mark_new_obstacles", "resample_to_frame"]
 
 FAR_LOOKS_FACTOR = 5
 """A cell missed by this many times ``unobservable_looks`` looks is unobservable even with no
@@ -63,6 +63,44 @@ def _on_frame(values: ArrayLike | None, frame: Frame, dtype: type, what: str) ->
     if a.shape != frame.shape:
         raise ValueError(f"{what} shape {a.shape} != frame {frame.shape}")
     return a
+
+
+@njit(cache=True)
+def _new_obstacles(sensed: NDArray[np.bool_], obstacles: NDArray[np.bool_],
+                   cells: NDArray[np.int64], occupied: NDArray[np.bool_]
+                   ) -> NDArray[np.int64]:  # pragma: no cover - compiled
+    n_cols = sensed.shape[1]
+    out = np.empty(cells.shape[0], dtype=np.int64)
+    n = 0
+    for k in range(cells.shape[0]):
+        r = cells[k, 0]
+        c = cells[k, 1]
+        if occupied[k] and not sensed[r, c]:
+            sensed[r, c] = True
+            if not obstacles[r, c]:
+                obstacles[r, c] = True
+                out[n] = r * n_cols + c
+                n += 1
+    return np.sort(out[:n])
+
+
+def mark_new_obstacles(sensed: NDArray[np.bool_], obstacles: NDArray[np.bool_],
+                       cells: NDArray[np.int64], occupied: NDArray[np.bool_]
+                       ) -> NDArray[np.int64]:
+    """Mark the cells seen occupied in ``sensed`` and ``obstacles`` (in place); return the
+    ``(n, 2)`` cells new to ``obstacles``, each once, in row-major order.
+
+    ``cells`` must lie on the grid (the map update that precedes this checks them).
+
+    >>> sensed, obstacles = np.zeros((2, 2), bool), np.zeros((2, 2), bool)
+    >>> cells = np.array([[1, 1], [0, 1], [1, 1], [0, 0]])
+    >>> mark_new_obstacles(sensed, obstacles, cells, np.array([True, True, True, False])).tolist()
+    [[0, 1], [1, 1]]
+    """
+    flat = _new_obstacles(sensed, obstacles, np.ascontiguousarray(cells, dtype=np.int64),
+                          np.ascontiguousarray(occupied, dtype=np.bool_))
+    n_cols = sensed.shape[1]
+    return np.stack([flat // n_cols, flat % n_cols], axis=1)
 
 
 @njit(cache=True)

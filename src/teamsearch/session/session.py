@@ -57,7 +57,7 @@ from teamsearch.planning.types import (
     TeamPlan,
 )
 from teamsearch.sensing import Observation
-from teamsearch.session.layers import SearchedLayer, resample_to_frame
+from teamsearch.session.layers import SearchedLayer, mark_new_obstacles, resample_to_frame
 
 __all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses",
            "split_reason"]
@@ -342,20 +342,15 @@ class SearchSession:
             cells = np.concatenate([o.cells for o in to_map])
             occupied = np.concatenate([o.occupied for o in to_map])
             self.grid_map.update(cells, occupied)
-            occ_cells = cells[occupied]
-            new_cells = occ_cells[~self._sensed_obstacles[occ_cells[:, 0], occ_cells[:, 1]]]
-            if self._prebuilt is not None:
-                # A prebuilt map is the authority on walls (a door a SLAM map opens again must
-                # not stay shut because somebody once saw it closed).
-                new_cells = empty
-            elif len(new_cells):
-                self._sensed_obstacles[new_cells[:, 0], new_cells[:, 1]] = True
-                fresh = np.unique(new_cells[~self.obstacles[new_cells[:, 0], new_cells[:, 1]]],
-                                  axis=0)
-                self.obstacles[fresh[:, 0], fresh[:, 1]] = True
-                self._obstacle_count += len(fresh)
-                self._obstacle_log.append(fresh)
-                new_cells = fresh
+            # A prebuilt map is the authority on walls (a door a SLAM map opens again must
+            # not stay shut because somebody once saw it closed): with one, nothing is new.
+            if self._prebuilt is None and occupied.any():
+                fresh = mark_new_obstacles(self._sensed_obstacles, self.obstacles, cells,
+                                           occupied)
+                if len(fresh):
+                    self._obstacle_count += len(fresh)
+                    self._obstacle_log.append(fresh)
+                    new_cells = fresh
         if observations:
             self._sensed = True
         half_life = self.config.decay_half_life_s

@@ -635,16 +635,8 @@ class Simulator:
     # ------------------------------------------------------------------ pieces
     def _blocked_true(self, x_m: float, y_m: float) -> bool:
         """True when the point is off the map or in an occupied cell of the TRUE map."""
-        cell = self._cell_of(x_m, y_m)
+        cell = self.spec.true_map.frame.cell_of_point(x_m, y_m)
         return cell is None or bool(self._true_blocking[cell])
-
-    def _cell_of(self, x_m: float, y_m: float) -> tuple[int, int] | None:
-        """The true map's cell of a point, None off the map (the frame's half-open floor
-        rule, inlined: this runs for every robot every step)."""
-        f = self.spec.true_map.frame
-        c = math.floor((x_m - f.origin_x_m) / f.resolution_m)
-        r = math.floor((y_m - f.origin_y_m) / f.resolution_m)
-        return (r, c) if 0 <= r < f.rows and 0 <= c < f.cols else None
 
     def _sense_and_fuse(self) -> None:
         spec = self.spec
@@ -663,7 +655,7 @@ class Simulator:
                     detected = True
         self.last_observations = tuple(obs)
         fused = self.session.integrate(obs, spec.dt_s if self.steps > 0 else 0.0)
-        t_cell = self._cell_of(float(targets[0, 0]), float(targets[0, 1])) or (-1, -1)
+        t_cell = frame.cell_of_point(targets[0, 0], targets[0, 1]) or (-1, -1)
         in_view = False
         for o in obs:  # a cell seen by two robots at once is counted once
             fresh, here = _mark_seen(self._seen, self._region_free, o.cells, *t_cell)
