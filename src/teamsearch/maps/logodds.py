@@ -72,6 +72,11 @@ def binary_entropy_bits(p: ArrayLike) -> NDArray[np.float64]:
     return np.where((q <= 0.0) | (q >= 1.0), 0.0, h)
 
 
+def _entropy_of_log_odds(lo: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``H(p)`` bits of log-odds ``lo`` (``p = 1 / (1 + e^{-l})``; 1 bit exactly at ``l = 0``)."""
+    return binary_entropy_bits(1.0 / (1.0 + np.exp(-lo)))
+
+
 @dataclass(frozen=True)
 class InverseSensorModel:
     """The inverse sensor model of a log-odds occupancy grid.
@@ -148,7 +153,12 @@ def _apply_update(
     l_miss: float,
     l_min: float,
     l_max: float,
-) -> None:  # pragma: no cover - compiled
+) -> int:  # pragma: no cover - compiled
+    """Returns the index of the first cell off the grid (nothing changed), or -1."""
+    n_rows, n_cols = logodds.shape
+    for k in range(rows.shape[0]):
+        if rows[k] < 0 or rows[k] >= n_rows or cols[k] < 0 or cols[k] >= n_cols:
+            return k
     # Sum every observation first, clamp once after: the result does not depend on their order.
     for k in range(rows.shape[0]):
         r = rows[k]
@@ -163,6 +173,22 @@ def _apply_update(
             logodds[r, c] = l_max
         elif v < l_min:
             logodds[r, c] = l_min
+    return -1
+
+
+@njit(cache=True)
+def _newly_dirty(dirty: NDArray[np.bool_], rows: NDArray[np.int64], cols: NDArray[np.int64]
+                 ) -> NDArray[np.int64]:  # pragma: no cover - compiled
+    """Mark the cells dirty; return the flat indices of those that were not, each once."""
+    n_cols = dirty.shape[1]
+    out = np.empty(rows.shape[0], dtype=np.int64)
+    n = 0
+    for k in range(rows.shape[0]):
+        if not dirty[rows[k], cols[k]]:
+            dirty[rows[k], cols[k]] = True
+            out[n] = rows[k] * n_cols + cols[k]
+            n += 1
+    return out[:n].copy()
 
 
 class OccupancyGridMap:
@@ -188,6 +214,11 @@ class OccupancyGridMap:
         self._model = model if model is not None else InverseSensorModel()
         self._logodds = np.zeros(frame.shape, dtype=np.float64)
         self._seen = np.zeros(frame.shape, dtype=np.bool_)
+        # H(p) per cell, built on the first entropy query and then refreshed at each query
+        # on the cells updated since (each once; a decay, which changes every cell, drops it)
+        self._entropy: NDArray[np.float64] | None = None
+        self._dirty = np.zeros(frame.shape, dtype=np.bool_)
+        self._dirty_cells: list[NDArray[np.int64]] = []
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -219,6 +250,9 @@ class OccupancyGridMap:
         other = OccupancyGridMap(self._frame, self._model)
         other._logodds = self._logodds.copy()
         other._seen = self._seen.copy()
+        other._entropy = None if self._entropy is None else self._entropy.copy()
+        other._dirty = self._dirty.copy()
+        other._dirty_cells = list(self._dirty_cells)
         return other
 
     # ------------------------------------------------------------------ properties
@@ -268,23 +302,16 @@ class OccupancyGridMap:
                 f"{np.shape(occupied)}"
             )
         c = c.astype(np.int64, copy=False)
-        if not np.all(self._frame.contains_cell(c)):
-            bad = c[~self._frame.contains_cell(c)][0]
-            raise OutOfBoundsError(
-                f"cell ({bad[0]}, {bad[1]}) is outside the grid {self._frame.shape}"
-            )
+        rows, cols = np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1])
         m = self._model
-        _apply_update(
-            self._logodds,
-            self._seen,
-            np.ascontiguousarray(c[:, 0]),
-            np.ascontiguousarray(c[:, 1]),
-            np.ascontiguousarray(occ),
-            m.l_hit,
-            m.l_miss,
-            m.l_min,
-            m.l_max,
-        )
+        bad = _apply_update(self._logodds, self._seen, rows, cols, np.ascontiguousarray(occ),
+                            m.l_hit, m.l_miss, m.l_min, m.l_max)
+        if bad >= 0:
+            raise OutOfBoundsError(
+                f"cell ({c[bad, 0]}, {c[bad, 1]}) is outside the grid {self._frame.shape}"
+            )
+        if self._entropy is not None:
+            self._dirty_cells.append(_newly_dirty(self._dirty, rows, cols))
 
     def integrate(self, observations: Iterable[ScanLike]) -> None:
         """:meth:`update` with every observation's ``cells`` and ``occupied`` (any order).
@@ -316,6 +343,8 @@ class OccupancyGridMap:
         if dt_s == 0.0 or math.isinf(half_life_s):
             return
         self._logodds *= 2.0 ** (-dt_s / half_life_s)
+        self._entropy = None
+        self._forget_dirty()
 
     # ------------------------------------------------------------------ queries
     def probability(self) -> NDArray[np.float64]:
@@ -333,27 +362,46 @@ class OccupancyGridMap:
                 known cell is 0.0 or 1.0 exactly.
             where: compute only these cells (a mask of the grid's shape); the others are 0.
 
-        Cells at the prior (``l = 0``) are 1 bit without a transcendental, so a mostly
-        unexplored map (or a mask of the cells still to search) costs little.
+        The per-cell values are kept between calls and refreshed only on the cells that
+        :meth:`update` touches, so a query costs one pass over the grid.
         """
+        cached = self._entropy_grid()
         if where is None:
-            h = np.ones(self._logodds.shape, dtype=np.float64)
-            cells = np.flatnonzero(self._logodds)
+            h = cached.copy()
         else:
             if where.shape != self._logodds.shape:
                 raise ValueError(f"where has shape {where.shape}, the grid {self._logodds.shape}")
-            h = np.zeros(self._logodds.shape, dtype=np.float64)
-            h[where] = 1.0
-            cells = np.flatnonzero(where & (self._logodds != 0.0))
-        lo = self._logodds.ravel()[cells]
-        h.ravel()[cells] = binary_entropy_bits(1.0 / (1.0 + np.exp(-lo)))
+            h = np.where(where, cached, 0.0)
         if known_as_zero:
             h[self.known_mask()] = 0.0
         return h
 
+    def _entropy_grid(self) -> NDArray[np.float64]:
+        """The kept ``H(p)`` grid (built here when missing: cells at the prior ``l = 0`` are
+        1 bit without a transcendental, so a mostly unexplored map costs little)."""
+        if self._entropy is None:
+            h = np.ones(self._logodds.shape, dtype=np.float64)
+            cells = np.flatnonzero(self._logodds)
+            h.ravel()[cells] = _entropy_of_log_odds(self._logodds.ravel()[cells])
+            self._entropy = h
+        elif self._dirty_cells:
+            flat = self._forget_dirty()
+            self._entropy.ravel()[flat] = _entropy_of_log_odds(self._logodds.ravel()[flat])
+        return self._entropy
+
+    def _forget_dirty(self) -> NDArray[np.int64]:
+        """Clear the cells updated since the last entropy query; return them (flat, once)."""
+        flat = (np.concatenate(self._dirty_cells) if self._dirty_cells
+                else np.zeros(0, dtype=np.int64))
+        self._dirty_cells = []
+        self._dirty.ravel()[flat] = False
+        return flat
+
     def total_entropy_bits(self, *, known_as_zero: bool = False) -> float:
         """Sum of :meth:`entropy_bits` over the grid, bits."""
-        return float(self.entropy_bits(known_as_zero=known_as_zero).sum())
+        if known_as_zero:
+            return float(self.entropy_bits(known_as_zero=True).sum())
+        return float(self._entropy_grid().sum())
 
     def occupied_mask(self) -> NDArray[np.bool_]:
         """Cells known occupied: ``p >= known_threshold``."""
