@@ -420,3 +420,34 @@ def test_the_next_plan_is_asked_for_before_the_goal_and_the_robot_drives_on() ->
     # without it, the same robot reaches its goals and asks only then
     asked0, arrivals0 = _goal_events(0.0)
     assert asked0 == [] and arrivals0 >= 3
+
+
+def _longest_still_s(times: np.ndarray, xy: np.ndarray, within_m: float = 0.5) -> float:
+    """The longest stretch of time a robot stayed within ``within_m`` of one spot."""
+    longest, j = 0.0, 0
+    for k in range(len(times)):
+        while np.hypot(*(xy[k] - xy[j])) > within_m:
+            j += 1
+        longest = max(longest, float(times[k] - times[j]))
+    return longest
+
+
+def test_a_weak_detector_keeps_the_robot_sweeping_the_whole_world() -> None:
+    # Issue 14 item 6: with Pd = 0.001 every cell keeps almost all its value however often it
+    # was seen; the planner then dithered between far goals or stood replanning. The sweep
+    # layer counts each look as a Pd-0.5 look for planning (the belief keeps 0.001) and sweeps
+    # again when done, so the robot covers the world and keeps going.
+    import dataclasses
+
+    spec = get_scenario("paper-13m-1r-v1")
+    agents = tuple(dataclasses.replace(a, detection_probability=0.001) for a in spec.agents)
+    spec = dataclasses.replace(spec, agents=agents, max_time_s=150.0)
+    res = run_episode(spec, "hierarchical", 1, record_history=True)
+    assert res.end_reason == "max-time" and not res.found
+    assert res.final_coverage >= 0.95
+    assert res.history is not None
+    h = res.history
+    assert _longest_still_s(h.times_s, h.poses[:, 0, :2]) < 20.0
+    # it drove on after the first sweep: the last third of the time still moved it
+    late = h.times_s > 100.0
+    assert np.hypot(*np.diff(h.poses[late, 0, :2], axis=0).T).sum() > 10.0

@@ -30,7 +30,8 @@ from teamsearch.errors import OutOfBoundsError
 from teamsearch.geometry.frame import Frame
 from teamsearch.sensing import Observation
 
-__all__ = ["FAR_LOOKS_FACTOR", "SearchedLayer", "mark_new_obstacles", "resample_to_frame"]
+__all__ = ["FAR_LOOKS_FACTOR", "SearchedLayer", "SweepLayer", "mark_new_obstacles",
+           "resample_to_frame"]
 
 FAR_LOOKS_FACTOR = 5
 """A cell missed by this many times ``unobservable_looks`` looks is unobservable even with no
@@ -249,3 +250,62 @@ class SearchedLayer:
         """The layer carried to a new frame (cells new to the map are unsearched)."""
         return SearchedLayer(frame, resample_to_frame(self.probability, self._frame, frame, 0.0),
                              resample_to_frame(self._missed, self._frame, frame, 0))
+
+
+class SweepLayer:
+    """The planner's view of where the team has looked, for detectors weaker than ``floor``.
+
+    With a weak detector (Pd → 0) one look barely searches a cell (``s = 1 − (1 − Pd)^k``), so
+    every cell keeps almost its whole value however often it was seen, all goals look alike
+    and robots dither between far goals (or stand and replan). The planner therefore reads
+    this layer instead of ``s``: each look counts with ``max(Pd, floor)``, so a sweep covers
+    the building as a good detector would; when nothing is left to sweep while ``s`` still
+    leaves cells unsearched, the sweep restarts from ``s`` (:meth:`restart`) and the robots
+    sweep again. The belief and the published searched layer keep the true Pd.
+
+    >>> from teamsearch.sensing import SensorSpec
+    >>> layer = SweepLayer(Frame(0, 0, 1.0, 1, 2), floor=0.5)
+    >>> o = Observation("r", 0.5, 0.5, SensorSpec(1.0, 1.0, 0.01), [[0, 0]], [False],
+    ...                 detected=False)
+    >>> layer.integrate([o])
+    >>> layer.probability.tolist()
+    [[0.5, 0.0]]
+    """
+
+    def __init__(self, frame: Frame, floor: float, miss: ArrayLike | None = None) -> None:
+        if not 0.0 < floor <= 1.0:
+            raise ValueError(f"floor must lie in (0, 1], got {floor!r}")
+        self._frame = frame
+        self.floor = float(floor)
+        self._miss = (np.ones(frame.shape) if miss is None
+                      else np.array(miss, dtype=np.float64).reshape(frame.shape))
+
+    @property
+    def probability(self) -> NDArray[np.float64]:
+        """The swept probability per cell, in [0, 1] (a new array)."""
+        return 1.0 - self._miss
+
+    def integrate(self, observations: Iterable[Observation]) -> None:
+        """Fold looks in with ``max(Pd, floor)`` (a cell listed twice in one look once)."""
+        for obs in observations:
+            if obs.cells.shape[0]:
+                keep = 1.0 - max(obs.spec.detection_probability, self.floor)
+                self._miss[obs.cells[:, 0], obs.cells[:, 1]] *= keep
+
+    def restart(self, searched: SearchedLayer) -> None:
+        """A new sweep: start again from the true searched layer."""
+        self._miss = 1.0 - searched.probability
+
+    def decay(self, dt_s: float, half_life_s: float) -> None:
+        """As :meth:`SearchedLayer.decay`."""
+        keep = math.pow(0.5, dt_s / half_life_s)
+        self._miss = 1.0 - (1.0 - self._miss) * keep
+
+    def unsearched_mask(self, threshold: float) -> NDArray[np.bool_]:
+        """Cells swept less than ``threshold``."""
+        return np.asarray(self._miss > 1.0 - threshold)
+
+    def reframed(self, frame: Frame) -> SweepLayer:
+        """The layer carried to a new frame (cells new to the map are unswept)."""
+        return SweepLayer(frame, self.floor,
+                          resample_to_frame(self._miss, self._frame, frame, 1.0))

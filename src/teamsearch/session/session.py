@@ -57,7 +57,12 @@ from teamsearch.planning.types import (
     TeamPlan,
 )
 from teamsearch.sensing import Observation
-from teamsearch.session.layers import SearchedLayer, mark_new_obstacles, resample_to_frame
+from teamsearch.session.layers import (
+    SearchedLayer,
+    SweepLayer,
+    mark_new_obstacles,
+    resample_to_frame,
+)
 
 __all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses",
            "split_reason"]
@@ -100,6 +105,10 @@ class SessionConfig:
             corner), or any cell missed five times as often, no longer counts as still to
             search (≥ 1; see
             :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`).
+        sweep_floor: planning with a detector weaker than this Pd counts each look as if it
+            had this Pd (:class:`~teamsearch.session.layers.SweepLayer`), and sweeps again when
+            the sweep is done but the target not found, in (0, 1]; the belief keeps the true
+            Pd. With every Pd ≥ it (the default Pd = 1) nothing changes.
     """
 
     replan_period_s: float = 2.0
@@ -110,6 +119,7 @@ class SessionConfig:
     searched_threshold: float = 0.5
     exhausted_rounds: int = 3
     unobservable_looks: int = 10
+    sweep_floor: float = 0.5
 
     def __post_init__(self) -> None:
         checks = {
@@ -120,6 +130,7 @@ class SessionConfig:
             "searched_threshold": 0 < self.searched_threshold <= 1,
             "exhausted_rounds": self.exhausted_rounds >= 1,
             "unobservable_looks": self.unobservable_looks >= 1,
+            "sweep_floor": 0 < self.sweep_floor <= 1,
             "decay_half_life_s": self.decay_half_life_s is None or self.decay_half_life_s > 0,
         }
         for key, ok in checks.items():
@@ -236,6 +247,8 @@ class SearchSession:
         self._frame = frame
         self.grid_map = OccupancyGridMap(frame)
         self.searched = SearchedLayer(frame)
+        self._sweep: SweepLayer | None = None  # made at the first look weaker than the floor
+        self._sweep_restarted = False  # since the last plan that gave some robot a path
         self._prebuilt: OccupancyMap | None = None
         self._sensed_obstacles = np.zeros(frame.shape, dtype=bool)
         self.obstacles = np.zeros(frame.shape, dtype=bool)
@@ -314,6 +327,8 @@ class SearchSession:
         grid.update(cells, occ[cells[:, 0], cells[:, 1]])
         self.grid_map = grid
         self.searched = self.searched.reframed(frame)
+        if self._sweep is not None:
+            self._sweep = self._sweep.reframed(frame)
         self._sensed_obstacles = resample_to_frame(self._sensed_obstacles, old, frame, False)
         old_p = self.belief.probabilities
         p = resample_to_frame(old_p, old, frame, float(old_p.mean()))
@@ -357,10 +372,19 @@ class SearchSession:
         if half_life is not None and dt_s > 0:
             self.grid_map.decay(dt_s, half_life)
             self.searched.decay(dt_s, half_life)
+            if self._sweep is not None:
+                self._sweep.decay(dt_s, half_life)
         if dt_s > 0 and not self._skip_predict:
             self.belief.predict(dt_s, self.motion, self.obstacles)
         self.belief.update(observations, self.obstacles)
+        floor = self.config.sweep_floor
+        if self._sweep is None and any(o.spec.detection_probability < floor
+                                       for o in observations):
+            self._sweep = SweepLayer(self._frame, floor)
+            self._sweep.restart(self.searched)
         self.searched.integrate(observations)
+        if self._sweep is not None:
+            self._sweep.integrate(observations)
         detections = sum(1 for o in observations if o.detected)
         found_now = False
         if detections and self.found_s is None:
@@ -401,7 +425,8 @@ class SearchSession:
         return self.searched.unobservable(known.occupied_mask, self.config.unobservable_looks)
 
     def _unsearched(self, known: OccupancyMap, hidden: NDArray[np.bool_]) -> NDArray[np.bool_]:
-        todo = self.searched.unsearched_mask(self.config.searched_threshold)
+        layer = self.searched if self._sweep is None else self._sweep
+        todo = layer.unsearched_mask(self.config.searched_threshold)
         # a looked-at cell is searched even when the map still calls it unknown (a cell
         # beside a wall that rays both hit and pass keeps a log-odds near 0)
         return np.asarray(todo & ~known.occupied_mask & ~hidden)
@@ -409,7 +434,13 @@ class SearchSession:
     def planning_view(self) -> PlanningView:
         """The planner's frozen input: map layer, value ``max(H, 1 − s)``, belief, unsearched."""
         known = self.known_map()
-        unsearched = self._unsearched(known, self._unobservable(known))
+        hidden = self._unobservable(known)
+        unsearched = self._unsearched(known, hidden)
+        sweep = self._sweep
+        if sweep is not None and not unsearched.any():
+            # the sweep is done, the (weak) detector's search is not: sweep again
+            sweep.restart(self.searched)
+            unsearched = self._unsearched(known, hidden)
         # what the team has looked at is worth nothing more, whatever its occupancy entropy
         # (a cell beside a wall that rays both hit and pass keeps H ≈ 1 bit for ever): the
         # entropy is computed on the unsearched cells only, and the value zeroed elsewhere
@@ -417,7 +448,7 @@ class SearchSession:
             entropy = self.grid_map.entropy_bits(where=unsearched)
         else:
             entropy = known.unknown_mask.astype(np.float64)
-        value = np.maximum(entropy, 1.0 - self.searched.probability)
+        value = np.maximum(entropy, 1.0 - (self.searched if sweep is None else sweep).probability)
         value[~unsearched] = 0.0
         return PlanningView(self._frame, known, value,
                             np.asarray(self.belief.probabilities, dtype=np.float64),
@@ -572,7 +603,14 @@ class SearchSession:
             track.log_at_plan = (self._obstacle_epoch, len(self._obstacle_log))
             track.plans += 1
         any_ok = any(rp.ok and len(rp.waypoints_xy) for rp in plan.plans)
-        self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
+        if not any_ok and self._sweep is not None and not self._sweep_restarted:
+            # nothing reachable is left to sweep (what is left lies out of reach), but a weak
+            # detector's search is not over: sweep again before calling the search exhausted
+            self._sweep.restart(self.searched)
+            self._sweep_restarted = True
+        else:
+            self._sweep_restarted = not any_ok and self._sweep_restarted
+            self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
         self.last_plan = plan
         self.last_plan_s = now_s
         self._pending.clear()
