@@ -31,8 +31,11 @@ unit: $(STAMP)
 
 test: lint typecheck unit
 
+# Every benchmarks/bench_*.py (tens of minutes); BENCH_ARGS=--quick for their short variants,
+# --write to also rebuild the tracked BENCHMARKS.md from their sections.
+BENCH_ARGS ?=
 bench: $(STAMP)
-	$(BIN)/python benchmarks/run_all.py
+	$(BIN)/python benchmarks/run_all.py $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) runs .mypy_cache .ruff_cache .pytest_cache .coverage .coverage.*

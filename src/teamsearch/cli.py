@@ -44,6 +44,18 @@ class _Parser(argparse.ArgumentParser):
         hint = f" (see '{PROG} {sub} --help')" if sub else f" (see '{PROG} --help')"
         raise _UsageError(f"{message}{hint}")
 
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        ns, extras = super().parse_known_args(args, namespace)
+        if not hasattr(ns, "_leaf_parser"):  # the innermost (sub)command parser: its help
+            ns._leaf_parser = self
+        return ns, extras
+
+    def parse_args(self, args: Any = None, namespace: Any = None) -> Any:
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:  # argparse would blame the top-level parser and point to `teamsearch --help`
+            ns._leaf_parser.error(f"unrecognized arguments: {' '.join(extras)}")
+        return ns
+
 
 # ------------------------------------------------------------------ flag value types
 def _whole_number(text: str, minimum: int) -> int:
@@ -233,7 +245,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--seed", type=_seed, help="bench seed (default 0; a suite's own)")
     b.add_argument(
-        "--out", type=Path, default=Path("runs/bench"), help="output folder (default runs/bench)"
+        "--out", type=Path, help="output folder (default runs/bench-<what it runs>-<hash of the "
+        "settings but --episodes>: the same bench resumes there, more --episodes extend it)"
+    )
+    b.add_argument(
+        "--dry-run", action="store_true",
+        help="only print the number of episodes, the estimated time and the folder",
     )
     _add_max_time(b)
     _add_start_and_resolution(b)
@@ -336,6 +353,7 @@ def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
     _table(
         [
             ["result", "value"],
+            ["search ended", _end_words(summary)],
             ["target found", "yes" if found else "no"],
             ["time to find", _fmt(summary.get("time_to_find_s"), ".1f", " s (simulated)")],
             ["time to 95 % coverage", _fmt(summary.get("time_to_95_coverage_s"), ".1f", " s")],
@@ -372,6 +390,24 @@ def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
     )
 
 
+END_REASONS = {
+    "found": "target found",
+    "covered": "95 % of the reachable free area seen",
+    "max-time": "time limit",
+    "exhausted": "nothing reachable left to look at",
+}
+"""The words of ``summary.json``'s ``end_reason`` in the result table."""
+
+
+def _end_words(summary: dict[str, Any]) -> str:
+    """``time limit at 300.0 s, 0.7 % of the reachable free area covered``."""
+    reason = str(summary.get("end_reason", ""))
+    words = END_REASONS.get(reason, reason or "-")
+    coverage = summary.get("final_coverage")
+    cov = "" if coverage is None else f", {100 * coverage:.1f} % of the reachable free area seen"
+    return f"{words} at {_fmt(summary.get('sim_time_s'), '.1f', ' s')}{cov}"
+
+
 def _run_one(
     ref: str,
     *,
@@ -390,14 +426,18 @@ def _run_one(
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
     _check_planner(planner, "--planner")
-    if animation and video == "mp4":
+    figures = _figures_available(stdout)
+    if figures and animation and video == "mp4":
         from teamsearch.viz.animation import ffmpeg_available
 
         if not ffmpeg_available():
             raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
     spec = resolve_scenario(ref, agents, max_time_s, start, resolution_m, mode)
     _make_dir(out_dir)
-    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
+    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n")
+    for note in size_notes(ref, spec, limit_given=max_time_s is not None):
+        stdout.write(f"note: {note}\n")
+    stdout.write("\n")
     stdout.flush()
     with _bar(spec.max_time_s, "simulating", "sim s") as bar:
         result = run_recorded(
@@ -408,6 +448,9 @@ def _run_one(
     _print_episode(spec, summary, stdout)
     stdout.flush()
     written = [out_dir / "summary.json"]
+    if not figures:
+        _say_written(written, stdout)
+        return 0
 
     from teamsearch.viz.animation import save_animation
     from teamsearch.viz.episode_plots import plot_curves, plot_trajectories
@@ -426,6 +469,67 @@ def _run_one(
             )
     _say_written(written, stdout)
     return 0
+
+
+def _figures_available(stdout: TextIO) -> bool:
+    """Whether matplotlib imports; if not, one line says the figures are skipped and why.
+
+    matplotlib is a base dependency, so this only catches an install that lost it (a venv
+    that reuses a system Python, an ``--no-deps`` install): the results are still written.
+    """
+    try:
+        import teamsearch.viz  # noqa: F401  (imports matplotlib)
+    except ModuleNotFoundError as exc:
+        if not (exc.name or "").startswith("matplotlib"):
+            raise
+        stdout.write("note: figures skipped: matplotlib is not installed "
+                     "(pip install 'teamsearch[viz]' brings it)\n")
+        stdout.flush()
+        return False
+    return True
+
+
+LONG_EPISODE_S = 60.0
+"""``run`` says so before simulating when an episode may take longer than this (wall s)."""
+FEW_CELLS = 250_000
+"""The cell count ``run`` suggests a ``--resolution`` for (an episode of seconds)."""
+_IMAGE_SUFFIXES = (".png", ".pgm", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
+
+
+def size_notes(ref: str, spec: Any, *, limit_given: bool = False) -> list[str]:
+    """What a user should know before an episode of ``spec`` starts: a grid so large that it
+    takes minutes (cells, estimated time, the flag that fixes it), and (unless the user set
+    the time limit, ``limit_given``) a world so large that the limit lets even a perfect team
+    see only a sliver of it."""
+    import numpy as np
+
+    from teamsearch.experiments.bench import estimate_episode_wall_s, format_duration
+
+    frame = spec.true_map.frame
+    rows, cols = frame.shape
+    notes = []
+    wall = estimate_episode_wall_s(spec, sim_s=spec.max_time_s)
+    if wall > LONG_EPISODE_S:
+        res = frame.resolution_m
+        need = math.sqrt(rows * cols / FEW_CELLS)
+        factor = next((f for f in (2, 4, 5, 10, 20, 25, 50, 100) if f >= need), math.ceil(need))
+        suffix = Path(ref).suffix.lower()
+        if suffix in _IMAGE_SUFFIXES or (suffix in (".yaml", ".yml") and Path(ref).is_file()):
+            fix = (f"--resolution {factor * res:g} (a whole multiple of its {res:g} m cells) "
+                   f"makes it about {math.ceil(rows / factor)} x {math.ceil(cols / factor)}")
+        else:
+            fix = "--max-time shortens it (or crop the map in a scenario file)"
+        notes.append(f"{cols} x {rows} cells at {res:g} m: up to {spec.max_time_s:g} simulated "
+                     f"s may take about {format_duration(wall)} of wall time; {fix}")
+    if spec.mode != "continuous" and not limit_given:
+        area_m2 = float(np.count_nonzero(spec.true_map.free_mask)) * frame.resolution_m ** 2
+        sweep = sum(2.0 * a.fov_half_width_m * a.max_speed_mps for a in spec.agents)
+        share = spec.max_time_s * sweep / max(area_m2, 1e-12)
+        if share < 0.5:
+            notes.append(f"{area_m2:,.0f} m2 of free space: in {spec.max_time_s:g} s even a "
+                         f"perfect sweep by {len(spec.agents)} robots sees at most "
+                         f"{100 * share:.1f} % of it; --max-time or a smaller map")
+    return notes
 
 
 def _bar(total: float, desc: str, unit: str) -> Any:
@@ -496,7 +600,7 @@ def _bench_backend(args: argparse.Namespace) -> Any:
 def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     from tqdm import tqdm
 
-    from teamsearch.experiments.bench import run_bench
+    from teamsearch.experiments.bench import default_bench_folder, run_bench
     from teamsearch.experiments.episode import resolve_scenario, run_task, team_size
 
     settings = _bench_settings(args, stdout)
@@ -505,6 +609,11 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         for n in sizes:
             resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m,
                              settings.mode)
+    if args.out is None:
+        args.out = default_bench_folder(settings)
+    _print_bench_size(settings, args, stdout)
+    if args.dry_run:
+        return 0
     bar: list[Any] = []
 
     def on_start(total: int, done: int) -> None:
@@ -539,7 +648,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
             bar[0].close()
         backend.close()
     written = [args.out / "results.csv", args.out / "summary.json"]
-    if not args.no_plots:
+    if not args.no_plots and _figures_available(stdout):
         from teamsearch.experiments.results import ResultsTable
         from teamsearch.viz.bench_plots import (
             plot_coverage_efficiency,
@@ -557,6 +666,39 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
     _say_written(written, stdout)
     return 0
+
+
+def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
+    """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
+    episode runs (and all that ``--dry-run`` prints)."""
+    from teamsearch.experiments.bench import (
+        bench_tasks,
+        estimate_episode_wall_s,
+        format_duration,
+    )
+    from teamsearch.experiments.episode import resolve_scenario, team_size
+
+    tasks = bench_tasks(settings, team_size)
+    wall: dict[tuple[str, int, bool], float] = {}
+    total = 0.0
+    for task in tasks:
+        key = (task.scenario, task.agents, task.override_agents)
+        if key not in wall:
+            spec = resolve_scenario(task.scenario, task.agents if task.override_agents else None,
+                                    settings.max_time_s, settings.start, settings.resolution_m,
+                                    settings.mode)
+            wall[key] = estimate_episode_wall_s(spec)
+        total += wall[key]
+    workers = max(1, int(args.workers))
+    worlds = len(settings.scenarios)
+    teams = len({t.agents for t in tasks})
+    stdout.write(
+        f"bench: {len(tasks):,} episodes ({worlds} scenario{'s' * (worlds != 1)}, "
+        f"{teams} team size{'s' * (teams != 1)}, {len(settings.planners)} "
+        f"planner{'s' * (len(settings.planners) != 1)}, {settings.episodes} episodes each), "
+        f"about {format_duration(total / workers)} on {workers} worker"
+        f"{'s' * (workers != 1)} (a rough estimate); into {args.out}\n")
+    stdout.flush()
 
 
 def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:

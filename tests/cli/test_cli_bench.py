@@ -120,10 +120,10 @@ def test_other_settings_in_the_same_out_are_refused(
     reference: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     argv = [*BENCH, "--out", str(reference)]
-    argv[argv.index("--episodes") + 1] = "4"
+    argv[argv.index("--seed") + 1] = "99"  # (more --episodes extend it: test_first_hour)
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "other settings" in err[0] and "episodes" in err[0]
+    assert len(err) == 1 and "other settings" in err[0] and "seed" in err[0]
 
 
 def test_planners_all_runs_every_registered_planner(tmp_path: Path) -> None:

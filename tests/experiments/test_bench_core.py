@@ -225,9 +225,24 @@ def test_resume_of_a_finished_bench_runs_nothing(tmp_path: Path) -> None:
 
 def test_other_settings_in_the_same_folder_are_refused(tmp_path: Path) -> None:
     run_bench(SETTINGS, tmp_path, runner=fake_runner)
-    other = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=4, seed=11)
-    with pytest.raises(InputError, match="episodes"):
+    other = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=3, seed=12)
+    with pytest.raises(InputError, match="seed"):
         run_bench(other, tmp_path, runner=fake_runner)
+    fewer = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=2, seed=11)
+    with pytest.raises(InputError, match="holds 3 episodes per combination"):
+        run_bench(fewer, tmp_path, runner=fake_runner)
+
+
+def test_more_episodes_extend_a_finished_bench(tmp_path: Path) -> None:
+    run_bench(SETTINGS, tmp_path / "a", runner=fake_runner)
+    first = _rows(tmp_path / "a")
+    more = BenchSettings(("s1", "s2"), ("p", "q"), (1, 3), episodes=5, seed=11)
+    out = run_bench(more, tmp_path / "a", runner=fake_runner)
+    assert out.skipped == 24 and out.ran == 16
+    # the same rows as a bench of 5 episodes run at once, the first 3 kept as they were
+    run_bench(more, tmp_path / "b", runner=fake_runner)
+    assert _rows(tmp_path / "a") == _rows(tmp_path / "b")
+    assert [r for r in _rows(tmp_path / "a") if r in first] == first
 
 
 def test_a_foreign_csv_is_refused(tmp_path: Path) -> None:

@@ -33,7 +33,7 @@ def test_houseexpo_crop_and_downsample_keep_every_wall(path: Path) -> None:
     (r0, c0), (r1, c1) = keep.min(axis=0), keep.max(axis=0) + 1
     crop = px[r0:r1, c0:c1][::-1]  # our row 0 is the image's bottom row
 
-    native = load_map(path)
+    native = load_image_map(path)  # load_map needs a resolution for any plain image
     assert native.frame.resolution_m == 0.01
     assert native.shape == crop.shape
     np.testing.assert_array_equal(native.occupied_mask, crop == 0)

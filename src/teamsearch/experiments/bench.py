@@ -7,7 +7,8 @@ and the results do not depend on how many workers run them, or in which order.
 
 The driver :func:`run_bench` writes into one folder:
 
-- ``bench.json``: the settings; a restart with other settings in the same folder is refused.
+- ``bench.json``: the settings; a restart with the same settings resumes, one with more
+  ``episodes`` (nothing else changed) extends the bench, any other is refused.
 - ``results.csv``: one row per finished episode (:mod:`teamsearch.experiments.results`),
   appended durably as each episode finishes and sorted in task order at the end.
 - ``summary.json``: per scenario × planner × team size, the statistics of
@@ -19,7 +20,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
@@ -379,9 +380,14 @@ def summarize_rows(
                     ).to_dict(),
                     **{k: v for k, v in time_quantiles(times).items() if k != "median"},
                 },
-                "time_to_95_coverage_s": summarize(
-                    col("time_to_95_coverage_s"), confidence=confidence, bounds=(0.0, None)
-                ).to_dict(),
+                "time_to_95_coverage_s": {
+                    **summarize(col("time_to_95_coverage_s"), confidence=confidence,
+                                bounds=(0.0, None)).to_dict(),
+                    # p90 and worst over every episode, one that never covered counting as never
+                    **{k: v for k, v in time_quantiles(
+                        math.inf if v is None else v for v in col("time_to_95_coverage_s")
+                    ).items() if k != "median"},
+                },
                 "coverage_efficiency": summarize(
                     col("coverage_efficiency"), confidence=confidence, bounds=(0.0, 1.0)
                 ).to_dict(),
@@ -455,6 +461,9 @@ def reference_baselines(settings: BenchSettings) -> tuple[str, ...]:
 
 
 def _check_settings(out_dir: Path, settings: BenchSettings) -> None:
+    """Accept ``settings`` for ``out_dir``: a new folder, the same bench (resume), or the same
+    bench with more episodes (extend: episode ``k`` keeps its seed, so the rows already there
+    stay valid); refuse anything else."""
     path = out_dir / "bench.json"
     if path.exists():
         try:
@@ -462,18 +471,50 @@ def _check_settings(out_dir: Path, settings: BenchSettings) -> None:
         except (OSError, ValueError) as exc:
             raise InputError(str(path), f"unreadable ({exc})") from None
         old = BenchSettings.from_dict(stored.get("settings", {}), source=str(path))
-        if old != settings:
+        if old == settings:
+            return
+        if replace(old, episodes=settings.episodes) == settings:
+            if settings.episodes < old.episodes:
+                raise InputError(
+                    str(out_dir), f"holds {old.episodes} episodes per combination; give "
+                    f"--episodes {old.episodes} (or more, to extend it) or another --out")
+        else:
             diff = [k for k, v in settings.to_dict().items() if old.to_dict().get(k) != v]
             raise InputError(
                 str(out_dir),
                 f"holds a bench with other settings ({', '.join(diff)} differ); "
-                "use another --out or the same settings to resume",
+                "use another --out, or the same settings to resume (more --episodes extend it)",
             )
+    text = json.dumps({"format": "teamsearch-bench-1", "settings": settings.to_dict()}, indent=2)
+    atomic_write_text(path, text + "\n")
+
+
+def default_bench_folder(settings: BenchSettings, root: Path = Path("runs")) -> Path:
+    """The ``--out`` of a bench that names none: ``runs/bench-<what it runs>-<hash>``, so that
+    two different benches never share a folder and the same bench (with any number of
+    episodes) always finds its own. The hash covers every setting but ``episodes``.
+
+    >>> s = BenchSettings(("paper-13m-3r-v1",), ("hierarchical",), (1, 2), episodes=5, seed=7)
+    >>> default_bench_folder(s).name.startswith("bench-paper-13m-3r-v1-a1-2-")
+    True
+    >>> default_bench_folder(s) == default_bench_folder(replace(s, episodes=50))
+    True
+    >>> default_bench_folder(s) == default_bench_folder(replace(s, seed=8))
+    False
+    """
+    import hashlib
+
+    if settings.suite is not None:
+        parts = [settings.suite, settings.split or "", "quick" if settings.quick else ""]
     else:
-        text = json.dumps(
-            {"format": "teamsearch-bench-1", "settings": settings.to_dict()}, indent=2
-        )
-        atomic_write_text(path, text + "\n")
+        names = [Path(s).stem if Path(s).suffix else s.replace("/", "_")
+                 for s in settings.scenarios]
+        parts = [*names[:2], f"and{len(names) - 2}more" if len(names) > 2 else ""]
+    parts += [settings.mode or "", settings.start or "",
+              "a" + "-".join(map(str, settings.agents)) if settings.agents else ""]
+    key = {k: v for k, v in settings.to_dict().items() if k != "episodes"}
+    digest = hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:6]
+    return root / "-".join(["bench", *(p for p in parts if p), digest])
 
 
 def run_bench(
@@ -561,3 +602,63 @@ def run_bench(
     }
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))
+
+
+# ------------------------------------------------------------------ how long a bench takes
+WALL_S_PER_SIM_S_PER_ROBOT: float = 0.01
+"""The episode cost that grows with the team: sensing, fusion and planning per robot, wall
+seconds per simulated second per robot (2 shared cores, AMD EPYC; see
+:func:`estimate_episode_wall_s`)."""
+WALL_S_PER_SIM_S_PER_CELL: float = 0.8e-6
+"""The episode cost that grows with the map: belief prediction, entropy and coverage over
+every cell, wall seconds per simulated second per cell (same machine)."""
+WALL_S_PER_EPISODE: float = 0.2
+"""Set-up of one episode (placement, reachable region, first plan), wall seconds."""
+_EXPECTED_FIND_BOUNDS: float = 3.0
+"""A one-time search is expected to end near this many find bounds (the bench's measured find
+efficiency is about 0.3–0.5), a coverage run near this many ``T_lb``."""
+
+
+def expected_sim_s(spec: Any) -> float:
+    """The simulated seconds an episode of ``spec`` is expected to last: its time limit for a
+    continuous search; for a one-time (coverage) search, :data:`_EXPECTED_FIND_BOUNDS` times
+    the find bound ½ · A / Σ 2 a_i v_i (``T_lb`` = 0.95 · A / Σ 2 a_i v_i), capped by the limit
+    (A: the map's free area)."""
+    frame = spec.true_map.frame
+    area_m2 = float(np.count_nonzero(spec.true_map.free_mask)) * frame.resolution_m ** 2
+    sweep = sum(2.0 * a.fov_half_width_m * a.max_speed_mps for a in spec.agents)
+    if spec.mode == "continuous" or sweep <= 0:
+        return float(spec.max_time_s)
+    bound = (0.95 if spec.mode == "coverage" else 0.5) * area_m2 / sweep
+    return float(min(spec.max_time_s, _EXPECTED_FIND_BOUNDS * bound))
+
+
+def estimate_episode_wall_s(spec: Any, *, sim_s: float | None = None) -> float:
+    """A rough wall time of one episode of ``spec`` on one core, seconds: set-up plus
+    ``sim_s`` (default :func:`expected_sim_s`) times a cost per simulated second that grows
+    with the team and with the map's cells (the constants above, fitted on the demo, a 512 ×
+    512 Moving AI map and a HouseExpo render at 0.01 m; right within about a factor 2).
+
+    >>> from teamsearch.sim import get_scenario
+    >>> s = get_scenario("demo-3r-v1")
+    >>> 0.2 < estimate_episode_wall_s(s, sim_s=60.0) < 5.0
+    True
+    """
+    sim = expected_sim_s(spec) if sim_s is None else float(sim_s)
+    rows, cols = spec.true_map.frame.shape
+    per_sim_s = (WALL_S_PER_SIM_S_PER_ROBOT * len(spec.agents)
+                 + WALL_S_PER_SIM_S_PER_CELL * rows * cols)
+    return float(WALL_S_PER_EPISODE + sim * per_sim_s)
+
+
+def format_duration(seconds: float) -> str:
+    """``42 s``, ``3.5 min``, ``2.1 h``: a duration for a person.
+
+    >>> format_duration(42.0), format_duration(210.0), format_duration(7600.0)
+    ('42 s', '3.5 min', '2.1 h')
+    """
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 90 * 60:
+        return f"{seconds / 60:.1f} min"
+    return f"{seconds / 3600:.1f} h"

@@ -7,7 +7,10 @@ Dispatch, by the path:
   (:mod:`teamsearch.maps.ros_yaml`), else a scenario-world YAML (:mod:`teamsearch.maps.world`);
 * ``.map`` — a Moving AI grid (:mod:`teamsearch.maps.movingai`);
 * any other suffix pillow decodes (``.png``, ``.pgm``, ``.jpg``, …) — a plain image
-  (:mod:`teamsearch.maps.image`), HouseExpo padding cropped.
+  (:mod:`teamsearch.maps.image`), HouseExpo padding cropped. Every plain image needs
+  ``resolution_m``: a HouseExpo render is no exception (its 0.01 m pixels make a
+  multi-million-cell grid nobody asked for; :func:`~teamsearch.maps.image.load_image_map`
+  still reads one at its native pixel size).
 """
 
 from __future__ import annotations
@@ -28,6 +31,12 @@ from teamsearch.maps.world import load_world_map
 __all__ = ["load_map", "save_map"]
 
 YAML_SUFFIXES = (".yaml", ".yml")
+PLAIN_IMAGE_NEEDS_RESOLUTION = (
+    "a plain image needs a resolution, its metres per cell (--resolution on the command line); "
+    "a HouseExpo render has 0.01 m pixels: --resolution 0.1 downsamples it to 10 cm cells"
+)
+"""Why :func:`load_map` refuses a plain image without ``resolution_m`` (ROS PGM or HouseExpo
+PNG alike)."""
 
 
 def load_map(path: str | Path, *, resolution_m: float | None = None) -> OccupancyMap:
@@ -39,7 +48,9 @@ def load_map(path: str | Path, *, resolution_m: float | None = None) -> Occupanc
             rasterised at it (default: the file's ``resolution_m``); Moving AI cells get it
             (default 1.0); plain images need it (HouseExpo: default 0.01 and coarser whole
             multiples downsample); a ROS map is downsampled to it when it is a whole
-            multiple of the YAML's ``resolution`` (default: that resolution).
+            multiple of the YAML's ``resolution`` (default: that resolution). Plain images
+            need it, HouseExpo renders included (their pixels are 0.01 m: 0.1 is a cell
+            robots plan on quickly).
 
     Returns:
         An :class:`OccupancyMap` (``-1`` unknown, ``0`` free, ``100`` occupied, ``1..99``
@@ -64,6 +75,8 @@ def load_map(path: str | Path, *, resolution_m: float | None = None) -> Occupanc
         return load_world_map(p, resolution_m=resolution_m)
     if suffix == ".map":
         return load_movingai_map(p, resolution_m=resolution_m)
+    if resolution_m is None:
+        raise InputError(text, PLAIN_IMAGE_NEEDS_RESOLUTION, key="resolution_m")
     return load_image_map(p, resolution_m=resolution_m)
 
 

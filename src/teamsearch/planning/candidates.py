@@ -314,10 +314,13 @@ class PlanContext:
         self.config = config
         self.frame = view.frame
         self.value = view.value_grid(config.objective)
-        self.factor = config.downsample_for(view.frame.shape)
+        self.robots = order_robots(robots)
+        # coarse search cells no wider than the narrowest robot (PlannerConfig.max_search_cells)
+        self.factor = config.downsample_for(
+            view.frame.shape, view.frame.resolution_m,
+            2.0 * min((r.spec.radius_m for r in self.robots), default=math.inf))
         self._grids: dict[tuple[float, int], SearchGrid] = {}
         self._occupied = view.known.occupied_mask
-        self.robots = order_robots(robots)
         self.starts = self.start_cells(self.robots)
         # team-independent goals: a robot's candidates never depend on who else is planned
         self._frontiers: dict[tuple[int, float], tuple[FrontierCluster, ...]] = {}

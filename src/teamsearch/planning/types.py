@@ -315,7 +315,10 @@ class PlannerConfig:
         max_search_cells: when the map has more cells than this, the path search runs on a
             grid coarsened by the smallest integer factor that brings it under the cap (blocked
             if any fine cell is blocked, so coarse paths stay collision-free); IG is always
-            evaluated on the full-resolution grid.
+            evaluated on the full-resolution grid. Never coarser than the team's narrowest
+            robot (a coarse cell at most its diameter): a wider one closes the doorways the
+            robot fits through and holds the robot and the wall beside it, so the path's first
+            leg cuts the wall (a Moving AI map at 1 m cells: every path rejected, issue 19).
         search_downsample: force this coarsening factor instead (1 = exact search).
         frame_is_wall: the outside of the frame is an obstacle the search keeps the robot's
             inflation radius from (as the simulator's controller does: the frame is the world's
@@ -453,11 +456,17 @@ class PlannerConfig:
                    if getattr(self, k) == _DEFAULT_VALUES[k] and getattr(self, k) != v}
         return replace(self, **changes) if changes else self
 
-    def downsample_for(self, shape: tuple[int, int]) -> int:
-        """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
+    def downsample_for(self, shape: tuple[int, int], cell_m: float = 0.0,
+                       max_cell_m: float = math.inf) -> int:
+        """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``),
+        at most ``max_cell_m / cell_m`` (coarse cells no wider than ``max_cell_m``; ≥ 1).
 
         >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000))
         10
+        >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000), 0.1, 0.4)
+        4
+        >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000), 1.0, 0.4)
+        1
         """
         if self.search_downsample is not None:
             return int(self.search_downsample)
@@ -465,6 +474,8 @@ class PlannerConfig:
         f = 1
         while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
             f += 1
+        if cell_m > 0 and math.isfinite(max_cell_m):
+            f = min(f, max(1, math.floor(max_cell_m / cell_m + 1e-9)))
         return f if n > self.max_search_cells else 1
 
 

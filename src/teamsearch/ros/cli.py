@@ -5,7 +5,8 @@
     teamsearch ros serve --params FILE                   centralised search server
     teamsearch ros agent --name NAME --rank K --params FILE   one decentralised agent
     teamsearch ros sim SCENARIO [--seed S] [--time-scale X] [--rate HZ] [--max-time S]
-    teamsearch ros demo [SCENARIO] [--agents]            sim + serve (or agents), one command
+    teamsearch ros demo [SCENARIO] [--agents] [--time-scale X (default 3)]   sim + serve (or
+                                                         agents), one command
     teamsearch ros params SCENARIO [--out FILE]          a parameters file for a scenario
 
 Handlers return the exit status; a bad flag or file raises
@@ -131,13 +132,18 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="never run more than S simulated seconds ahead of the newest stamp heard from "
         "each planner (heartbeats, plans): a starved planner holds the clock (default: off)",
     )
+    sim.add_argument("--quiet", action="store_true", help="no JSON event lines on stdout")
     sim.set_defaults(handler=cmd_sim)
 
     demo = sub.add_parser("demo", help="sim + serve (or --agents) as subprocesses, one command")
     demo.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO)
     demo.add_argument("--seed", type=_seed, default=0)
-    demo.add_argument("--time-scale", dest="time_scale", type=_positive_float, default=3.0)
-    demo.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None)
+    demo.add_argument("--time-scale", dest="time_scale", type=_positive_float, default=3.0,
+                      help="simulated seconds per wall second (default 3)")
+    demo.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None,
+                      help="end after this many simulated seconds (default: the scenario's)")
+    demo.add_argument("--quiet", action="store_true",
+                      help="print nothing; the exit status says found (0) or not (1)")
     demo.add_argument(
         "--agents",
         action="store_true",
@@ -208,20 +214,48 @@ def cmd_sim(args: argparse.Namespace) -> int:
         wait_for_plans_s=max(0.0, args.wait_for_plans_s),
         rate_hz=args.rate_hz,
         lockstep_s=args.lockstep_s,
+        out=None if args.quiet else sys.stdout,
     )
 
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``ros params``: the parameters of a scenario's team as a ROS parameters file."""
-    from teamsearch.ros.params import dump_params, write_params
+    from teamsearch.ros.params import dump_params
     from teamsearch.ros.simnode import params_from_scenario
 
     params = params_from_scenario(load_scenario_ref(args.scenario))
+    text = commented_params(dump_params(params), args.scenario)
     if args.out is None:
-        sys.stdout.write(dump_params(params))
+        sys.stdout.write(text)
     else:
-        write_params(params, args.out)
+        from teamsearch.fileio import atomic_write_text
+
+        atomic_write_text(args.out, text)
     return 0
+
+
+def commented_params(text: str, scenario: str) -> str:
+    """A parameters YAML ``text`` with the comments of the shipped example file
+    (:func:`~teamsearch.ros.params.example_params_path`): its header, with the commands that
+    use the file, and the end-of-line comment of every key the example explains (once)."""
+    from teamsearch.ros.params import example_params_path
+
+    example = example_params_path().read_text(encoding="utf-8").splitlines()
+    notes: dict[str, str] = {}
+    for line in example:
+        key, sep, rest = line.strip().partition(":")
+        _value, hash_, comment = rest.partition("#")
+        if sep and hash_ and key.isidentifier():
+            notes.setdefault(key, comment.strip())
+    header = [f"# teamsearch ROS 2 parameters for the team of scenario {scenario}. Used by:"]
+    header += [ln.replace("paper-13m-3r-v1", scenario) for ln in example[2:]
+               if ln.startswith("#")]
+    out = []
+    for line in text.splitlines():
+        key = line.strip().partition(":")[0]
+        note = notes.pop(key, None)  # once, at the key's first line (robot1's for a robot)
+        out.append(f"{line.ljust(28)}  # {note}" if note else line)
+    return "\n".join([*header, *out]) + "\n"
 
 
 def demo_commands(
@@ -299,10 +333,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
                     text=True,
                     stdout=subprocess.PIPE if name == "sim" else subprocess.DEVNULL,
                 )
-            sys.stderr.write(
-                f"teamsearch ros demo: started {', '.join(procs)}; waiting for "
-                "the target to be found...\n"
-            )
+            if not args.quiet:
+                sys.stderr.write(
+                    f"teamsearch ros demo: started {', '.join(procs)}; waiting for "
+                    "the target to be found...\n"
+                )
             sim = procs["sim"]
             planners = [p for n, p in procs.items() if n != "sim"]
             gave_up: list[str] = []
@@ -328,7 +363,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
                     continue
                 if doc.get("event") == "summary":
                     summary = doc
-                    sys.stdout.write(line)
+                    if not args.quiet:
+                        sys.stdout.write(line)
             rc = sim.wait()
         finally:
             for p in procs.values():
