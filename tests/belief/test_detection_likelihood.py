@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -94,3 +95,36 @@ def test_belief_stays_normalised_and_off_walls_after_any_detections(
         assert np.all(p >= 0.0) and np.all(np.isfinite(p))
         assert abs(float(p.sum()) - 1.0) < 1e-9
         assert float(p[walls].sum()) == 0.0
+
+
+BIG = Frame(0.0, 0.0, 0.25, 80, 80)  # 20 m × 20 m
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    sigma=st.floats(0.25, 2.0),
+    fx=st.floats(0.0, 1.0),
+    fy=st.floats(0.0, 1.0),
+    pd=st.floats(0.3, 1.0),
+    pfa=st.floats(0.0, 0.2),
+)
+def test_located_detection_likelihood_integrates_to_the_detection_probability(
+    sigma: float, fx: float, fy: float, pd: float, pfa: float,
+) -> None:
+    """Summed over the cells of a view that holds the whole Gaussian (5σ from every edge),
+    ``Σ_x P(z | x) = Pd · Σ φ_σ(z − x) δ² + (1 − Pd) · Pfa = Pd + (1 − Pd) · Pfa``: the
+    Gaussian integrates to 1 (its normaliser is 1 / (2πσ²)). With a uniform prior over the
+    N cells, all in view, the filter's evidence ``Σ_x b(x) P(z | x)`` is that sum over N."""
+    margin = 5.0 * sigma
+    z = (margin + fx * (BIG.width_m - 2 * margin), margin + fy * (BIG.height_m - 2 * margin))
+    rows, cols = np.indices(BIG.shape)
+    everything = np.stack([rows.ravel(), cols.ravel()], axis=1)
+    spec = SensorSpec(10.0, 30.0, pd, pfa, detection_sigma_m=sigma)
+    obs = Observation("r1", 10.0, 10.0, spec, everything, np.zeros(BIG.size, bool),
+                      detected=True, detection_xy=z)
+    belief = TargetBelief.uniform(BIG)
+    result = belief.update([obs])
+    assert result.evidence * BIG.size == pytest.approx(pd + (1.0 - pd) * pfa, rel=1e-4)
+    # The detector's report is unbiased: with Pfa = 0 the posterior is that Gaussian around z.
+    if pfa == 0.0:
+        assert belief.mean_xy() == pytest.approx(z, abs=1e-4)

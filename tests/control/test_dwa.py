@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teamsearch.control import (
@@ -126,6 +126,63 @@ def test_clearance_field_is_a_lower_bound_on_obstacle_distance(
     exact = min([border, *np.hypot(dx, dy).tolist()])
     assert got <= exact + 1e-9
     assert got >= exact - 2 * math.sqrt(2) * res - 1e-9  # and not uselessly loose
+
+
+def _assert_commanded_arc_is_clear(
+    state: UnicycleState, cmd_v: float, cmd_w: float, field: ClearanceField, cfg: DWAConfig
+) -> None:
+    """The chosen ``(v, ω)`` driven by the unicycle model over the rollout horizon, checked
+    every ``rollout_step_s``: the disc (radius + margin) never meets an obstacle, or never gets
+    closer than it started when it started too close."""
+    need_free = cfg.robot_radius_m + cfg.safety_margin_m
+    c0 = float(field.at([[state.x_m, state.y_m]], exact_within_m=need_free)[0])
+    need = min(need_free, c0)
+    n_t = math.ceil(cfg.rollout_time_s / cfg.rollout_step_s - 1e-9)
+    times = np.arange(1, n_t + 1) * (cfg.rollout_time_s / n_t)
+    pts = [unicycle_step(state, cmd_v, cmd_w, float(t)).xy for t in times]
+    clear = field.at(np.array(pts), exact_within_m=need_free)
+    assert np.all(clear >= need - 1e-9), (cmd_v, cmd_w, float(clear.min()), need)
+
+
+@pytest.mark.parametrize(("rows", "turn"), [((16, 19), 1.0), ((21, 24), -1.0)])
+def test_a_post_beside_the_line_is_passed_on_its_far_side(
+    rows: tuple[int, int], turn: float
+) -> None:
+    """A 0.3 m post 0.1 m right (or left) of the robot's line, the goal straight ahead beyond
+    it: driving on hits the post, so DWA must know which side each turning arc sweeps and
+    swerve away from the post (left of a post on the right, counter-clockwise: ω > 0), on an
+    arc that stays clear."""
+    occ = np.zeros(FRAME.shape, bool)
+    occ[rows[0]:rows[1], 18:21] = True  # x in [1.8, 2.1); y in [1.6, 1.9) or [2.1, 2.4)
+    field = _field(occ)
+    cfg = DWAConfig()
+    state = UnicycleState(1.0, 2.0, 0.0, 0.5, 0.0)
+    cmd = dwa_step(state, (4.5, 2.0), field, cfg)
+    assert cmd.admissible > 0 and not cmd.stuck
+    assert turn * cmd.omega_rps > 0.0
+    _assert_commanded_arc_is_clear(state, cmd.v_mps, cmd.omega_rps, field, cfg)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    x=st.floats(0.5, 5.5), y=st.floats(0.5, 3.5), th=st.floats(-math.pi, math.pi),
+    v=st.floats(0.0, 1.0), w=st.floats(-1.5, 1.5),
+    gx=st.floats(0.1, 5.9), gy=st.floats(0.1, 3.9),
+    blocks=st.lists(st.tuples(st.integers(0, 36), st.integers(0, 56)), min_size=1, max_size=8),
+)
+def test_the_commanded_arc_keeps_the_disc_clear(
+    x: float, y: float, th: float, v: float, w: float, gx: float, gy: float,
+    blocks: list[tuple[int, int]],
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in blocks:
+        occ[r:r + 4, c:c + 4] = True  # 0.4 m squares
+    field = _field(occ)
+    cfg = DWAConfig()
+    state = UnicycleState(x, y, th, v, w)
+    cmd = dwa_step(state, (gx, gy), field, cfg)
+    if cmd.admissible and cmd.v_mps != 0.0:
+        _assert_commanded_arc_is_clear(state, cmd.v_mps, cmd.omega_rps, field, cfg)
 
 
 def test_free_space_drives_straight_at_the_goal() -> None:

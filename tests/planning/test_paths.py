@@ -97,6 +97,11 @@ def assert_valid_path(
         total += step * 0.5 * (c[r0, c0] + c[r1, c1])
     assert path.length == pytest.approx(length, abs=TOL)
     assert path.cost == pytest.approx(total, abs=1e-7)
+    # The same cells measured again by GridPath.from_cells: the step sums, with and without
+    # the cost grid (without one the cost is the length).
+    rebuilt = GridPath.from_cells(cells, cost)
+    assert rebuilt.length == pytest.approx(length, abs=TOL)
+    assert rebuilt.cost == pytest.approx(total if cost is not None else length, abs=1e-7)
 
 
 # --------------------------------------------------------------------------- strategies
@@ -404,6 +409,34 @@ def test_grid_path_helpers() -> None:
         GridPath.from_cells([[0, 0], [0, 2]])
     with pytest.raises(ValueError):
         GridPath(np.empty((0, 2), dtype=np.int64), 0.0)
+
+
+king_moves = st.sampled_from([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc])
+
+
+@settings(max_examples=100)
+@given(
+    moves=st.lists(king_moves, min_size=0, max_size=30),
+    split=st.integers(0, 30),
+    seed=st.integers(0, 2**16),
+)
+def test_grid_path_cost_is_additive_and_scales_with_a_uniform_cost(
+    moves: list[tuple[int, int]], split: int, seed: int
+) -> None:
+    """A walk's cost on a cost grid splits at any cell into the costs of its two parts (each
+    step costs |u v| · (c[u] + c[v]) / 2 on its own), and on a uniform grid c ≡ k it is
+    k × the length."""
+    cells = np.cumsum([(30, 30), *moves], axis=0)  # 30 moves never leave the 61 × 61 grid
+    levels = np.random.default_rng(seed).uniform(1.0, 10.0, (61, 61))
+    whole = GridPath.from_cells(cells, levels)
+    k = min(split, len(cells) - 1)
+    head, tail = GridPath.from_cells(cells[: k + 1], levels), GridPath.from_cells(cells[k:], levels)
+    assert whole.cost == pytest.approx(head.cost + tail.cost, abs=1e-9)
+    assert whole.length == pytest.approx(head.length + tail.length, abs=1e-9)
+    assert whole.cost >= whole.length - 1e-9  # every multiplier is >= 1
+    uniform = GridPath.from_cells(cells, np.full((61, 61), 2.5))
+    assert uniform.cost == pytest.approx(2.5 * uniform.length, abs=1e-9)
+    assert GridPath.from_cells(cells).cost == whole.length
 
 
 # --------------------------------------------------------------------------- traversal cost

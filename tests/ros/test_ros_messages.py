@@ -96,6 +96,10 @@ def test_real_ros_map_round_trip_keeps_every_cell() -> None:
         (lambda g: setattr(g.header, "frame_id", "odom"), "header.frame_id", "global frame"),
         (lambda g: setattr(g.info.origin.orientation, "z", 0.3), "info.origin.orientation",
          "rotated origin"),
+        (lambda g: setattr(g.info.origin.orientation, "x", 0.3), "info.origin.orientation",
+         "rotated origin"),
+        (lambda g: setattr(g.info.origin.orientation, "y", -0.3), "info.origin.orientation",
+         "rotated origin"),
         (lambda g: setattr(g.info.origin.position, "x", math.inf), "info.origin", "not finite"),
         (lambda g: setattr(g.info, "width", 0), "info", "empty grid"),
     ],
@@ -108,6 +112,28 @@ def test_bad_grid_is_rejected_with_reason(mutate: object, key: str, words: str) 
     assert err.value.source == "map"
     assert err.value.key == key
     assert words in err.value.reason
+
+
+@given(
+    roll=st.floats(-math.pi / 2, math.pi / 2),
+    pitch=st.floats(-math.pi / 2, math.pi / 2),
+)
+def test_a_tilted_map_origin_is_rejected(roll: float, pitch: float) -> None:
+    """A grid whose plane is rolled or pitched out of the x-y plane (yaw 0) is not a 2-D map
+    of the floor: rejected unless the tilt is within the tolerance."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    q = (sr * cp, cr * sp, -sr * sp, cr * cp)  # x, y, z, w of R_y(pitch) · R_x(roll)
+    g = _grid()
+    o = g.info.origin.orientation
+    o.x, o.y, o.z, o.w = q
+    tilt = math.hypot(q[0], q[1])  # the sine of half the angle between the grid's z and +z
+    if tilt <= MapLimits().yaw_tolerance_rad:
+        assert _map(g).frame == _map(_grid()).frame
+        return
+    with pytest.raises(InputError, match="rotated origin") as err:
+        _map(g)
+    assert err.value.key == "info.origin.orientation"
 
 
 def test_map_limits() -> None:

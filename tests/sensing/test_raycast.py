@@ -194,6 +194,29 @@ def test_diagonal_wall_does_not_leak() -> None:
     assert not np.any(cells.sum(axis=1) > 5)
 
 
+@pytest.mark.parametrize("dr", [-1, 1])
+@pytest.mark.parametrize("dc", [-1, 1])
+@pytest.mark.parametrize("side", ["row", "col"])
+def test_a_ray_through_a_grid_corner_is_blocked_by_either_side_cell(
+    dr: int, dc: int, side: str
+) -> None:
+    """From the centre of cell (3, 3) the diagonal ray to (3 + k·dr, 3 + k·dc) passes exactly
+    through grid corners. One occupied cell beside the first corner blocks it (light does not
+    slip past the obstacle's corner): the whole diagonal beyond is unseen, while with both
+    side cells free every cell of it is seen."""
+    frame = Frame(0.0, 0.0, 1.0, 7, 7)
+    diagonal = [(3 + k * dr, 3 + k * dc) for k in (1, 2, 3)]
+    free = np.zeros(frame.shape, dtype=bool)
+    cells, _ = visible_cells(free, frame, 3.5, 3.5, 10.0, 20.0)
+    seen = set(map(tuple, cells.tolist()))
+    assert set(diagonal) <= seen
+    occ = free.copy()
+    occ[(3, 3 + dc) if side == "row" else (3 + dr, 3)] = True
+    cells, _ = visible_cells(occ, frame, 3.5, 3.5, 10.0, 20.0)
+    seen = set(map(tuple, cells.tolist()))
+    assert not set(diagonal) & seen
+
+
 def test_agent_inside_obstacle_and_outside_map() -> None:
     frame = Frame(0.0, 0.0, 1.0, 4, 4)
     occ = np.zeros((4, 4), dtype=bool)
