@@ -6,6 +6,7 @@ Subcommands::
     teamsearch run SCENARIO|MAP|FILE.yaml [...]      one episode: summary.json + figures
     teamsearch bench SCENARIO|MAP... [...]           Monte Carlo comparison, resumable
     teamsearch bench --suite quality-v1 [--quick]    a versioned benchmark suite
+    teamsearch evaluate BAG [--out DIR]              the same metrics from a ROS 2 bag
     teamsearch scenarios                             the registered scenarios
     teamsearch suites                                the benchmark suites
     teamsearch planners                              the registered planners
@@ -189,6 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_start_and_resolution(r)
     r.add_argument("--no-animation", action="store_true", help="skip the animation")
     _add_video(r)
+    _add_record(r)
     r.set_defaults(handler=_cmd_run)
 
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
@@ -260,6 +262,8 @@ def build_parser() -> argparse.ArgumentParser:
         "warm-up", help="compile every numba kernel into its on-disk cache (run after install)"
     )
     w.set_defaults(handler=_cmd_warm_up)
+
+    _add_evaluate_parser(sub)
 
     ros = sub.add_parser(
         "ros", help="ROS 2 nodes: serve | agent | sim | demo | params (needs rclpy)", add_help=False
@@ -386,6 +390,7 @@ def _run_one(
     start: str | None = None,
     resolution_m: float | None = None,
     mode: str | None = None,
+    record: bool = False,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
@@ -399,15 +404,28 @@ def _run_one(
     _make_dir(out_dir)
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     stdout.flush()
+    recorder = _open_recorder(out_dir, spec, planner, seed) if record else None
     with _bar(spec.max_time_s, "simulating", "sim s") as bar:
-        result = run_recorded(
-            spec, planner, seed, on_time=lambda t: bar.update(min(t, bar.total) - bar.n)
-        )
+        try:
+            result = run_recorded(
+                spec,
+                planner,
+                seed,
+                on_time=lambda t: bar.update(min(t, bar.total) - bar.n),
+                on_step=None if recorder is None else recorder.observe,
+            )
+            if recorder is not None:
+                recorder.close(result.end_reason, result.sim_time_s)
+        finally:
+            if recorder is not None:
+                recorder.close()  # Ctrl-C: a complete bag up to the interruption
     summary = result.to_summary()
     _write_json(out_dir / "summary.json", summary)
     _print_episode(spec, summary, stdout)
     stdout.flush()
     written = [out_dir / "summary.json"]
+    if recorder is not None:
+        written.append(recorder.path)
 
     from teamsearch.viz.animation import save_animation
     from teamsearch.viz.episode_plots import plot_curves, plot_trajectories
@@ -478,6 +496,7 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         start=args.start,
         resolution_m=args.resolution,
         mode=args.mode,
+        record=args.record,
     )
 
 
@@ -740,6 +759,92 @@ def _cmd_ros(args: argparse.Namespace, stdout: TextIO) -> int:
         raise InputError(
             "ros", f"needs ROS 2 (rclpy): pip install 'teamsearch[ros]' ({exc})"
         ) from None
+
+
+# ------------------------------------------------------------------ recording (issue 18)
+def _add_record(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--record",
+        action="store_true",
+        help="also write the run as a ROS 2 bag, <out>/bag/ (rosbag2, MCAP storage: the live "
+        "nodes' topics plus /truth/...); needs teamsearch[record]",
+    )
+
+
+def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int) -> Any:
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("--record")
+    from teamsearch.record.recorder import BagRecorder
+
+    return BagRecorder(out_dir / "bag", spec, planner=planner, seed=seed)
+
+
+def _add_evaluate_parser(sub: Any) -> None:
+    e = sub.add_parser(
+        "evaluate",
+        help="the simulator's metrics (summary.json, figures) from a ROS 2 bag of a search",
+    )
+    e.add_argument("bag", type=Path, metavar="BAG", help="a rosbag2 folder (MCAP or sqlite3)")
+    e.add_argument("--out", type=Path, help="output folder (default <BAG>/../evaluate)")
+    e.add_argument(
+        "--params",
+        type=Path,
+        metavar="FILE",
+        help="the robots' specs as a teamsearch ROS parameters file (default: the bag's own "
+        "/teamsearch/params)",
+    )
+    e.add_argument(
+        "--topics",
+        metavar="FROM:=TO,...",
+        help="remap topics, e.g. /map:=/slam/map,/robot1/pose:=/robot1/odom",
+    )
+    e.set_defaults(handler=_cmd_evaluate)
+
+
+def _cmd_evaluate(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("evaluate")
+    from teamsearch.record.evaluate import evaluate_bag, parse_remaps
+    from teamsearch.record.figures import plot_evaluation
+
+    bag = Path(args.bag)
+    result = evaluate_bag(bag, params_file=args.params, remap=parse_remaps(args.topics))
+    summary = result.summary
+    out_dir = _make_dir(args.out if args.out is not None else bag.parent / "evaluate")
+    cut = summary["evaluate"]["cut"]
+    if cut:
+        sys.stderr.write(f"{PROG}: warning: {bag}: {cut}\n")
+    _write_json(out_dir / "summary.json", summary)
+    rows = [["robot", "poses", "path length", "idle time"]]
+    for name, length in summary["path_length_m"].items():
+        rows.append(
+            [
+                name,
+                str(summary["evaluate"]["poses"][name]),
+                _fmt(length, ".1f", " m"),
+                _fmt(summary["evaluate"]["idle_time_s"][name], ".1f", " s"),
+            ]
+        )
+    _table(rows, stdout)
+    stdout.write("\n")
+    _table(
+        [
+            ["result", "value"],
+            ["target found", "yes" if summary["found"] else "no"],
+            ["time to find", _fmt(summary["time_to_find_s"], ".1f", " s")],
+            ["time to 95 % coverage", _fmt(summary["time_to_95_coverage_s"], ".1f", " s")],
+            ["coverage efficiency", _fmt(summary["coverage_efficiency"], ".2f", " (T_lb / T_95)")],
+            ["final coverage", _fmt(100 * summary["final_coverage"], ".1f", " %")],
+            ["field-of-view overlap", _fmt(summary["evaluate"]["fov_overlap"], ".2f")],
+            ["bag time", _fmt(summary["sim_time_s"], ".1f", " s")],
+        ],
+        stdout,
+    )
+    written = [out_dir / "summary.json", *plot_evaluation(result, out_dir)]
+    _say_written(written, stdout)
+    return 0
 
 
 # ------------------------------------------------------------------ entry point

@@ -150,6 +150,7 @@ def run_recorded(
     *,
     on_time: Callable[[float], None] | None = None,
     poll_s: float = 0.25,
+    on_step: Callable[[Simulator], None] | None = None,
 ) -> EpisodeResult:
     """One episode with its history, snapshotting the team's knowledge every
     :data:`SNAPSHOT_PERIOD_S` simulated seconds, at most :data:`SNAPSHOT_BUDGET_BYTES` of them
@@ -165,6 +166,8 @@ def run_recorded(
         on_time: called about every ``poll_s`` wall seconds, from a helper thread, with the
             simulated time reached (for a progress bar); it must not touch the simulator.
         poll_s: its period, s.
+        on_step: called with the simulator after its reset and after every step (an
+            observer, e.g. :class:`teamsearch.record.BagRecorder`; it must not change it).
     """
     warm_up()  # compile/load every kernel before the clock starts: none of it in plan_ms
     per_snapshot = 5 * spec.true_map.frame.size
@@ -177,8 +180,18 @@ def run_recorded(
         snapshot_every_steps=max(1, round(SNAPSHOT_PERIOD_S / spec.dt_s)),
         max_snapshots=cap,
     )
+
+    def advance() -> EpisodeResult:
+        if on_step is None:
+            return sim.run()
+        on_step(sim)
+        while not sim.done:  # what sim.run() does, with the observer after every step
+            sim.step()
+            on_step(sim)
+        return sim.result()
+
     if on_time is None:
-        result = sim.run()
+        result = advance()
     else:
         stop = threading.Event()
 
@@ -189,7 +202,7 @@ def run_recorded(
         watcher = threading.Thread(target=report, name="teamsearch-progress", daemon=True)
         watcher.start()
         try:
-            result = sim.run()
+            result = advance()
         finally:
             stop.set()
             watcher.join()

@@ -213,8 +213,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``ros params``: the parameters of a scenario's team as a ROS parameters file."""
-    from teamsearch.ros.params import dump_params, write_params
-    from teamsearch.ros.simnode import params_from_scenario
+    from teamsearch.ros.params import dump_params, params_from_scenario, write_params
 
     params = params_from_scenario(load_scenario_ref(args.scenario))
     if args.out is None:
@@ -268,8 +267,7 @@ def demo_commands(
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """``ros demo``: the end-to-end ROS demo in one command; prints the sim's summary line."""
-    from teamsearch.ros.params import write_params
-    from teamsearch.ros.simnode import params_from_scenario
+    from teamsearch.ros.params import params_from_scenario, write_params
 
     spec = load_scenario_ref(args.scenario)
     params = params_from_scenario(spec)

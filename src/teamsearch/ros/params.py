@@ -31,7 +31,7 @@ import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -39,6 +39,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from teamsearch.errors import InputError
 from teamsearch.fileio import atomic_write_text, parse_yaml, read_text
 from teamsearch.validation import input_error_from_validation
+
+if TYPE_CHECKING:
+    from teamsearch.sim.config import ScenarioSpec
 
 SERVER_NODE = "teamsearch_server"
 """Default node name of the search server (its section in the parameters file)."""
@@ -375,3 +378,44 @@ def write_params(
 def example_params_path(name: str = "paper-13m-3r-v1") -> Path:
     """Path of an example parameters file shipped in ``teamsearch/data/ros/``."""
     return Path(__file__).resolve().parent.parent / "data" / "ros" / f"{name}.yaml"
+
+
+def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
+    """Parameters for the ROS nodes matching a scenario's team and timing.
+
+    Robots get the scenario agents' names, ranks, speeds, FOVs, ranges, radii and detector
+    probabilities; the planner config and replan period are the scenario's; ``use_sim_time``
+    is on (``ros sim`` publishes ``/clock``). ``overrides`` replace top-level fields.
+    """
+    robots = {
+        a.name: RobotParams(
+            name=a.name,
+            rank=a.rank,
+            max_speed_mps=a.max_speed_mps,
+            fov_half_width_m=a.fov_half_width_m,
+            range_m=a.range_m,
+            radius_m=a.radius_m,
+            detection_probability=max(a.detection_probability, 1e-6),
+            false_alarm_probability=min(a.false_alarm_probability, 1 - 1e-6),
+        )
+        for a in spec.agents
+    }
+    cfg = {k: v for k, v in vars(spec.planner).items() if not k.startswith("_")}
+    m = spec.belief_motion
+    data: dict[str, Any] = {
+        "robots": robots,
+        "use_sim_time": True,
+        "replan_period_s": spec.replan_period_s,
+        "sense_period_s": max(spec.dt_s, 0.2),
+        "planner": {"name": "hierarchical", "config": cfg},
+        "belief": {
+            "motion": m.model,
+            "sigma_m": m.sigma_m,
+            "vx_mps": m.vx_mps,
+            "vy_mps": m.vy_mps,
+            "speed_sigma_mps": m.speed_sigma_mps,
+            "decay_half_life_s": spec.decay_half_life_s if spec.mode == "continuous" else None,
+        },
+    }
+    data.update(overrides)
+    return RosParams.model_validate(data)

@@ -64,51 +64,11 @@ from teamsearch.ros.messages import (
     stamp_to_s,
 )
 from teamsearch.ros.params import SIM_NODE, QosParams, RobotParams, RosParams
+from teamsearch.ros.params import params_from_scenario as params_from_scenario
 from teamsearch.ros.ratelimit import RateLimitedLogger
 from teamsearch.ros.runtime import latched_qos, make_node, run_nodes, stream_qos
 from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.simulator import Simulator
-
-
-def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
-    """Parameters for the ROS nodes matching a scenario's team and timing.
-
-    Robots get the scenario agents' names, ranks, speeds, FOVs, ranges, radii and detector
-    probabilities; the planner config and replan period are the scenario's; ``use_sim_time``
-    is on (``ros sim`` publishes ``/clock``). ``overrides`` replace top-level fields.
-    """
-    robots = {
-        a.name: RobotParams(
-            name=a.name,
-            rank=a.rank,
-            max_speed_mps=a.max_speed_mps,
-            fov_half_width_m=a.fov_half_width_m,
-            range_m=a.range_m,
-            radius_m=a.radius_m,
-            detection_probability=max(a.detection_probability, 1e-6),
-            false_alarm_probability=min(a.false_alarm_probability, 1 - 1e-6),
-        )
-        for a in spec.agents
-    }
-    cfg = {k: v for k, v in vars(spec.planner).items() if not k.startswith("_")}
-    m = spec.belief_motion
-    data: dict[str, Any] = {
-        "robots": robots,
-        "use_sim_time": True,
-        "replan_period_s": spec.replan_period_s,
-        "sense_period_s": max(spec.dt_s, 0.2),
-        "planner": {"name": "hierarchical", "config": cfg},
-        "belief": {
-            "motion": m.model,
-            "sigma_m": m.sigma_m,
-            "vx_mps": m.vx_mps,
-            "vy_mps": m.vy_mps,
-            "speed_sigma_mps": m.speed_sigma_mps,
-            "decay_half_life_s": spec.decay_half_life_s if spec.mode == "continuous" else None,
-        },
-    }
-    data.update(overrides)
-    return RosParams.model_validate(data)
 
 
 class _RelayPlanner:
