@@ -775,9 +775,9 @@ def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int) -> Any:
     from teamsearch.record import require_record_extra
 
     require_record_extra("--record")
-    from teamsearch.record.recorder import BagRecorder
+    from teamsearch.record.recorder import open_recorder
 
-    return BagRecorder(out_dir / "bag", spec, planner=planner, seed=seed)
+    return open_recorder(out_dir / "bag", spec, planner=planner, seed=seed)
 
 
 def _add_evaluate_parser(sub: Any) -> None:

@@ -167,15 +167,34 @@ def test_record_refuses_an_existing_bag(recorded: tuple[Path, dict[str, Any]],
     assert len(err) == 1 and "bag folder exists already" in err[0]
 
 
+def test_a_bag_cut_off_mid_write_is_read_up_to_the_cut(
+        recorded: tuple[Path, dict[str, Any]], tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out, run = recorded
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_bytes((out / "bag" / "metadata.yaml").read_bytes())
+    data = (out / "bag" / "bag.mcap").read_bytes()
+    (bag / "bag.mcap").write_bytes(data[: len(data) // 3])  # no index, no footer
+    assert main(["evaluate", str(bag), "--out", str(tmp_path / "ev")]) == 0
+    warning = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
+    assert len(warning) == 1 and "read up to the cut" in warning[0]
+    ev = json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert ev["end_reason"] == "cut" and 0 < ev["sim_time_s"] < run["sim_time_s"]
+    assert ev["evaluate"]["cut"] is not None
+
+
 @pytest.mark.slow
 def test_kill_9_during_record_leaves_a_readable_bag(tmp_path: Path,
                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    """The run and its bag-writer child killed at once (SIGKILL to the process group)."""
     out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
     proc = subprocess.Popen(
         [sys.executable, "-m", "teamsearch", "run", SCENARIO, "--mode", "continuous",
          "--max-time", "600", "--no-animation", "--record", "--out", str(out)],
-        cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True)
     mcap_file = out / "bag" / "bag.mcap"
     try:
         deadline = time.monotonic() + 120
@@ -185,13 +204,37 @@ def test_kill_9_during_record_leaves_a_readable_bag(tmp_path: Path,
             assert time.monotonic() < deadline
             time.sleep(0.2)
     finally:
-        proc.send_signal(signal.SIGKILL)
+        os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     assert not (out / "summary.json").exists()
     assert main(["evaluate", str(out / "bag"), "--out", str(tmp_path / "ev")]) == 0
     warning = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
-    assert len(warning) == 1 and "read" in warning[0]
+    assert len(warning) == 1 and "read up to the cut" in warning[0]
     ev = json.loads((tmp_path / "ev" / "summary.json").read_text())
     assert ev["end_reason"] == "cut" and ev["sim_time_s"] > 0
     assert all(n > 1 for n in ev["evaluate"]["poses"].values())
     assert 0 < ev["final_coverage"] <= 1
+
+
+def test_the_bag_writer_finishes_the_bag_when_the_run_is_killed(tmp_path: Path) -> None:
+    """Only the run is killed: its bag-writer child reads the end of the pipe and closes the
+    bag complete (index, footer, final metadata.yaml)."""
+    out = tmp_path / "run"
+    env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "teamsearch", "run", SCENARIO, "--mode", "continuous",
+         "--max-time", "600", "--no-animation", "--record", "--out", str(out)],
+        cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    mcap_file = out / "bag" / "bag.mcap"
+    deadline = time.monotonic() + 120
+    while not (mcap_file.exists() and mcap_file.stat().st_size > 10_000):
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    meta = out / "bag" / "metadata.yaml"
+    while yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]["message_count"] == 0:
+        assert time.monotonic() < deadline, "the writer never closed the bag"
+        time.sleep(0.2)
+    msgs = _read(out / "bag")  # the mcap reader needs the index and footer
+    assert len(msgs["/clock"]) > 1 and len(msgs["/robot1/pose"]) == len(msgs["/clock"])

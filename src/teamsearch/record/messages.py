@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -134,18 +134,23 @@ def _default(node: tuple[Any, Any]) -> Any:
     return []
 
 
+@functools.cache
+def _defaults(typename: str) -> tuple[Any, dict[str, Any]]:
+    store = typestore()
+    _, defs = store.fielddefs[typename]
+    return store.types[typename], {name: _default(node) for name, node in defs}
+
+
 def make(typename: str, **fields: Any) -> Any:
-    """A message of ``typename`` with ``fields``, every other field at its zero value.
+    """A message of ``typename`` with ``fields``, every other field at its zero value (the
+    zero values are shared between messages: treat messages as read-only).
 
     >>> m = make("geometry_msgs/msg/Point", x=1.0)
     >>> (m.x, m.y, m.z)
     (1.0, 0.0, 0.0)
     """
-    store = typestore()
-    cls = store.types[typename]
-    _, defs = store.fielddefs[typename]
-    values = {name: fields[name] if name in fields else _default(node) for name, node in defs}
-    return cls(**values)
+    cls, defaults = _defaults(typename)
+    return cls(**{**defaults, **fields})
 
 
 def stamp(t_s: float) -> Any:
@@ -242,25 +247,31 @@ def square_polygon(x_m: float, y_m: float, half_width_m: float, t_s: float,
         header=header(frame_id, t_s), polygon=t["geometry_msgs/msg/Polygon"](points=pts))
 
 
-def _robot_rgb(index: int) -> tuple[float, float, float]:
-    """The robot's colour in the figures (:func:`teamsearch.viz.palette.robot_color`)."""
+RGB = tuple[float, float, float]
+
+
+def robot_rgb(names: Sequence[str]) -> dict[str, RGB]:
+    """Each robot's colour in the figures (:func:`teamsearch.viz.palette.robot_color`, by
+    rank order), as 0..1 RGB."""
     from teamsearch.viz.palette import robot_color
 
-    h = robot_color(index).lstrip("#")
-    r, g, b = (int(h[k:k + 2], 16) / 255.0 for k in (0, 2, 4))
-    return (r, g, b)
+    out: dict[str, RGB] = {}
+    for i, name in enumerate(names):
+        h = robot_color(i).lstrip("#")
+        out[name] = (int(h[0:2], 16) / 255.0, int(h[2:4], 16) / 255.0, int(h[4:6], 16) / 255.0)
+    return out
 
 
 def candidate_markers(candidates: Sequence[tuple[str, float, float, float, bool]],
-                      robots: Sequence[str], t_s: float, frame_id: str = GLOBAL_FRAME) -> Any:
+                      colour: Mapping[str, RGB], t_s: float, frame_id: str = GLOBAL_FRAME
+                      ) -> Any:
     """A ``visualization_msgs/msg/MarkerArray`` like the live server's ``candidates``: a
     ``DELETEALL``, then per candidate ``(robot, x, y, utility, chosen)`` a sphere (large and
-    opaque when chosen) and a text with its utility, in the robot's colour of the figures."""
+    opaque when chosen) and a text with its utility, in the robot's ``colour``."""
     t = typestore().types
     marker = "visualization_msgs/msg/Marker"
     h = header(frame_id, t_s)
     out = [make(marker, header=h, action=3)]
-    colour = {name: _robot_rgb(i) for i, name in enumerate(robots)}
     for i, (robot, x, y, utility, chosen) in enumerate(candidates):
         r, g, b = colour.get(robot, (0.5, 0.5, 0.5))
         size = 0.4 if chosen else 0.2

@@ -1,49 +1,58 @@
 """Write a simulated run as a rosbag2 folder (MCAP storage, CDR messages) with ``rosbags``.
 
-:class:`BagRecorder` watches a :class:`~teamsearch.sim.simulator.Simulator` from outside: it
-is called after ``reset`` and after every ``step`` and reads only what the simulator exposes
-(robot states, the last observations, the session's maps, belief and plans, the true target).
-Topics, types and rates are listed in :mod:`teamsearch.record.messages`.
+Two halves:
 
-A bag survives its writer being killed: the MCAP chunks (zstd) are closed and flushed at
-least every ``flush_period_s`` wall seconds, and a provisional ``metadata.yaml`` is written
-when the bag opens (``rosbags`` rewrites it complete at the end), so ``teamsearch evaluate``
-reads a bag cut off mid-write up to its last flushed chunk.
+* :class:`SimObserver` is called with the :class:`~teamsearch.sim.simulator.Simulator` after
+  ``reset`` and after every ``step``. It reads only what the simulator exposes (robot states,
+  the last observations, the session's maps, belief and plans, the true target), applies the
+  rate caps (:data:`GRID_PERIOD_S`, :data:`STATE_PERIOD_S`; grids only when they changed) and
+  hands plain numbers and arrays to a sink;
+* :class:`BagSink` turns them into ROS 2 messages and writes them
+  (:class:`~teamsearch.record.bagfile.BagWriter`). :class:`ProcessSink` runs a sink in a
+  child process, fed through a pipe: building and serialising messages (pure Python) then
+  costs the simulation almost nothing on a machine with a second core, and when the run is
+  killed the child still closes the bag complete (if it is killed too, the bag is readable up
+  to its last flush, at most a wall second old).
+
+Topics, types and rates: :mod:`teamsearch.record.messages`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
-import time
+import multiprocessing as mp
 from collections.abc import Callable
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
-from teamsearch.errors import InputError
-from teamsearch.fileio import atomic_write_text
+from teamsearch.geometry.frame import Frame
 from teamsearch.record import messages as rm
+from teamsearch.record.bagfile import FLUSH_PERIOD_S, BagWriter, check_new_bag
 
 if TYPE_CHECKING:
     from teamsearch.sim.config import ScenarioSpec
     from teamsearch.sim.simulator import Simulator
 
-__all__ = ["GRID_PERIOD_S", "STATE_PERIOD_S", "BagRecorder", "bag_params"]
+__all__ = ["GRID_PERIOD_S", "STATE_PERIOD_S", "BagSink", "ProcessSink", "SimObserver",
+           "bag_params", "open_recorder"]
 
 GRID_PERIOD_S = 1.0
 """The big grids (``/map``, ``/searched``, ``/entropy_map``, ``/target_belief``) are written
 when they changed, at most once per this many simulated seconds (and once at the end)."""
 STATE_PERIOD_S = 0.5
 """``/<r>/fov``, ``/target_estimate`` and ``/truth/target_pose`` at most this often."""
-FLUSH_PERIOD_S = 1.0
-"""Wall seconds between chunk flushes: what a killed recorder loses at most."""
 
-_LATCHED = ("/map", "/searched", "/entropy_map", "/target_belief", "/target_estimate",
-            "/truth/map", "/teamsearch/params", "/teamsearch/run")
+LATCHED = ("/map", "/searched", "/entropy_map", "/target_belief", "/target_estimate",
+           "/truth/map", "/teamsearch/params", "/teamsearch/run")
+
+Candidate = tuple[str, float, float, float, bool]
+"""``(robot, x_m, y_m, utility, chosen)`` of one candidate goal."""
 
 
 def bag_params(spec: ScenarioSpec, planner: str, seed: int) -> tuple[str, dict[str, Any]]:
@@ -73,158 +82,241 @@ def bag_params(spec: ScenarioSpec, planner: str, seed: int) -> tuple[str, dict[s
     return dump_params(params), run
 
 
-def _qos(latched: bool) -> list[Any]:
-    from rosbags.interfaces import (
-        Qos,
-        QosDurability,
-        QosHistory,
-        QosLiveliness,
-        QosReliability,
-        QosTime,
-    )
-
-    never = QosTime(0x7FFFFFFF, 0xFFFFFFFF)
-    return [Qos(QosHistory.KEEP_LAST, 1 if latched else 10, QosReliability.RELIABLE,
-                QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE,
-                never, never, QosLiveliness.AUTOMATIC, never, False)]
-
-
-class BagRecorder:
-    """Records one simulated episode into ``bag_dir`` (created; it must not exist).
+# ====================================================================== the writing half
+class BagSink:
+    """Builds the messages of one simulated run and writes them into ``bag_dir``.
 
     Args:
-        bag_dir: the rosbag2 folder to create (``metadata.yaml`` + ``<name>.mcap``).
-        spec: the scenario being run.
-        planner: the planner name (for the run record).
-        seed: the episode seed.
-        grid_period_s / state_period_s: rate caps, simulated seconds.
+        bag_dir: the rosbag2 folder to create (it must not exist).
+        robots: ``(name, fov_half_width_m)`` in rank order.
         flush_period_s: wall seconds between chunk flushes.
 
     Raises:
-        InputError: the folder exists or cannot be created (source: the folder).
+        InputError: the folder exists or cannot be created.
     """
 
-    def __init__(self, bag_dir: Path, spec: ScenarioSpec, *, planner: str, seed: int,
-                 grid_period_s: float = GRID_PERIOD_S, state_period_s: float = STATE_PERIOD_S,
+    def __init__(self, bag_dir: Path, robots: list[tuple[str, float]],
                  flush_period_s: float = FLUSH_PERIOD_S) -> None:
-        from rosbags.rosbag2 import Writer
-        from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
-
-        self.path = Path(bag_dir)
-        if self.path.exists():
-            raise InputError(str(self.path), "the bag folder exists already; remove it or "
-                             "choose another --out")
-        self._spec = spec
-        self._names = [a.name for a in spec.agents]
-        self._grid_period = grid_period_s
-        self._state_period = state_period_s
-        self._flush_period = flush_period_s
-        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-        try:
-            self._writer.open()
-        except OSError as exc:
-            raise InputError(str(self.path), f"cannot create the bag ({exc.strerror})") from None
-        store = rm.typestore()
-        self._serialize = store.serialize_cdr
+        self._names = [name for name, _ in robots]
+        self._fov = [w for _, w in robots]
+        self._colours = rm.robot_rgb(self._names)
         topics = dict(rm.TYPES)
         for name in self._names:
             topics.update(rm.robot_topics(name))
-        self._conn = {
-            topic: self._writer.add_connection(topic, msgtype, typestore=store,
-                                               offered_qos_profiles=_qos(topic in _LATCHED))
-            for topic, msgtype in topics.items()
-        }
-        self._types = topics
-        self._write_provisional_metadata(topics)
-        self._last_grid: dict[str, NDArray[np.int8]] = {}
-        self._last_grid_s = -math.inf
-        self._last_state_s = -math.inf
-        self._last_target: tuple[float, float] | None = None
-        self._last_goal: dict[str, tuple[float, float] | None] = {}
-        self._plans_seen = 0
-        self._found = False
-        self._last_flush = time.monotonic()
-        self.messages = 0
-        self._params_text, self._run = bag_params(spec, planner, seed)
-        self._closed = False
+        self._bag = BagWriter(Path(bag_dir), topics, latched=LATCHED,
+                              flush_period_s=flush_period_s)
+        self.path = self._bag.path
+        self._write = self._bag.write
+        self._last_goal: dict[str, tuple[float, float]] = {}
 
-    # ------------------------------------------------------------------ writing
-    def _write(self, topic: str, msg: Any, t_s: float) -> None:
-        data = self._serialize(msg, self._types[topic])
-        self._writer.write(self._conn[topic], round(t_s * 1e9), data)
-        self.messages += 1
+    @property
+    def messages(self) -> int:
+        """Messages written so far."""
+        return self._bag.messages
 
-    def _write_provisional_metadata(self, topics: dict[str, str]) -> None:
-        """A ``metadata.yaml`` naming the storage file and the topics, with no counts (the
-        bag is being written); ``rosbags`` replaces it when the bag is closed."""
-        assert self._writer.storage is not None
-        info = {
-            "version": 9,
-            "storage_identifier": "mcap",
-            "relative_file_paths": [self._writer.storage.path.name],
-            "duration": {"nanoseconds": 0},
-            "starting_time": {"nanoseconds_since_epoch": 0},
-            "message_count": 0,
-            "topics_with_message_count": [
-                {"topic_metadata": {"name": t, "type": ty, "serialization_format": "cdr",
-                                    "offered_qos_profiles": [], "type_description_hash": ""},
-                 "message_count": 0} for t, ty in topics.items()],
-            "compression_format": "",
-            "compression_mode": "",
-            "files": [],
-            "custom_data": {"teamsearch.state": "recording"},
-            "ros_distro": "rosbags",
-        }
-        atomic_write_text(self.path / "metadata.yaml",
-                          yaml.safe_dump({"rosbag2_bagfile_information": info}))
+    def start(self, params_text: str, run: dict[str, Any], truth: NDArray[np.int8],
+              frame: Frame) -> None:
+        """The run's parameters, its record and the true map, at t = 0."""
+        self._write("/teamsearch/params", rm.make(rm.STRING, data=params_text), 0.0)
+        self._write("/teamsearch/run", rm.make(rm.STRING, data=json.dumps(run)), 0.0)
+        self._write("/truth/map", rm.grid_msg(frame, truth, 0.0), 0.0)
 
-    def _flush(self, force: bool = False) -> None:
-        from rosbags.rosbag2.storage_mcap import McapWriter
+    def step(self, t: float, poses: NDArray[np.float64],
+             detections: list[tuple[int, float, float]]) -> None:
+        """``/clock``, every robot's pose, ``/tf`` and the detections (``(robot index, x,
+        y)`` in the robot's body frame)."""
+        types = rm.typestore().types
+        self._write("/clock", types["rosgraph_msgs/msg/Clock"](clock=rm.stamp(t)), t)
+        tf_type = types["geometry_msgs/msg/TransformStamped"]
+        tr_type, v3, q = (types["geometry_msgs/msg/Transform"],
+                          types["geometry_msgs/msg/Vector3"],
+                          types["geometry_msgs/msg/Quaternion"])
+        transforms = []
+        for name, (x, y, yaw) in zip(self._names, poses.tolist()):
+            ps = rm.pose_stamped(x, y, yaw, t)
+            self._write(f"/{name}/pose", ps, t)
+            o = ps.pose.orientation
+            transforms.append(tf_type(
+                header=ps.header, child_frame_id=f"{name}/base_link",
+                transform=tr_type(translation=v3(x=x, y=y, z=0.0),
+                                  rotation=q(x=o.x, y=o.y, z=o.z, w=o.w))))
+        self._write("/tf", types["tf2_msgs/msg/TFMessage"](transforms=transforms), t)
+        for k, bx, by in detections:
+            self._write("/detections", rm.make(
+                "geometry_msgs/msg/PointStamped",
+                header=rm.header(f"{self._names[k]}/base_link", t),
+                point=rm.make("geometry_msgs/msg/Point", x=bx, y=by)), t)
 
-        now = time.monotonic()
-        if not force and now - self._last_flush < self._flush_period:
-            return
-        self._last_flush = now
-        storage = self._writer.storage
-        if isinstance(storage, McapWriter):
-            if storage.chunk.bio.tell():
-                storage.close_chunk()
-            storage.bio.flush()
+    def state(self, t: float, poses: NDArray[np.float64], mean_xy: tuple[float, float],
+              covariance: NDArray[np.float64], target_xy: tuple[float, float] | None) -> None:
+        """The fields of view, the target estimate and (when it moved) the true target."""
+        for name, w, (x, y, _) in zip(self._names, self._fov, poses.tolist()):
+            self._write(f"/{name}/fov", rm.square_polygon(x, y, w, t), t)
+        cov = np.zeros(36)
+        cov[[0, 1, 6, 7]] = np.asarray(covariance).ravel()
+        types = rm.typestore().types
+        self._write("/target_estimate", types["geometry_msgs/msg/PoseWithCovarianceStamped"](
+            header=rm.header(rm.GLOBAL_FRAME, t),
+            pose=types["geometry_msgs/msg/PoseWithCovariance"](
+                pose=rm.pose(mean_xy[0], mean_xy[1], 0.0), covariance=cov)), t)
+        if target_xy is not None:
+            self._write("/truth/target_pose",
+                        rm.pose_stamped(target_xy[0], target_xy[1], 0.0, t), t)
+
+    def grids(self, t: float, frame: Frame, grids: dict[str, NDArray[np.int8]]) -> None:
+        """The grids that changed, ``{topic: int8 cells}``."""
+        for topic, occ in grids.items():
+            self._write(topic, rm.grid_msg(frame, occ, t), t)
+
+    def plan(self, t: float, paths: dict[str, NDArray[np.float64]],
+             candidates: list[Candidate], event: dict[str, Any]) -> None:
+        """A team plan: each robot's new path (and goal, when it moved), the candidates and
+        the ``plan`` event."""
+        for name, wp in paths.items():
+            self._write(f"/{name}/plan", rm.path_msg(wp, t), t)
+            goal = (float(wp[-1, 0]), float(wp[-1, 1]))
+            if self._last_goal.get(name) != goal:
+                self._last_goal[name] = goal
+                d = wp[-1] - wp[-2] if len(wp) > 1 else np.zeros(2)
+                yaw = math.atan2(d[1], d[0]) if np.any(d) else 0.0
+                self._write(f"/{name}/goal_pose", rm.pose_stamped(goal[0], goal[1], yaw, t), t)
+        self._write("/candidates", rm.candidate_markers(candidates, self._colours, t), t)
+        self.event(t, "plan", **event)
 
     def event(self, t_s: float, kind: str, **data: Any) -> None:
         """One ``/events`` message: a JSON object ``{"t_s", "event", ...}``."""
         self._write("/events", rm.make(rm.STRING, data=json.dumps(
             {"t_s": round(t_s, 9), "event": kind, **data}, allow_nan=False)), t_s)
 
-    # ------------------------------------------------------------------ observing
+    def close(self) -> None:
+        """Write the index, the footer and the final ``metadata.yaml`` (once)."""
+        self._bag.close()
+
+
+def _sink_main(conn: Connection, bag_dir: Path, robots: list[tuple[str, float]],
+               flush_period_s: float) -> None:
+    """The child of :class:`ProcessSink`: run the calls it receives until ``close`` or the
+    parent's end (the pipe closes), then close the bag."""
+    try:
+        sink = BagSink(bag_dir, robots, flush_period_s)
+    except Exception as exc:  # reported to the parent, which raises it
+        conn.send(("error", exc))
+        return
+    conn.send(("ready", None))
+    try:
+        while True:
+            try:
+                name, args, kwargs = conn.recv()
+            except (EOFError, OSError):
+                break
+            if name == "close":
+                break
+            getattr(sink, name)(*args, **kwargs)
+    finally:
+        sink.close()
+        with contextlib.suppress(BrokenPipeError, OSError):
+            conn.send(("closed", sink.messages))
+
+
+class ProcessSink:
+    """A :class:`BagSink` in a child process: the same calls, sent through a pipe.
+
+    Raises:
+        InputError: what the child's :class:`BagSink` raised (the folder exists ...).
+    """
+
+    def __init__(self, bag_dir: Path, robots: list[tuple[str, float]],
+                 flush_period_s: float = FLUSH_PERIOD_S) -> None:
+        self.path = Path(bag_dir)
+        check_new_bag(self.path)
+        ctx = mp.get_context("spawn")
+        self._conn, child = ctx.Pipe()
+        self._proc = ctx.Process(target=_sink_main, args=(child, self.path, robots,
+                                                          flush_period_s),
+                                 name="teamsearch-bag-writer", daemon=True)
+        self._proc.start()
+        child.close()
+        kind, payload = self._conn.recv()
+        if kind == "error":
+            self._proc.join()
+            raise payload
+        self.messages = 0
+        self._closed = False
+
+    def __getattr__(self, name: str) -> Callable[..., None]:
+        def call(*args: Any, **kwargs: Any) -> None:
+            self._conn.send((name, args, kwargs))
+        return call
+
+    def close(self) -> None:
+        """Let the child write the rest, close the bag and exit (once)."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._conn.send(("close", (), {}))
+            kind, payload = self._conn.recv()
+            if kind == "closed":
+                self.messages = int(payload)
+        except (EOFError, BrokenPipeError, OSError):
+            pass
+        self._proc.join(timeout=60)
+        self._conn.close()
+
+
+# ====================================================================== the observing half
+class SimObserver:
+    """Reads a simulator after reset and after every step, and feeds ``sink`` (a
+    :class:`BagSink` or :class:`ProcessSink`).
+
+    Args:
+        sink: where the data goes.
+        spec, planner, seed: the run (for ``/teamsearch/params`` and ``/teamsearch/run``).
+        grid_period_s / state_period_s: rate caps, simulated seconds.
+    """
+
+    def __init__(self, sink: BagSink | ProcessSink, spec: ScenarioSpec, *, planner: str,
+                 seed: int, grid_period_s: float = GRID_PERIOD_S,
+                 state_period_s: float = STATE_PERIOD_S) -> None:
+        self.sink = sink
+        self.path = sink.path
+        self._spec = spec
+        self._planner = planner
+        self._seed = seed
+        self._grid_period = grid_period_s
+        self._state_period = state_period_s
+        self._last_grid: dict[str, NDArray[np.int8]] = {}
+        self._last_grid_s = -math.inf
+        self._last_state_s = -math.inf
+        self._last_target: tuple[float, float] | None = None
+        self._plans_seen = 0
+        self._found = False
+
     def observe(self, sim: Simulator) -> None:
-        """Record the simulator's state now (call after ``reset`` and after every step)."""
+        """Record the simulator's state now."""
         t = sim.time_s
         if sim.steps == 0:
-            self._start(sim)
-        types = rm.typestore().types
-        self._write("/clock", types["rosgraph_msgs/msg/Clock"](clock=rm.stamp(t)), t)
-        transforms = []
-        tf_type = types["geometry_msgs/msg/TransformStamped"]
-        tr_type, v3, q = (types["geometry_msgs/msg/Transform"],
-                          types["geometry_msgs/msg/Vector3"],
-                          types["geometry_msgs/msg/Quaternion"])
-        for robot in sim.robots:
-            s = robot.state
-            ps = rm.pose_stamped(s.x_m, s.y_m, s.theta_rad, t)
-            self._write(f"/{robot.name}/pose", ps, t)
-            o = ps.pose.orientation
-            transforms.append(tf_type(
-                header=ps.header, child_frame_id=f"{robot.name}/base_link",
-                transform=tr_type(translation=v3(x=s.x_m, y=s.y_m, z=0.0),
-                                  rotation=q(x=o.x, y=o.y, z=o.z, w=o.w))))
-        self._write("/tf", types["tf2_msgs/msg/TFMessage"](transforms=transforms), t)
-        self._detections(sim, t)
+            params_text, run = bag_params(self._spec, self._planner, self._seed)
+            true_map = self._spec.true_map
+            self.sink.start(params_text, run, np.asarray(true_map.occupancy), true_map.frame)
+        poses = np.array([(r.state.x_m, r.state.y_m, r.state.theta_rad) for r in sim.robots])
+        detections = []
+        for k, obs in enumerate(sim.last_observations):
+            if obs.detection_xy is not None:
+                x, y, yaw = poses[k]
+                dx, dy = obs.detection_xy[0] - x, obs.detection_xy[1] - y
+                c, s = math.cos(yaw), math.sin(yaw)
+                detections.append((k, c * dx + s * dy, -s * dx + c * dy))
+        self.sink.step(t, poses, detections)
         done = sim.done
         if done or t - self._last_state_s >= self._state_period - 1e-9:
             self._last_state_s = t
-            self._state(sim, t)
+            est = sim.session.estimate()
+            target = sim.target_xy
+            moved = target != self._last_target
+            self._last_target = target
+            self.sink.state(t, poses, est.mean_xy, np.asarray(est.covariance),
+                            target if moved else None)
         if done or t - self._last_grid_s >= self._grid_period - 1e-9:
             self._last_grid_s = t
             self._grids(sim, t)
@@ -233,44 +325,7 @@ class BagRecorder:
             self._plan(sim, t)
         if sim.found and not self._found:
             self._found = True
-            self.event(t, "found", target_xy=list(sim.target_xy))
-        self._flush()
-
-    def _start(self, sim: Simulator) -> None:
-        s = rm.STRING
-        self._write("/teamsearch/params", rm.make(s, data=self._params_text), 0.0)
-        self._write("/teamsearch/run", rm.make(s, data=json.dumps(self._run)), 0.0)
-        true_map = self._spec.true_map
-        self._write("/truth/map", rm.grid_msg(true_map.frame, true_map.occupancy, 0.0), 0.0)
-
-    def _detections(self, sim: Simulator, t: float) -> None:
-        for robot, obs in zip(sim.robots, sim.last_observations):
-            if obs.detection_xy is None:
-                continue
-            s = robot.state
-            dx, dy = obs.detection_xy[0] - s.x_m, obs.detection_xy[1] - s.y_m
-            c, si = math.cos(s.theta_rad), math.sin(s.theta_rad)
-            point = rm.make("geometry_msgs/msg/Point", x=c * dx + si * dy, y=-si * dx + c * dy)
-            self._write("/detections", rm.make(
-                "geometry_msgs/msg/PointStamped",
-                header=rm.header(f"{robot.name}/base_link", t), point=point), t)
-
-    def _state(self, sim: Simulator, t: float) -> None:
-        for robot in sim.robots:
-            self._write(f"/{robot.name}/fov", rm.square_polygon(
-                robot.state.x_m, robot.state.y_m, robot.spec.fov_half_width_m, t), t)
-        est = sim.session.estimate()
-        cov = np.zeros(36)
-        cov[[0, 1, 6, 7]] = np.asarray(est.covariance).ravel()
-        types = rm.typestore().types
-        self._write("/target_estimate", types["geometry_msgs/msg/PoseWithCovarianceStamped"](
-            header=rm.header(rm.GLOBAL_FRAME, t),
-            pose=types["geometry_msgs/msg/PoseWithCovariance"](
-                pose=rm.pose(est.mean_xy[0], est.mean_xy[1], 0.0), covariance=cov)), t)
-        target = sim.target_xy
-        if target != self._last_target:
-            self._last_target = target
-            self._write("/truth/target_pose", rm.pose_stamped(target[0], target[1], 0.0, t), t)
+            self.sink.event(t, "found", target_xy=list(sim.target_xy))
 
     def _grids(self, sim: Simulator, t: float) -> None:
         grid = sim.grid_map
@@ -280,13 +335,14 @@ class BagRecorder:
             "/entropy_map": lambda: rm.percent_grid(grid.entropy_bits(), 1.0),
             "/target_belief": lambda: rm.percent_grid(sim.belief.probabilities),
         }
+        changed: dict[str, NDArray[np.int8]] = {}
         for topic, values in layers.items():
             occ = np.asarray(values(), dtype=np.int8)
             last = self._last_grid.get(topic)
-            if last is not None and np.array_equal(last, occ):
-                continue
-            self._last_grid[topic] = occ
-            self._write(topic, rm.grid_msg(grid.frame, occ, t), t)
+            if last is None or not np.array_equal(last, occ):
+                self._last_grid[topic] = changed[topic] = occ
+        if changed:
+            self.sink.grids(t, grid.frame, changed)
 
     def _plan(self, sim: Simulator, t: float) -> None:
         plan = sim.last_plan
@@ -294,19 +350,13 @@ class BagRecorder:
             return
         history = sim.history
         reasons = list(history.plans[-1].reasons) if history and history.plans else []
-        cands: list[tuple[str, float, float, float, bool]] = []
+        paths: dict[str, NDArray[np.float64]] = {}
+        cands: list[Candidate] = []
         robots: dict[str, Any] = {}
         for rp in plan.plans:
             wp = np.asarray(rp.waypoints_xy, dtype=np.float64).reshape(-1, 2)
             if rp.ok and len(wp):
-                self._write(f"/{rp.robot}/plan", rm.path_msg(wp, t), t)
-                goal = (float(wp[-1, 0]), float(wp[-1, 1]))
-                if self._last_goal.get(rp.robot) != goal:
-                    self._last_goal[rp.robot] = goal
-                    d = wp[-1] - wp[-2] if len(wp) > 1 else np.zeros(2)
-                    yaw = math.atan2(d[1], d[0]) if np.any(d) else 0.0
-                    self._write(f"/{rp.robot}/goal_pose",
-                                rm.pose_stamped(goal[0], goal[1], yaw, t), t)
+                paths[rp.robot] = wp
             robots[rp.robot] = {"status": rp.status, "goal_xy": None if rp.goal_xy is None
                                 else [float(rp.goal_xy[0]), float(rp.goal_xy[1])],
                                 "utility": float(rp.utility), "reason": rp.reason}
@@ -315,22 +365,31 @@ class BagRecorder:
                     x, y = c.waypoints_xy[-1]
                     cands.append((rp.robot, float(x), float(y), float(c.utility),
                                   k == rp.chosen))
-        self._write("/candidates", rm.candidate_markers(cands, self._names, t), t)
-        ms = sim.session.plan_ms[-1]
-        self.event(t, "plan", reasons=reasons, plan_ms=round(float(ms), 3), robots=robots)
+        event = {"reasons": reasons, "plan_ms": round(float(sim.session.plan_ms[-1]), 3),
+                 "robots": robots}
+        self.sink.plan(t, paths, cands, event)
 
-    # ------------------------------------------------------------------ closing
     def close(self, end_reason: str | None = None, t_s: float = 0.0) -> None:
-        """Write the ``end`` event, the index and the final ``metadata.yaml``."""
-        if self._closed:
-            return
-        self._closed = True
+        """The ``end`` event (when given), then the bag's index and metadata."""
         if end_reason is not None:
-            self.event(t_s, "end", reason=end_reason)
-        self._writer.close()
+            self.sink.event(t_s, "end", reason=end_reason)
+        self.sink.close()
 
-    def __enter__(self) -> BagRecorder:
-        return self
+    @property
+    def messages(self) -> int:
+        """Messages written (a :class:`ProcessSink` knows once closed)."""
+        return self.sink.messages
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+
+def open_recorder(bag_dir: Path, spec: ScenarioSpec, *, planner: str, seed: int,
+                  in_process: bool = False) -> SimObserver:
+    """A :class:`SimObserver` writing ``bag_dir``: through a child process (default), or
+    in this process.
+
+    Raises:
+        InputError: the folder exists or cannot be created.
+    """
+    robots = [(a.name, a.fov_half_width_m) for a in spec.agents]
+    sink: BagSink | ProcessSink = (BagSink(bag_dir, robots) if in_process
+                                   else ProcessSink(bag_dir, robots))
+    return SimObserver(sink, spec, planner=planner, seed=seed)

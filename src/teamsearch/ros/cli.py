@@ -7,6 +7,8 @@
     teamsearch ros sim SCENARIO [--seed S] [--time-scale X] [--rate HZ] [--max-time S]
     teamsearch ros demo [SCENARIO] [--agents]            sim + serve (or agents), one command
     teamsearch ros params SCENARIO [--out FILE]          a parameters file for a scenario
+    teamsearch ros record --params FILE --out BAG         record a live search (rosbag2, MCAP)
+    teamsearch ros rviz-config [--params FILE]           an RViz config for the search topics
 
 Handlers return the exit status; a bad flag or file raises
 :class:`~teamsearch.errors.InputError`, which the main CLI prints as one line (exit 2).
@@ -154,7 +156,46 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
     params.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO)
     params.add_argument("--out", type=Path, default=None, help="file (default: stdout)")
     params.set_defaults(handler=cmd_params)
+    _add_record_parsers(sub)
     return ros
+
+
+# ------------------------------------------------------------------ recording (issue 18)
+def _add_record_parsers(sub: Any) -> None:
+    rec = sub.add_parser("record", help="record a live search into a rosbag2 folder (MCAP)")
+    rec.add_argument("--params", required=True, type=Path, help="the team's parameters YAML")
+    rec.add_argument("--out", required=True, type=Path, help="the bag folder to create")
+    rec.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None,
+                     help="stop at this node time, s (default: at SIGINT/SIGTERM)")
+    rec.add_argument("--quiet", action="store_true", help="no JSON progress lines on stdout")
+    rec.set_defaults(handler=cmd_record)
+    rviz = sub.add_parser("rviz-config", help="print an RViz 2 config for the search topics")
+    rviz.add_argument("--params", type=Path, default=None,
+                      help="the team's parameters YAML (default: paper-13m-3r-v1's team)")
+    rviz.set_defaults(handler=cmd_rviz_config)
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """``ros record``: the search's topics into ``--out`` until SIGINT/SIGTERM."""
+    from teamsearch.fileio import read_text
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("ros record")
+    from teamsearch.ros.record import RECORD_NODE, run_record
+
+    params = load_params(args.params, node_names=(SERVER_NODE, RECORD_NODE))
+    return run_record(params, read_text(args.params), args.out, max_time_s=args.max_time_s,
+                      quiet=args.quiet)
+
+
+def cmd_rviz_config(args: argparse.Namespace) -> int:
+    """``ros rviz-config``: an RViz 2 display config on stdout."""
+    from teamsearch.record.viewers import rviz_config
+    from teamsearch.ros.params import example_params_path
+
+    path = args.params or example_params_path()
+    sys.stdout.write(rviz_config(load_params(path, node_names=(SERVER_NODE,))))
+    return 0
 
 
 def load_scenario_ref(name: str) -> Any:
