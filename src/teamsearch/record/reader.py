@@ -324,10 +324,16 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
         r: [name(f"/{r}/pose")] if f"/{r}/pose" in remap
         else [f"/{r}/pose", f"/{r}/amcl_pose", f"/{r}/odom"] for r in robots}
     det_topics = {name("/detections"): ""} | {name(f"/{r}/detection"): r for r in robots}
-    wanted = {map_topic, "/truth/map", name("/entropy_map"), name("/tf"), "/tf_static",
-              "/events", "/teamsearch/params", "/teamsearch/run", *det_topics}
+    entropy_topic, tf_topics = name("/entropy_map"), (name("/tf"), "/tf_static")
+    expected: dict[str, tuple[str, ...]] = {
+        map_topic: (rm.OCCUPANCY_GRID,), "/truth/map": (rm.OCCUPANCY_GRID,),
+        entropy_topic: (rm.OCCUPANCY_GRID,),
+        **dict.fromkeys(tf_topics, (TF_TYPE,)),
+        **dict.fromkeys(det_topics, (DETECTION_TYPE,)),
+        **dict.fromkeys(("/events", "/teamsearch/params", "/teamsearch/run"), (rm.STRING,)),
+    }
     for cands in pose_candidates.values():
-        wanted.update(cands)
+        expected.update(dict.fromkeys(cands, POSE_TYPES))
     maps: list[tuple[float, OccupancyMap]] = []
     truth: OccupancyMap | None = None
     entropy: list[tuple[float, float]] = []
@@ -335,31 +341,29 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
     events: list[dict[str, Any]] = []
     params_text: str | None = None
     run: dict[str, Any] | None = None
-    tf = _TfBuffer()
+    tf_raw: list[_Raw] = []
     raw_poses: dict[str, list[tuple[float, str, float, float, float]]] = defaultdict(list)
-    pose_topic_type: dict[str, str] = {}
     end_ns = 0
     for raw in raw_bag.messages:
-        if raw.topic not in wanted:
+        types = expected.get(raw.topic)
+        if types is None:
             continue
         end_ns = max(end_ns, raw.t_ns)
         topic, msgtype = raw.topic, raw.msgtype
-        expected = _expected_type(topic, map_topic, pose_candidates, det_topics, name)
-        if expected is not None and msgtype not in expected:
+        if msgtype not in types:
             raise InputError(topic, f"unknown message type {msgtype!r} here (expected "
-                             f"{' or '.join(expected)})")
-        if msgtype not in store.types:
-            raise InputError(topic, f"unknown message type {msgtype!r}")
+                             f"{' or '.join(types)})")
+        if topic in tf_topics:
+            tf_raw.append(raw)  # decoded only when a pose needs it
+            continue
         msg = store.deserialize_cdr(raw.data, msgtype)
         if topic == map_topic:
             maps.append((_stamp_s(msg), _grid(topic, msg)))
         elif topic == "/truth/map":
             truth = _grid(topic, msg)
-        elif topic == name("/entropy_map"):
+        elif topic == entropy_topic:
             data = np.asarray(msg.data, dtype=np.float64)
             entropy.append((_stamp_s(msg), float(np.where(data < 0, 100.0, data).sum() / 100)))
-        elif topic in (name("/tf"), "/tf_static"):
-            tf.add(msg)
         elif topic in det_topics:
             robot = det_topics[topic] or _robot_of_frame(msg.header.frame_id, robots)
             detections.append((_stamp_s(msg), robot))
@@ -371,33 +375,22 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
             run = json.loads(msg.data)
         else:
             p = _pose_of(msg, msgtype)
-            pose_topic_type[topic] = msgtype
             raw_poses[topic].append((_stamp_s(msg), msg.header.frame_id.lstrip("/"),
                                      float(p.position.x), float(p.position.y),
                                      _yaw(p.orientation)))
     if not maps and truth is None:
         raise InputError(str(bag), f"no map: the bag has no message on {map_topic} (remap "
                          "it with --topics /map:=TOPIC)")
+    tf = _TfBuffer()
+    direct = all(any(raw_poses.get(t) for t in cands) for cands in pose_candidates.values())
+    if not direct or any(row[1] != global_frame for rows in raw_poses.values() for row in rows):
+        for raw in tf_raw:
+            tf.add(store.deserialize_cdr(raw.data, raw.msgtype))
     tracks = {r: _track(r, base, pose_candidates[r], raw_poses, tf, global_frame)
               for r, base in robots.items()}
     detections.sort()
     return BagData(bag, maps, truth, tracks, detections, entropy, params_text, run, events,
                    end_ns * 1e-9, raw_bag.cut)
-
-
-def _expected_type(topic: str, map_topic: str, poses: Mapping[str, list[str]],
-                   dets: Mapping[str, str], name: Any) -> tuple[str, ...] | None:
-    if topic in (map_topic, "/truth/map", name("/entropy_map")):
-        return (rm.OCCUPANCY_GRID,)
-    if topic in (name("/tf"), "/tf_static"):
-        return (TF_TYPE,)
-    if topic in dets:
-        return (DETECTION_TYPE,)
-    if topic in ("/events", "/teamsearch/params", "/teamsearch/run"):
-        return (rm.STRING,)
-    if any(topic in cands for cands in poses.values()):
-        return POSE_TYPES
-    return None
 
 
 def _robot_of_frame(frame_id: str, robots: Mapping[str, str]) -> str:
