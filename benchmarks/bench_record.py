@@ -27,7 +27,7 @@ from _machine import machine_lines
 from teamsearch.experiments.episode import resolve_scenario, run_recorded
 from teamsearch.fileio import atomic_write_text
 from teamsearch.record.evaluate import evaluate_bag
-from teamsearch.record.recorder import open_recorder
+from teamsearch.record.recorder import Outputs, open_recorder
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "results" / "record.md"
@@ -38,8 +38,8 @@ def _record(scenario: str, max_time_s: float, bag: Path | None, seed: int = 0,
     """Wall seconds of the simulation (and of closing the bag), and messages written (0
     without a bag)."""
     spec = resolve_scenario(scenario, None, max_time_s, None, None, "continuous")
-    rec = None if bag is None else open_recorder(bag, spec, planner="hierarchical", seed=seed,
-                                                 in_process=in_process)
+    rec = None if bag is None else open_recorder(
+        Outputs(bag_dir=bag), spec, planner="hierarchical", seed=seed, in_process=in_process)
     t0 = time.perf_counter()
     result = run_recorded(spec, "hierarchical", seed,
                           on_step=None if rec is None else rec.observe)
@@ -68,19 +68,24 @@ def main() -> None:
     _record("paper-13m-3r-v1", 5.0, None)  # warm up: kernels, region cache
     plain: list[float] = []
     recorded: list[float] = []
+    inproc: list[float] = []
     msgs = 0
     for k in range(repeats):
         plain.append(_record("paper-13m-3r-v1", overhead_s, None)[0])
         wall, msgs = _record("paper-13m-3r-v1", overhead_s, tmp / f"over{k}")
         recorded.append(wall)
-    ratios = [r / p for r, p in zip(recorded, plain)]
-    say(f"## (a) overhead: paper-13m-3r-v1, {overhead_s:.0f} s simulated, {repeats} pairs")
+        inproc.append(_record("paper-13m-3r-v1", overhead_s, tmp / f"in{k}", in_process=True)[0])
+    say(f"## (a) overhead: paper-13m-3r-v1, {overhead_s:.0f} s simulated, {repeats} triples")
     say("")
-    say("| without | with --record | overhead (median of pairs) | messages |")
+    say("| sink | wall (median) | overhead (median of pairs with the plain run) | messages |")
     say("|---|---|---|---|")
-    say(f"| {statistics.median(plain):.2f} s | {statistics.median(recorded):.2f} s | "
-        f"{100 * (statistics.median(ratios) - 1):+.1f} % (pairs: "
-        f"{', '.join(f'{100 * (r - 1):+.0f} %' for r in ratios)}) | {msgs} |")
+    say(f"| none | {statistics.median(plain):.2f} s | - | 0 |")
+    for label, walls in (("child process (what --record uses)", recorded),
+                         ("in-process", inproc)):
+        ratios = [r / p for r, p in zip(walls, plain)]
+        say(f"| {label} | {statistics.median(walls):.2f} s | "
+            f"{100 * (statistics.median(ratios) - 1):+.1f} % (pairs: "
+            f"{', '.join(f'{100 * (r - 1):+.0f} %' for r in ratios)}) | {msgs} |")
     say("")
     size_s = 120.0 if args.quick else 300.0
     say(f"## (b) bag size, {size_s:.0f} s simulated, 3 robots")

@@ -390,7 +390,7 @@ def _run_one(
     start: str | None = None,
     resolution_m: float | None = None,
     mode: str | None = None,
-    record: bool = False,
+    record: Any = None,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
@@ -404,7 +404,9 @@ def _run_one(
     _make_dir(out_dir)
     stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
     stdout.flush()
-    recorder = _open_recorder(out_dir, spec, planner, seed) if record else None
+    recorder = None
+    if record is not None and (record.record or record.live):
+        recorder = _open_recorder(out_dir, spec, planner, seed, record)
     with _bar(spec.max_time_s, "simulating", "sim s") as bar:
         try:
             result = run_recorded(
@@ -424,8 +426,8 @@ def _run_one(
     _print_episode(spec, summary, stdout)
     stdout.flush()
     written = [out_dir / "summary.json"]
-    if recorder is not None:
-        written.append(recorder.path)
+    if recorder is not None and record.record:
+        written.append(out_dir / "bag")
 
     from teamsearch.viz.animation import save_animation
     from teamsearch.viz.episode_plots import plot_curves, plot_trajectories
@@ -496,7 +498,7 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         start=args.start,
         resolution_m=args.resolution,
         mode=args.mode,
-        record=args.record,
+        record=args,
     )
 
 
@@ -769,15 +771,46 @@ def _add_record(p: argparse.ArgumentParser) -> None:
         help="also write the run as a ROS 2 bag, <out>/bag/ (rosbag2, MCAP storage: the live "
         "nodes' topics plus /truth/...); needs teamsearch[record]",
     )
+    p.add_argument(
+        "--live",
+        action="store_true",
+        help="serve the same topics over the Foxglove WebSocket protocol while the run goes "
+        "on (ws://127.0.0.1:8765), at --live-speed simulated seconds per wall second",
+    )
+    p.add_argument("--live-port", type=int, default=8765, help="live server port (default 8765)")
+    p.add_argument(
+        "--live-host", default="127.0.0.1", help="live server address (default 127.0.0.1)"
+    )
+    p.add_argument(
+        "--live-speed",
+        type=_positive_float,
+        default=1.0,
+        help="with --live: simulated seconds per wall second (default 1)",
+    )
 
 
-def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int) -> Any:
+def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int, args: Any) -> Any:
     from teamsearch.record import require_record_extra
 
-    require_record_extra("--record")
-    from teamsearch.record.recorder import open_recorder
+    require_record_extra("--live" if args.live else "--record")
+    from teamsearch.record.recorder import Outputs, open_recorder
 
-    return open_recorder(out_dir / "bag", spec, planner=planner, seed=seed)
+    if not 0 <= args.live_port <= 65535:
+        raise InputError("--live-port", f"must be 0..65535, got {args.live_port}")
+    outputs = Outputs(
+        bag_dir=out_dir / "bag" if args.record else None,
+        live_port=args.live_port if args.live else None,
+        live_host=args.live_host,
+    )
+    rec = open_recorder(
+        outputs, spec, planner=planner, seed=seed, live_speed=args.live_speed if args.live else None
+    )
+    if args.live:
+        port = rec.sink.live_port
+        sys.stderr.write(f"{PROG}: live on ws://{args.live_host}:{port} (Foxglove: Open "
+                         "connection -> Foxglove WebSocket)\n")
+        sys.stderr.flush()
+    return rec
 
 
 def _add_evaluate_parser(sub: Any) -> None:

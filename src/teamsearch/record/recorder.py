@@ -23,7 +23,9 @@ import contextlib
 import json
 import math
 import multiprocessing as mp
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,8 +41,8 @@ if TYPE_CHECKING:
     from teamsearch.sim.config import ScenarioSpec
     from teamsearch.sim.simulator import Simulator
 
-__all__ = ["GRID_PERIOD_S", "STATE_PERIOD_S", "BagSink", "ProcessSink", "SimObserver",
-           "bag_params", "open_recorder"]
+__all__ = ["GRID_PERIOD_S", "STATE_PERIOD_S", "BagSink", "Outputs", "ProcessSink",
+           "SimObserver", "bag_params", "open_recorder"]
 
 GRID_PERIOD_S = 1.0
 """The big grids (``/map``, ``/searched``, ``/entropy_map``, ``/target_belief``) are written
@@ -83,36 +85,65 @@ def bag_params(spec: ScenarioSpec, planner: str, seed: int) -> tuple[str, dict[s
 
 
 # ====================================================================== the writing half
-class BagSink:
-    """Builds the messages of one simulated run and writes them into ``bag_dir``.
+@dataclass(frozen=True)
+class Outputs:
+    """Where a run's messages go: a bag folder to create, a live Foxglove server, or both.
 
-    Args:
-        bag_dir: the rosbag2 folder to create (it must not exist).
-        robots: ``(name, fov_half_width_m)`` in rank order.
-        flush_period_s: wall seconds between chunk flushes.
-
-    Raises:
-        InputError: the folder exists or cannot be created.
+    Attributes:
+        bag_dir: the rosbag2 folder (it must not exist), or None.
+        live_port: serve the topics over the Foxglove WebSocket protocol on this port (0:
+            any free port), or None.
+        live_host: the address the live server binds (loopback by default).
+        flush_period_s: wall seconds between the bag's chunk flushes.
     """
 
-    def __init__(self, bag_dir: Path, robots: list[tuple[str, float]],
-                 flush_period_s: float = FLUSH_PERIOD_S) -> None:
+    bag_dir: Path | None = None
+    live_port: int | None = None
+    live_host: str = "127.0.0.1"
+    flush_period_s: float = FLUSH_PERIOD_S
+
+
+class BagSink:
+    """Builds the messages of one simulated run, serialises each once and hands it to the
+    outputs (a :class:`~teamsearch.record.bagfile.BagWriter`, a
+    :class:`~teamsearch.record.live.LiveServer`).
+
+    Args:
+        outputs: where the messages go.
+        robots: ``(name, fov_half_width_m)`` in rank order.
+
+    Raises:
+        InputError: the bag folder exists or cannot be created.
+    """
+
+    def __init__(self, outputs: Outputs, robots: list[tuple[str, float]]) -> None:
         self._names = [name for name, _ in robots]
         self._fov = [w for _, w in robots]
         self._colours = rm.robot_rgb(self._names)
         topics = dict(rm.TYPES)
         for name in self._names:
             topics.update(rm.robot_topics(name))
-        self._bag = BagWriter(Path(bag_dir), topics, latched=LATCHED,
-                              flush_period_s=flush_period_s)
-        self.path = self._bag.path
-        self._write = self._bag.write
+        self._types = topics
+        self._serialize = rm.typestore().serialize_cdr
+        self._bag = (None if outputs.bag_dir is None else
+                     BagWriter(Path(outputs.bag_dir), topics, latched=LATCHED,
+                               flush_period_s=outputs.flush_period_s))
+        self._outs: list[Any] = [] if self._bag is None else [self._bag]
+        self.live_port: int | None = None
+        if outputs.live_port is not None:
+            from teamsearch.record.live import LiveServer
+
+            live = LiveServer(topics, host=outputs.live_host, port=outputs.live_port)
+            self.live_port = live.port
+            self._outs.append(live)
+        self.messages = 0
         self._last_goal: dict[str, tuple[float, float]] = {}
 
-    @property
-    def messages(self) -> int:
-        """Messages written so far."""
-        return self._bag.messages
+    def _write(self, topic: str, msg: Any, t_s: float) -> None:
+        data = self._serialize(msg, self._types[topic])
+        for out in self._outs:
+            out.write_cdr(topic, data, t_s)
+        self.messages += 1
 
     def start(self, params_text: str, run: dict[str, Any], truth: NDArray[np.int8],
               frame: Frame) -> None:
@@ -189,20 +220,21 @@ class BagSink:
             {"t_s": round(t_s, 9), "event": kind, **data}, allow_nan=False)), t_s)
 
     def close(self) -> None:
-        """Write the index, the footer and the final ``metadata.yaml`` (once)."""
-        self._bag.close()
+        """Close the outputs: the bag's index, footer and final ``metadata.yaml`` (once)."""
+        for out in self._outs:
+            out.close()
+        self._outs = []
 
 
-def _sink_main(conn: Connection, bag_dir: Path, robots: list[tuple[str, float]],
-               flush_period_s: float) -> None:
+def _sink_main(conn: Connection, outputs: Outputs, robots: list[tuple[str, float]]) -> None:
     """The child of :class:`ProcessSink`: run the calls it receives until ``close`` or the
     parent's end (the pipe closes), then close the bag."""
     try:
-        sink = BagSink(bag_dir, robots, flush_period_s)
+        sink = BagSink(outputs, robots)
     except Exception as exc:  # reported to the parent, which raises it
         conn.send(("error", exc))
         return
-    conn.send(("ready", None))
+    conn.send(("ready", sink.live_port))
     try:
         while True:
             try:
@@ -225,14 +257,12 @@ class ProcessSink:
         InputError: what the child's :class:`BagSink` raised (the folder exists ...).
     """
 
-    def __init__(self, bag_dir: Path, robots: list[tuple[str, float]],
-                 flush_period_s: float = FLUSH_PERIOD_S) -> None:
-        self.path = Path(bag_dir)
-        check_new_bag(self.path)
+    def __init__(self, outputs: Outputs, robots: list[tuple[str, float]]) -> None:
+        if outputs.bag_dir is not None:
+            check_new_bag(Path(outputs.bag_dir))
         ctx = mp.get_context("spawn")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_sink_main, args=(child, self.path, robots,
-                                                          flush_period_s),
+        self._proc = ctx.Process(target=_sink_main, args=(child, outputs, robots),
                                  name="teamsearch-bag-writer", daemon=True)
         self._proc.start()
         child.close()
@@ -240,6 +270,7 @@ class ProcessSink:
         if kind == "error":
             self._proc.join()
             raise payload
+        self.live_port: int | None = payload
         self.messages = 0
         self._closed = False
 
@@ -273,13 +304,16 @@ class SimObserver:
         sink: where the data goes.
         spec, planner, seed: the run (for ``/teamsearch/params`` and ``/teamsearch/run``).
         grid_period_s / state_period_s: rate caps, simulated seconds.
+        live_speed: simulated seconds per wall second to hold the run to, or None.
     """
 
     def __init__(self, sink: BagSink | ProcessSink, spec: ScenarioSpec, *, planner: str,
                  seed: int, grid_period_s: float = GRID_PERIOD_S,
-                 state_period_s: float = STATE_PERIOD_S) -> None:
+                 state_period_s: float = STATE_PERIOD_S,
+                 live_speed: float | None = None) -> None:
+        self._speed = live_speed
+        self._wall0 = time.monotonic()
         self.sink = sink
-        self.path = sink.path
         self._spec = spec
         self._planner = planner
         self._seed = seed
@@ -296,6 +330,7 @@ class SimObserver:
         """Record the simulator's state now."""
         t = sim.time_s
         if sim.steps == 0:
+            self._wall0 = time.monotonic()
             params_text, run = bag_params(self._spec, self._planner, self._seed)
             true_map = self._spec.true_map
             self.sink.start(params_text, run, np.asarray(true_map.occupancy), true_map.frame)
@@ -326,6 +361,10 @@ class SimObserver:
         if sim.found and not self._found:
             self._found = True
             self.sink.event(t, "found", target_xy=list(sim.target_xy))
+        if self._speed is not None:  # watching live: no faster than live_speed
+            ahead = t / self._speed - (time.monotonic() - self._wall0)
+            if ahead > 0:
+                time.sleep(ahead)
 
     def _grids(self, sim: Simulator, t: float) -> None:
         grid = sim.grid_map
@@ -381,15 +420,19 @@ class SimObserver:
         return self.sink.messages
 
 
-def open_recorder(bag_dir: Path, spec: ScenarioSpec, *, planner: str, seed: int,
-                  in_process: bool = False) -> SimObserver:
-    """A :class:`SimObserver` writing ``bag_dir``: through a child process (default), or
+def open_recorder(outputs: Outputs, spec: ScenarioSpec, *, planner: str, seed: int,
+                  in_process: bool = False, live_speed: float | None = None) -> SimObserver:
+    """A :class:`SimObserver` feeding ``outputs``: through a child process (default), or
     in this process.
 
+    Args:
+        live_speed: hold the simulation to this many simulated seconds per wall second (for
+            watching it live), or None (as fast as it runs).
+
     Raises:
-        InputError: the folder exists or cannot be created.
+        InputError: the bag folder exists or cannot be created; the live port is taken.
     """
     robots = [(a.name, a.fov_half_width_m) for a in spec.agents]
-    sink: BagSink | ProcessSink = (BagSink(bag_dir, robots) if in_process
-                                   else ProcessSink(bag_dir, robots))
-    return SimObserver(sink, spec, planner=planner, seed=seed)
+    sink: BagSink | ProcessSink = (BagSink(outputs, robots) if in_process
+                                   else ProcessSink(outputs, robots))
+    return SimObserver(sink, spec, planner=planner, seed=seed, live_speed=live_speed)
