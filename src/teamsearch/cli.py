@@ -250,6 +250,7 @@ def build_parser() -> argparse.ArgumentParser:
         "LocalCluster of --workers processes on this machine",
     )
     b.add_argument("--no-plots", action="store_true", help="skip the figures")
+    _add_record_episodes(b)
     b.set_defaults(handler=_cmd_bench)
 
     s = sub.add_parser("scenarios", help="list the registered scenarios")
@@ -574,6 +575,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         )
         rows_all = ResultsTable.open(args.out / "results.csv").rows
         written.append(plot_survival(rows_all, args.out / "survival.png"))
+    written += _record_bench_episodes(args, settings, team_size, stdout)
     _print_bench(outcome.groups, settings, stdout)
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
     _say_written(written, stdout)
@@ -811,6 +813,56 @@ def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int, args: Any)
                          "connection -> Foxglove WebSocket)\n")
         sys.stderr.flush()
     return rec
+
+
+def _add_record_episodes(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--record-episodes",
+        type=lambda text: _whole_number(text, 0),
+        default=0,
+        metavar="N",
+        help="also write the first N episodes as ROS 2 bags, <out>/bags/<episode>/ (each "
+        "episode run again with its seed: the same episode); needs teamsearch[record]",
+    )
+
+
+def _record_bench_episodes(
+    args: argparse.Namespace, settings: Any, team_size: Any, stdout: TextIO
+) -> list[Path]:
+    """The first ``--record-episodes`` tasks of the bench, run again into bags (same seed,
+    same episode: the simulator is deterministic)."""
+    if not args.record_episodes:
+        return []
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("--record-episodes")
+    from teamsearch.experiments.bench import bench_tasks
+    from teamsearch.experiments.episode import resolve_scenario, run_recorded
+    from teamsearch.record.recorder import Outputs, open_recorder
+
+    written = []
+    for task in bench_tasks(settings, team_size)[: args.record_episodes]:
+        stem = Path(task.scenario).stem if Path(task.scenario).suffix else task.scenario
+        name = f"{stem.replace('/', '-')}-{task.planner}-n{task.agents}-e{task.episode}"
+        bag = args.out / "bags" / name
+        if bag.exists():  # a resumed bench keeps the bags it wrote
+            continue
+        spec = resolve_scenario(
+            task.scenario,
+            task.agents if task.override_agents else None,
+            task.max_time_s,
+            task.start,
+            task.resolution_m,
+            task.mode,
+        )
+        rec = open_recorder(Outputs(bag_dir=bag), spec, planner=task.planner, seed=task.seed)
+        try:
+            result = run_recorded(spec, task.planner, task.seed, on_step=rec.observe)
+            rec.close(result.end_reason, result.sim_time_s)
+        finally:
+            rec.close()
+        written.append(bag)
+    return written
 
 
 def _add_evaluate_parser(sub: Any) -> None:

@@ -238,3 +238,22 @@ def test_the_bag_writer_finishes_the_bag_when_the_run_is_killed(tmp_path: Path) 
         time.sleep(0.2)
     msgs = _read(out / "bag")  # the mcap reader needs the index and footer
     assert len(msgs["/clock"]) > 1 and len(msgs["/robot1/pose"]) == len(msgs["/clock"])
+
+
+def test_bench_records_its_first_episodes(tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    import csv
+
+    out = tmp_path / "bench"
+    assert main(["bench", SCENARIO, "--episodes", "1", "--max-time", "6", "--no-plots",
+                 "--record-episodes", "1", "--out", str(out)]) == 0
+    (bag,) = (out / "bags").iterdir()
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    first = next(r for r in rows if r["episode"] == "0")
+    (_, _, run_msg), = _read(bag)["/teamsearch/run"]
+    assert json.loads(run_msg.data)["seed"] == int(first["seed"])
+    assert main(["evaluate", str(bag), "--out", str(tmp_path / "ev")]) == 0
+    ev = json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert ev["final_coverage"] == pytest.approx(float(first["final_coverage"]), abs=0.01)
+    assert ev["sim_time_s"] == pytest.approx(float(first["sim_time_s"]))
+    capsys.readouterr()
