@@ -271,8 +271,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 # ------------------------------------------------------------------ shared helpers
 def _check_planner(name: str, source: str) -> None:
-    from teamsearch.planning.registry import available_planners
+    from teamsearch.planning.registry import POLICY_PREFIX, available_planners, make_planner
 
+    if name.startswith(POLICY_PREFIX):  # loads and checks the policy file
+        make_planner(name, source=source)
+        return
     names = available_planners()
     if name not in names:
         raise InputError(source, f"unknown planner {name!r} (available: {', '.join(names)})")

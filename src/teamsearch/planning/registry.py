@@ -32,6 +32,8 @@ __all__ = ["PlannerFactory", "available_planners", "make_planner", "register_pla
 PlannerFactory = Callable[[PlannerConfig], Planner]
 """Builds a planner from a :class:`PlannerConfig`."""
 
+POLICY_PREFIX = "policy:"
+"""``policy:PATH`` names an ONNX policy file (see :mod:`teamsearch.planning.policy`)."""
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_.-]*$")
 _REGISTRY: dict[str, PlannerFactory] = {}
 
@@ -59,14 +61,20 @@ def make_planner(name: str, config: PlannerConfig | None = None, *,
     """A new planner ``name`` built with ``config`` (default :class:`PlannerConfig`).
 
     Args:
-        name: a registered name.
+        name: a registered name, or ``policy:PATH`` (an ONNX policy file, or the name of a
+            policy shipped in ``teamsearch/data/policies``).
         config: planner options.
         source: where the name came from, for the error message (a file, ``--planner``).
 
     Raises:
-        InputError: ``name`` is not registered (the message lists the available names).
+        InputError: ``name`` is not registered (the message lists the available names), or
+            its policy file is missing or unusable.
         TypeError: the factory did not return a :class:`Planner`.
     """
+    if name.startswith(POLICY_PREFIX):  # policy:PATH.onnx or policy:<shipped policy>
+        from teamsearch.planning.policy import PolicyPlanner, policy_path
+
+        return PolicyPlanner(policy_path(name[len(POLICY_PREFIX):]), config, name=name)
     if name not in _REGISTRY:
         raise InputError(
             source, f"unknown planner {name!r}; available: {', '.join(available_planners())}",
