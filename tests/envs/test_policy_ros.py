@@ -1,16 +1,13 @@
 """The shipped policy drives the ROS search server: sim + ``serve`` over real DDS, in a
-private network namespace (see tests/ros)."""
+private network namespace (see tests/ros; the root conftest puts tests/ros on the path)."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ros"))
-from ros_support import require_netns  # noqa: E402
-from test_ros_nodes import (  # noqa: E402
+from ros_support import require_netns
+from test_ros_nodes import (
     SERVER_LOCKSTEP_S,
     TS,
     _json_lines,
