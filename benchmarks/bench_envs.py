@@ -41,8 +41,9 @@ def _median_ms(xs: list[float]) -> float:
     return 1000.0 * statistics.median(xs)
 
 
-def step_side_by_side(blocks: int) -> tuple[float, float, float, float]:
-    """Median env step and bare simulator step (s), and the view + observe part alone."""
+def step_side_by_side(blocks: int) -> tuple[float, float, float, float, float, float]:
+    """Median env step and bare simulator step (ms), the view + observe part alone, their
+    ratio, and the CPU time per env step and per simulator step (ms, over all blocks)."""
     env = SearchEnv(SCENARIO)
     sim = Simulator(get_scenario(SCENARIO), "hierarchical", 0)
     env_t: list[float] = []
@@ -50,7 +51,9 @@ def step_side_by_side(blocks: int) -> tuple[float, float, float, float]:
     obs_t: list[float] = []
     seed = 0
     env.reset(seed=seed)
+    env_cpu = sim_cpu = 0.0
     for _ in range(blocks):
+        c = time.process_time()
         for _ in range(20):
             t = time.perf_counter()
             _, _, term, trunc, _ = env.step(0)
@@ -58,19 +61,23 @@ def step_side_by_side(blocks: int) -> tuple[float, float, float, float]:
             if term or trunc:
                 seed += 1
                 env.reset(seed=seed)
+        env_cpu += time.process_time() - c
+        c = time.process_time()
         for _ in range(20):
             t = time.perf_counter()
             sim.step()
             sim_t.append(time.perf_counter() - t)
             if sim.done:
                 sim.reset(sim.seed + 1)
+        sim_cpu += time.process_time() - c
         s = env.core.sim
         for _ in range(5):
             t = time.perf_counter()
             observe(s.planning_view(), s.robot_states(), s.last_plan)
             obs_t.append(time.perf_counter() - t)
     return (_median_ms(env_t), _median_ms(sim_t), _median_ms(obs_t),
-            statistics.median(env_t) / statistics.median(sim_t))
+            statistics.median(env_t) / statistics.median(sim_t),
+            1000.0 * env_cpu / len(env_t), 1000.0 * sim_cpu / len(sim_t))
 
 
 def reset_ms(n: int) -> float:
@@ -135,10 +142,11 @@ def main() -> None:
     args = ap.parse_args()
     q = args.quick
     lines = ["## Learned-search environments and the policy planner", "", *machine_lines(), ""]
-    env_ms, sim_ms, obs_ms, ratio = step_side_by_side(5 if q else 25)
-    lines += [f"(a) env step, 3 robots, {SCENARIO}: median **{env_ms:.2f} ms** "
+    env_ms, sim_ms, obs_ms, ratio, env_cpu, sim_cpu = step_side_by_side(5 if q else 25)
+    lines += [f"(a) env step, 3 robots, {SCENARIO}: median **{env_ms:.2f} ms** wall "
               f"(bare simulator step {sim_ms:.2f} ms side by side: ratio {ratio:.2f}; "
-              f"view + observation {obs_ms:.2f} ms) — target ≤ 5 ms: "
+              f"view + observation {obs_ms:.2f} ms; CPU time per step: env {env_cpu:.2f} ms, "
+              f"simulator {sim_cpu:.2f} ms, replans included) — target ≤ 5 ms: "
               f"**{'met' if env_ms <= 5.0 else 'not met'}**", ""]
     r_ms = reset_ms(10 if q else 40)
     lines += [f"(b) reset: median **{r_ms:.1f} ms** — target ≤ 50 ms: "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import gymnasium
@@ -93,7 +94,9 @@ def test_unseeded_reset_draws_from_the_seeded_generator() -> None:
     assert _same(oa, ob)
 
 
-_SPACE_ENV = SearchEnv(HOUSE, max_steps=400)
+@functools.cache
+def _house_env() -> SearchEnv:
+    return SearchEnv(HOUSE, max_steps=400)
 
 
 @settings(max_examples=6)
@@ -102,7 +105,7 @@ _SPACE_ENV = SearchEnv(HOUSE, max_steps=400)
 def test_observations_stay_in_their_spaces(seed: int, actions: list[int]) -> None:
     """On a real floor plan, whatever slots are drawn (valid or not): every observation lies
     in the declared space and the reward is finite."""
-    env = _SPACE_ENV
+    env = _house_env()
     obs, _ = env.reset(seed=seed)
     assert env.observation_space.contains(obs)
     for a in actions:
@@ -175,3 +178,30 @@ def test_team_size_option_and_other_worlds() -> None:
     assert obs["robot1"]["teammates"][:, 0].tolist() == [1.0] + [0.0] * 8
     house = parallel_env(scenario=HOUSE, agents=4)
     assert len(house.possible_agents) == 4
+
+
+def test_velocity_action_drives_the_robot_within_its_limits() -> None:
+    env = gymnasium.make(envs.ENV_ID, scenario=SCENARIO, action_type="velocity",
+                         max_steps=60).unwrapped
+    assert isinstance(env, SearchEnv)
+    check_env(env)
+    env.reset(seed=3)
+    sim = env.core.sim
+    robot = sim.robots[0]
+    agent = robot.spec
+    dt = env.core.spec.dt_s
+    speeds = []
+    for _ in range(8):
+        before = (robot.state.x_m, robot.state.y_m)
+        collisions = sim.collisions
+        env.step(np.array([1.0, 0.0], np.float32))
+        moved = float(np.hypot(robot.state.x_m - before[0], robot.state.y_m - before[1]))
+        if sim.collisions == collisions:
+            speeds.append(moved / dt)
+    # accelerates at most max_accel per step, never past its top speed
+    assert speeds and all(s <= agent.max_speed_mps + 1e-9 for s in speeds)
+    assert speeds[0] <= agent.max_accel_mps2 * dt + 1e-9
+    env.step(np.array([-1.0, 1.0], np.float32))  # no backing up; turns at most the yaw limit
+    assert robot.state.v_mps >= 0.0 and abs(robot.state.omega_rps) <= agent.max_yaw_rate_rps
+    with pytest.raises(ValueError, match="action_type"):
+        SearchEnv(SCENARIO, action_type="torque")

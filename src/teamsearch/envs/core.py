@@ -23,12 +23,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from teamsearch.control.dwa import ClearanceField, ControlCommand, UnicycleState
 from teamsearch.planning.policy import K_CANDIDATES, observe
 from teamsearch.planning.types import TeamPlan
-from teamsearch.sim.config import ScenarioSpec
-from teamsearch.sim.simulator import Simulator
+from teamsearch.sim.config import AgentSpec, ScenarioSpec
+from teamsearch.sim.simulator import ControllerFactory, Simulator, default_controller
 
-__all__ = ["RewardConfig", "SearchCore", "StepOutcome"]
+__all__ = ["RewardConfig", "SearchCore", "StepOutcome", "VelocityController"]
 
 Observation = dict[str, NDArray[Any]]
 
@@ -69,6 +70,36 @@ class StepOutcome:
     info: dict[str, Any]
 
 
+class VelocityController:
+    """The controller of a robot driven by direct ``(v, ω)`` actions: :meth:`command` returns
+    the last :meth:`set_command`, held to the robot's speed, yaw-rate and acceleration limits
+    (the true map still rejects a move into a wall: a collision). The planner's paths are
+    ignored; the robot never asks for a replan."""
+
+    def __init__(self, agent: AgentSpec, dt_s: float) -> None:
+        self.agent = agent
+        self.dt_s = dt_s
+        self._v = 0.0
+        self._omega = 0.0
+
+    def set_command(self, v_mps: float, omega_rps: float) -> None:
+        """The speed and yaw rate wanted from the next step on."""
+        self._v, self._omega = float(v_mps), float(omega_rps)
+
+    def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:
+        """Paths are not followed."""
+
+    def command(self, state: UnicycleState, clearance: ClearanceField,
+                others_xy: NDArray[np.float64]) -> ControlCommand:
+        """The wanted ``(v, ω)`` within the limits reachable from ``state`` in one step."""
+        a = self.agent
+        dv, dw = a.max_accel_mps2 * self.dt_s, a.max_yaw_accel_rps2 * self.dt_s
+        v = min(max(self._v, state.v_mps - dv, 0.0), state.v_mps + dv, a.max_speed_mps)
+        w = min(max(self._omega, state.omega_rps - dw, -a.max_yaw_rate_rps),
+                state.omega_rps + dw, a.max_yaw_rate_rps)
+        return ControlCommand(v, w, "track", False, False, 0)
+
+
 def _to_int8_mask(obs: Observation) -> Observation:
     obs["action_mask"] = obs["action_mask"].astype(np.int8)
     return obs
@@ -84,11 +115,13 @@ class SearchCore:
         max_steps: truncate after this many simulator steps (None: the scenario's
             ``max_time_s``).
         decisions_only: each :meth:`step` runs on to the next decision (see the module).
+        velocity_robot: the name of a robot driven by :meth:`set_velocity` (a
+            :class:`VelocityController`) instead of its paths, or None.
     """
 
     def __init__(self, spec: ScenarioSpec, *, planner: str = "hierarchical",
                  rewards: RewardConfig | None = None, max_steps: int | None = None,
-                 decisions_only: bool = False) -> None:
+                 decisions_only: bool = False, velocity_robot: str | None = None) -> None:
         if max_steps is not None and max_steps < 1:
             raise ValueError(f"max_steps must be >= 1, got {max_steps}")
         self.spec = spec
@@ -97,6 +130,10 @@ class SearchCore:
         self.max_steps = max_steps
         self.decisions_only = bool(decisions_only)
         self.names = tuple(a.name for a in spec.agents)
+        if velocity_robot is not None and velocity_robot not in self.names:
+            raise ValueError(f"velocity_robot {velocity_robot!r} is not one of {self.names}")
+        self.velocity_robot = velocity_robot
+        self.velocity: VelocityController | None = None
         self._sim: Simulator | None = None
         self._pending: TeamPlan | None = None
         self._value0 = 1.0
@@ -112,7 +149,8 @@ class SearchCore:
     def reset(self, seed: int) -> tuple[list[Observation], dict[str, Any]]:
         """Start episode ``seed`` (the same seed gives the same episode)."""
         if self._sim is None:
-            self._sim = Simulator(self.spec, self.planner, seed)
+            self._sim = Simulator(self.spec, self.planner, seed,
+                                  controller_factory=self._controllers())
         else:
             self._sim.reset(seed)
         sim = self._sim
@@ -121,6 +159,21 @@ class SearchCore:
         self._value0 = max(value, 1e-9)
         self._value = value
         return obs, self._info(0.0)
+
+    def _controllers(self) -> ControllerFactory:
+        def make(agent: AgentSpec, spec: ScenarioSpec) -> Any:
+            if agent.name == self.velocity_robot:
+                self.velocity = VelocityController(agent, spec.dt_s)
+                return self.velocity
+            return default_controller(agent, spec)
+
+        return make
+
+    def set_velocity(self, v_mps: float, omega_rps: float) -> None:
+        """The ``velocity_robot``'s command for the next steps."""
+        if self.velocity is None:
+            raise RuntimeError("no velocity_robot (or reset() not called)")
+        self.velocity.set_command(v_mps, omega_rps)
 
     def _decision(self, *, replanned: bool) -> TeamPlan | None:
         sim = self.sim
