@@ -12,6 +12,9 @@ Run: ``.venv/bin/python benchmarks/bench_envs.py [--quick] [--write] [--policy P
 (d) One team plan (3 robots) of ``policy:PATH`` against ``hierarchical`` on the same views
     (alternating), and the ONNX inference alone. Target ≤ 10 ms per team plan.
 
+Wall medians on a loaded shared machine hold other jobs' time slices; the CPU time
+(``time.process_time``) beside them is this process's own work.
+
 ``--write`` stores the markdown in ``benchmarks/results/envs.md`` (temp file + rename).
 """
 
@@ -80,15 +83,17 @@ def step_side_by_side(blocks: int) -> tuple[float, float, float, float, float, f
             1000.0 * env_cpu / len(env_t), 1000.0 * sim_cpu / len(sim_t))
 
 
-def reset_ms(n: int) -> float:
+def reset_ms(n: int) -> tuple[float, float]:
+    """Median reset, wall and CPU (ms)."""
     env = SearchEnv(SCENARIO)
     env.reset(seed=0)
-    times = []
+    times, cpu = [], []
     for seed in range(1, n + 1):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         env.reset(seed=seed)
         times.append(time.perf_counter() - t)
-    return _median_ms(times)
+        cpu.append(time.process_time() - c)
+    return _median_ms(times), _median_ms(cpu)
 
 
 def vector_steps_per_s(workers: int, steps: int) -> float:
@@ -107,31 +112,36 @@ def vector_steps_per_s(workers: int, steps: int) -> float:
         vec.close()
 
 
-def plan_side_by_side(policy: str, views: int) -> tuple[float, float, float]:
-    """Median team plan (ms) of the policy planner and of hierarchical, and inference alone."""
+def plan_side_by_side(policy: str, views: int) -> tuple[float, float, float, float, float]:
+    """Median team plan (ms) of the policy planner and of hierarchical, inference alone, and
+    the CPU medians of the two plans."""
     sim = Simulator(get_scenario(SCENARIO), "hierarchical", 1)
     pol = make_planner(f"policy:{policy}")
     hier = make_planner("hierarchical")
     p_t: list[float] = []
     h_t: list[float] = []
     i_t: list[float] = []
+    p_c: list[float] = []
+    h_c: list[float] = []
     while len(p_t) < views:
         for _ in range(5):
             sim.step(replan=False)
             if sim.done:
                 sim.reset(sim.seed + 1)
         view, states = sim.planning_view(), sim.robot_states()
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         hier.plan(view, states, np.random.default_rng(0))
         h_t.append(time.perf_counter() - t)
-        t = time.perf_counter()
+        h_c.append(time.process_time() - c)
+        t, c = time.perf_counter(), time.process_time()
         plan = pol.plan(view, states, np.random.default_rng(0))
         p_t.append(time.perf_counter() - t)
+        p_c.append(time.process_time() - c)
         batch = stack(observe(view, states, plan), pol._inputs)  # type: ignore[attr-defined]
         t = time.perf_counter()
         pol.logits(batch)  # type: ignore[attr-defined]
         i_t.append(time.perf_counter() - t)
-    return _median_ms(p_t), _median_ms(h_t), _median_ms(i_t)
+    return _median_ms(p_t), _median_ms(h_t), _median_ms(i_t), _median_ms(p_c), _median_ms(h_c)
 
 
 def main() -> None:
@@ -148,18 +158,19 @@ def main() -> None:
               f"view + observation {obs_ms:.2f} ms; CPU time per step: env {env_cpu:.2f} ms, "
               f"simulator {sim_cpu:.2f} ms, replans included) — target ≤ 5 ms: "
               f"**{'met' if env_ms <= 5.0 else 'not met'}**", ""]
-    r_ms = reset_ms(10 if q else 40)
-    lines += [f"(b) reset: median **{r_ms:.1f} ms** — target ≤ 50 ms: "
+    r_ms, r_cpu = reset_ms(10 if q else 40)
+    lines += [f"(b) reset: median **{r_ms:.1f} ms** wall ({r_cpu:.1f} ms CPU) — target ≤ 50 ms: "
               f"**{'met' if r_ms <= 50.0 else 'not met'}**", ""]
     steps = 50 if q else 300
     rates = {w: vector_steps_per_s(w, steps) for w in (1, 2)}
     lines += ["(c) AsyncVectorEnv, steps per second (all workers together): "
               + ", ".join(f"{w} worker{'s' if w > 1 else ''}: **{r:.0f}**"
                           for w, r in rates.items()), ""]
-    p_ms, h_ms, i_ms = plan_side_by_side(args.policy, 10 if q else 40)
-    lines += [f"(d) team plan, 3 robots: `policy:` median **{p_ms:.2f} ms** (hierarchical "
-              f"alone {h_ms:.2f} ms on the same views; ONNX inference {i_ms:.3f} ms) — target "
-              f"≤ 10 ms: **{'met' if p_ms <= 10.0 else 'not met'}**", ""]
+    p_ms, h_ms, i_ms, p_cpu, h_cpu = plan_side_by_side(args.policy, 10 if q else 40)
+    lines += [f"(d) team plan, 3 robots: `policy:` median **{p_ms:.2f} ms** wall, {p_cpu:.2f} "
+              f"ms CPU (hierarchical alone {h_ms:.2f} ms wall, {h_cpu:.2f} ms CPU on the same "
+              f"views; ONNX inference {i_ms:.3f} ms) — target ≤ 10 ms: "
+              f"**{'met' if p_ms <= 10.0 else 'not met'}**", ""]
     text = "\n".join(lines)
     print(text)
     if args.write:

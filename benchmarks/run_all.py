@@ -19,9 +19,10 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 # Order of the sections in BENCHMARKS.md: the layers from the bottom up.
 SECTIONS = ["maps-io", "world-model", "shortest-path", "planner", "planner-quality",
-            "quality-suite", "sim", "cli", "ros", "ros-discovery", "tests"]
+            "quality-suite", "sim", "envs", "cli", "ros", "ros-discovery", "tests"]
 SCRIPTS = ["bench_maps.py", "bench_sensor.py", "bench_shortest_path.py", "bench_planner.py",
-           "bench_sim.py", "bench_bench.py", "bench_ros.py", "bench_discovery.py"]
+           "bench_sim.py", "bench_envs.py", "bench_bench.py", "bench_ros.py",
+           "bench_discovery.py"]
 
 
 def collect() -> Path:
