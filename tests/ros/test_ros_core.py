@@ -19,7 +19,7 @@ from teamsearch.ros.core import (
     plan_with_claims,
     robot_spec,
 )
-from teamsearch.ros.messages import Detection, Pose2D
+from teamsearch.ros.messages import Detection, DetectorLook, Pose2D
 from teamsearch.ros.params import RosParams
 from teamsearch.ros.ratelimit import RateLimitedLogger
 from teamsearch.sim.scenarios import get_scenario
@@ -120,19 +120,60 @@ def test_sense_marks_only_what_the_received_map_knows() -> None:
     assert core2.grid_map.seen_mask()[:, 6:].any()  # type: ignore[union-attr]
 
 
-def test_detection_and_negative_information_move_the_belief() -> None:
+def _open_field(robot_extra: dict[str, float], stamp_s: float = 0.0) -> SearchCore:
+    """A core on a free 5 m × 5 m field (0.5 m cells), robot1 at (1.25, 1.25) at time 0."""
     frame = Frame(0.0, 0.0, 0.5, 10, 10)
-    core = _core({"detection_probability": 0.9, "false_alarm_probability": 0.01})
+    core = _core(robot_extra)
     core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
-    core.on_pose("robot1", Pose2D(1.25, 1.25, 0.0, 0.0), now_s=0.0)
+    core.on_pose("robot1", Pose2D(1.25, 1.25, 0.0, stamp_s), now_s=0.0)
+    return core
+
+
+def test_detection_and_negative_information_move_the_belief() -> None:
+    """Only the detector's looks correct the belief: a sensing cycle without a message is no
+    evidence, an explicit empty look is, and a detection raises the belief where it was seen."""
+    core = _open_field({"detection_probability": 0.9, "false_alarm_probability": 0.01})
     core.sense(0.0)
     p = core.belief.probabilities  # type: ignore[union-attr]
-    assert p[2, 2] < p[9, 9]  # seen and no detection: less likely there
-    core.on_detection(Detection("robot1", 1.25, 1.25, 0.5))
+    assert p[2, 2] == pytest.approx(p[9, 9])  # no look reported: the view keeps its mass
+    assert core.searched()[2, 2] > 0  # type: ignore[index]  # but it counts as searched
+    core.on_look(DetectorLook("robot1", (), 0.0), 0.1)
+    core.sense(0.25)
+    p = core.belief.probabilities  # type: ignore[union-attr]
+    assert p[2, 2] / p[9, 9] == pytest.approx(0.1 / 0.99)  # (1 − Pd) / (1 − Pfa), eq. 2
+    core.on_detection(Detection("robot1", 1.25, 1.25, 0.5), 0.5)
     core.sense(0.5)
     p = core.belief.probabilities  # type: ignore[union-attr]
     assert p[2, 2] > p[9, 9]
     assert p.sum() == pytest.approx(1.0)
+
+
+def test_a_look_is_placed_at_the_pose_of_its_stamp() -> None:
+    """A detector's frame processed late is weighed at the pose the robot had when it was taken."""
+    core = _open_field({"detection_probability": 0.9, "fov_half_width_m": 0.5, "range_m": 0.8},
+                       stamp_s=10.0)
+    core.on_pose("robot1", Pose2D(3.75, 3.75, 0.0, 10.5), now_s=0.5)
+    core.on_look(DetectorLook("robot1", (), 10.0), 0.6)
+    core.sense(0.6)
+    p = core.belief.probabilities  # type: ignore[union-attr]
+    assert p[2, 2] < p[9, 9]  # where the frame was taken
+    assert p[7, 7] == pytest.approx(p[9, 9])  # not where the robot is now
+
+
+def test_a_positives_only_detector_with_a_rate_rules_out_its_silent_looks() -> None:
+    """``detector_rate_hz``: each look silent for two periods is a look that saw nothing."""
+    core = _open_field({"detection_probability": 0.9, "detector_rate_hz": 10.0})
+    core.sense(0.15)
+    p = core.belief.probabilities  # type: ignore[union-attr]
+    assert p[2, 2] == pytest.approx(p[9, 9])  # the look at 0.1 s may still be in flight
+    core.sense(0.45)  # looks at 0.1 and 0.2 s are overdue by two periods
+    p = core.belief.probabilities  # type: ignore[union-attr]
+    assert p[2, 2] / p[9, 9] == pytest.approx(0.1 ** 2)
+    core.on_detection(Detection("robot1", 1.25, 1.25, 0.5), 0.5)
+    core.sense(0.55)  # the message accounts for the looks before it arrived
+    core.sense(0.65)
+    q = core.belief.probabilities  # type: ignore[union-attr]
+    assert q[2, 2] > q[9, 9]
 
 
 def test_events_liveness_and_replan_reasons() -> None:

@@ -22,6 +22,7 @@ from teamsearch.ros.messages import (
     Pose2D,
     detection_from_point,
     heartbeat_from_msg,
+    look_from_pose_array,
     occupancy_grid_from_map,
     occupancy_grid_from_values,
     occupancy_map_from_grid,
@@ -29,6 +30,7 @@ from teamsearch.ros.messages import (
     path_from_msg,
     path_msg,
     point_stamped_msg,
+    pose_array_msg,
     pose_from_odometry,
     pose_from_pose_stamped,
     pose_from_pose_with_covariance,
@@ -220,6 +222,31 @@ def test_detection_conventions() -> None:
         det(point_stamped_msg(0.0, 0.0, frame_id="r2/base_link", t_s=0.0), None)
     with pytest.raises(InputError, match="not finite"):
         det(point_stamped_msg(float("nan"), 0.0, frame_id="map", t_s=0.0), "r1")
+
+
+def test_detector_looks_in_a_pose_array() -> None:
+    """A PoseArray is one look: its positions are the detections (in the global frame or the
+    robot's body frame), an empty array a look that saw nothing, stamped with the frame's time."""
+    frames = {"r1/base_link": "r1", "r2/base_link": "r2"}
+    poses = {"r1": Pose2D(1.0, 2.0, math.pi / 2, 0.0)}
+
+    def look(points: list[tuple[float, float]], frame_id: str, robot: str = "r1"
+             ) -> tuple[str, list[tuple[float, float]], float]:
+        lk = look_from_pose_array(pose_array_msg(points, frame_id=frame_id, t_s=4.25), topic="t",
+                                  global_frame="map", robot=robot, robot_of_frame=frames,
+                                  robot_poses=poses)
+        return lk.robot, [(round(x, 9), round(y, 9)) for x, y in lk.points_xy], lk.stamp_s
+
+    assert look([], "map") == ("r1", [], 4.25)
+    assert look([(5.0, 6.0), (7.0, 8.0)], "map") == ("r1", [(5.0, 6.0), (7.0, 8.0)], 4.25)
+    assert look([(1.0, 0.0)], "r1/base_link") == ("r1", [(1.0, 3.0)], 4.25)
+    with pytest.raises(InputError, match="belongs to 'r2'"):
+        look([], "r2/base_link")
+    with pytest.raises(InputError, match="unknown frame 'camera'"):
+        look([], "camera")
+    with pytest.raises(InputError, match="not finite") as err:
+        look([(0.0, 0.0), (float("inf"), 0.0)], "map")
+    assert err.value.key == "poses[1].position"
 
 
 def test_bad_heartbeat() -> None:

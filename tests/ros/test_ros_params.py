@@ -58,6 +58,8 @@ def test_node_section_overrides_wildcard_and_merges_nested() -> None:
          "required"),
         ({"robots": {"r1": {**ROBOT, "max_speed_mps": float("nan")}}},
          "robots.r1.max_speed_mps", "finite"),
+        ({"robots": {"r1": {**ROBOT, "detector_rate_hz": 0.0}}},
+         "robots.r1.detector_rate_hz", "greater than 0"),
     ],
 )
 def test_bad_value_names_file_and_key(params: dict[str, object], key: str, words: str) -> None:

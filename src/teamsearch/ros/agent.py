@@ -7,6 +7,8 @@ its own robot, and it sends only these:
 * ``/<name>/plan`` (nav_msgs/Path, latched): its chosen path. ``header.stamp`` is the CYCLE
   stamp: the time the acting leader started the replanning cycle this plan belongs to.
 * with ``agent_goal_pose``, ``/<name>/goal_pose`` (the path's end, for an on-board Nav2);
+* with ``agent_estimate``, ``/<name>/target_estimate`` (geometry_msgs/PoseWithCovarianceStamped,
+  latched): its own belief's mean and covariance, every sensing cycle;
 * ``/teamsearch/heartbeat`` (std_msgs/Header): ``frame_id = "<name> <rank> <position>"``,
   ``stamp`` = its clock, every ``heartbeat_period_s``.
 
@@ -30,7 +32,7 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 import numpy as np
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Path
 from rclpy.context import Context
 from rclpy.node import Node
@@ -54,6 +56,7 @@ from teamsearch.ros.messages import (
     path_from_msg,
     path_msg,
     pose_stamped_msg,
+    pose_with_covariance_msg,
     stamp_to_s,
 )
 from teamsearch.ros.params import AGENT_NODE, RosParams
@@ -135,7 +138,7 @@ class SearchAgent:
         self.bytes_plans = 0
         self.bytes_heartbeats = 0
         self._plan_pub = self.node.create_publisher(
-            Path, params.robots[name].plan_topic, latched_qos(params.qos.plan_depth)
+            Path, params.robots[name].resolved_plan_topic, latched_qos(params.qos.plan_depth)
         )
         self._goal_pub = (
             self.node.create_publisher(
@@ -145,12 +148,20 @@ class SearchAgent:
             else None
         )
         self._last_goal: tuple[float, float] | None = None
+        self._estimate_pub = (
+            self.node.create_publisher(
+                PoseWithCovarianceStamped, f"/{name}/{params.estimate_topic.lstrip('/')}",
+                latched_qos(1))
+            if params.agent_estimate
+            else None
+        )
+        self.found_emitted = False
         self._hb_pub = self.node.create_publisher(Header, params.heartbeat_topic, stream_qos(10))
         self.node.create_subscription(
             Header, params.heartbeat_topic, self._on_heartbeat, stream_qos(50)
         )
         for peer in self.peers.values():
-            topic = params.robots[peer.name].plan_topic
+            topic = params.robots[peer.name].resolved_plan_topic
             self.node.create_subscription(
                 Path, topic, self._plan_cb(peer.name, topic), latched_qos(params.qos.plan_depth)
             )
@@ -249,6 +260,7 @@ class SearchAgent:
                 # nothing seen yet (no pose): sense again next tick, not a sensing period
                 # later, which never comes while `ros sim` holds the clock for the first plans
                 self._last_tick_s = None
+            self._estimate(t)
         higher = self.live_higher(t)
         position = 1 + len(higher)
         if position != self.position:
@@ -310,6 +322,21 @@ class SearchAgent:
         self._wait_started_wall = None
         self._pending = []
         self.replan(t, cycle, higher, reasons)
+
+    def _estimate(self, t_s: float) -> None:
+        """The ``found`` event once; with ``agent_estimate``, this agent's target estimate."""
+        est = self.core.estimate()
+        if est is None:
+            return
+        if est.found and not self.found_emitted:
+            self.found_emitted = True
+            self._emit(event="found", t_s=t_s, xy=[round(v, 3) for v in est.mean_xy],
+                       probability=round(est.probability_within_radius, 4))
+        if self._estimate_pub is not None:
+            msg = pose_with_covariance_msg(*est.mean_xy, est.covariance,
+                                           frame_id=self.params.global_frame, t_s=t_s)
+            self._estimate_pub.publish(msg)
+            self.bytes_sent += len(serialize_message(msg))
 
     def replan(self, t_s: float, cycle_s: float, higher: list[_Peer], reasons: list[str]) -> None:
         """Plan this robot given the fresh paths of the live higher agents, publish it."""

@@ -24,12 +24,22 @@ belief is weighed with ``Pd · φ_σ(z − x)`` in the robot's view (σ = the ro
 so it peaks where the target was seen; a report far outside the robot's view is weighed as a
 false alarm.
 
+**Negative information only from looks the detector made.** A robot's view enters the map and
+the searched layer at every sensing step, but the belief only through its detector's looks
+(:class:`~teamsearch.session.looks.DetectorLooks`): each ``PoseArray`` on ``/<r>/detections``
+is one look at the frame's stamp (empty = looked, saw nothing), each ``PointStamped`` on
+``/<r>/detection`` a look that saw the target, and, for a positives-only detector with
+``detector_rate_hz``, a look silent for two periods counts as a look that saw nothing. A look
+is placed at the robot's pose nearest its stamp (within 1 s; else the latest pose). Without a
+rate, a positives-only detector's silence is no evidence.
+
 This module imports no rclpy, so it is tested directly.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -51,10 +61,23 @@ from teamsearch.planning.types import (
     RobotState,
     TeamPlan,
 )
-from teamsearch.ros.messages import Detection, Pose2D
+from teamsearch.ros.messages import Detection, DetectorLook, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
-from teamsearch.session import SearchSession, SessionConfig, TargetEstimate, split_reason
+from teamsearch.session import (
+    DetectorLooks,
+    Look,
+    SearchSession,
+    SessionConfig,
+    TargetEstimate,
+    split_reason,
+)
+
+POSE_HISTORY_S = 3.0
+"""How far back a robot's poses are kept to place a detector's look at its frame's stamp."""
+LOOK_POSE_TOLERANCE_S = 1.0
+"""A look whose stamp is farther than this from every kept pose is placed at the latest one
+(a detector on another clock, or an unset stamp)."""
 
 
 def robot_spec(robot: RobotParams) -> RobotSpec:
@@ -138,7 +161,16 @@ class _Track:
         self.live = False
         self.progress_anchor: tuple[float, float, float] | None = None  # (t, x, y)
         self.arrived_goal: tuple[float, float] | None = None
-        self.detection: Detection | None = None
+        self.history: deque[Pose2D] = deque()
+
+    def pose_at(self, stamp_s: float) -> Pose2D | None:
+        """The kept pose nearest ``stamp_s`` (within ``LOOK_POSE_TOLERANCE_S``), else the
+        latest pose."""
+        if self.history:
+            best = min(self.history, key=lambda p: abs(p.stamp_s - stamp_s))
+            if abs(best.stamp_s - stamp_s) <= LOOK_POSE_TOLERANCE_S:
+                return best
+        return self.pose
 
 
 class SearchCore:
@@ -160,7 +192,7 @@ class SearchCore:
         self._session: SearchSession | None = None
         self._last_sense_s: float | None = None
         self._team_changed = False
-        self.detections: list[Detection] = []
+        self.looks = DetectorLooks({r.name: r.detector_rate_hz for r in params.ranked()})
 
     # ------------------------------------------------------------------ inputs
     @property
@@ -220,6 +252,9 @@ class SearchCore:
         track = self._tracks[robot]
         track.pose = pose
         track.last_pose_s = now_s
+        track.history.append(pose)
+        while track.history and track.history[0].stamp_s < pose.stamp_s - POSE_HISTORY_S:
+            track.history.popleft()
         anchor = track.progress_anchor
         if anchor is None or math.hypot(pose.x_m - anchor[1], pose.y_m - anchor[2]) >= (
             self.params.stuck_distance_m
@@ -228,13 +263,20 @@ class SearchCore:
         if not track.live:
             track.live = True
             self._team_changed = True
+            self.looks.start(robot, now_s)
             return True
         return False
 
-    def on_detection(self, detection: Detection) -> None:
-        """Record a detection; it enters the belief at the next :meth:`sense`."""
-        self._tracks[detection.robot].detection = detection
-        self.detections.append(detection)
+    def on_detection(self, detection: Detection, now_s: float) -> None:
+        """Record a positives-only detection (received at node time ``now_s``): a look that
+        saw the target; it enters the belief at the next :meth:`sense`."""
+        self.looks.positive(detection.robot, detection.stamp_s, (detection.x_m, detection.y_m),
+                            received_s=now_s)
+
+    def on_look(self, look: DetectorLook, now_s: float) -> None:
+        """Record an explicit look of a robot's detector (received at node time ``now_s``;
+        no points: it saw nothing); it enters the belief at the next :meth:`sense`."""
+        self.looks.explicit(look.robot, look.stamp_s, look.points_xy, received_s=now_s)
 
     def set_goal(self, robot: str, waypoints_xy: NDArray[np.float64]) -> None:
         """Record the path a robot now follows (for goal-reached / path-blocked events)."""
@@ -256,6 +298,7 @@ class SearchCore:
             if track.live and silent:
                 track.live = False
                 lost.append(track.params.name)
+                self.looks.stop(track.params.name)
         if lost:
             self._team_changed = True
         return [], lost
@@ -286,48 +329,78 @@ class SearchCore:
     def sense(self, now_s: float) -> int:
         """Fold each live robot's view into the session; returns the number of views.
 
-        Robots outside the map are skipped (their view is empty). The belief is predicted over
-        the time since the last call, then corrected with all views at once (eq. 2).
+        Robots outside the map are skipped (their view is empty). The map and the searched
+        layer take every view; the belief is predicted over the time since the last call,
+        then corrected with the detectors' looks due now (eq. 2; see the module docstring).
         """
         if self._map is None or self._session is None:
             return 0
-        frame = self._map.frame
-        blocked = self._session.obstacles
         unknown = self._map.unknown_mask
         observations: list[Observation] = []
         mapped: list[Observation] = []
+        looks: list[Observation] = []
         for track in self._tracks.values():
             if not track.live or track.pose is None:
                 continue
-            p = track.pose
-            try:
-                cells, occ = visible_cells(
-                    blocked, frame, p.x_m, p.y_m,
-                    track.params.fov_half_width_m, track.params.effective_range_m,
-                )
-            except OutOfBoundsError:
+            obs = self._view(track, track.pose)
+            if obs is None:
                 continue
-            det = track.detection
-            track.detection = None
-            obs = Observation(
-                agent=track.params.name, x_m=p.x_m, y_m=p.y_m,
-                spec=sensor_spec(track.params), cells=cells, occupied=occ,
-                detected=det is not None,
-                detection_xy=None if det is None else (det.x_m, det.y_m),
-            )
             observations.append(obs)
-            if not self.params.unknown_is_seen and len(cells):
-                keep = ~unknown[cells[:, 0], cells[:, 1]]
-                obs = Observation(obs.agent, obs.x_m, obs.y_m, obs.spec, cells[keep], occ[keep],
-                                  detected=False)
+            if not self.params.unknown_is_seen and len(obs.cells):
+                keep = ~unknown[obs.cells[:, 0], obs.cells[:, 1]]
+                obs = Observation(obs.agent, obs.x_m, obs.y_m, obs.spec, obs.cells[keep],
+                                  obs.occupied[keep], detected=False)
             mapped.append(obs)
+            looks.extend(self._look_observations(track, self.looks.take(track.params.name,
+                                                                        now_s)))
         dt = 0.0 if self._last_sense_s is None else max(0.0, now_s - self._last_sense_s)
         self._last_sense_s = now_s
         if observations or dt > 0:
-            fused = self._session.integrate(observations, dt, mapped=mapped)
+            fused = self._session.integrate(observations, dt, mapped=mapped, looks=looks)
             if fused.found_now:
                 self._session.mark_found(now_s)
         return len(observations)
+
+    def _view(self, track: _Track, pose: Pose2D) -> Observation | None:
+        """The robot's field of view at ``pose`` on the session's obstacles (None off the map),
+        as an observation that saw nothing."""
+        assert self._session is not None
+        try:
+            cells, occ = visible_cells(
+                self._session.obstacles, self._session.frame, pose.x_m, pose.y_m,
+                track.params.fov_half_width_m, track.params.effective_range_m,
+            )
+        except OutOfBoundsError:
+            return None
+        return Observation(agent=track.params.name, x_m=pose.x_m, y_m=pose.y_m,
+                           spec=sensor_spec(track.params), cells=cells, occupied=occ,
+                           detected=False)
+
+    def _look_observations(self, track: _Track, looks: Sequence[Look]) -> list[Observation]:
+        """One observation per look, at the robot's pose at the look's stamp (an inferred look:
+        at its latest pose). A look with several detections counts the one nearest the
+        belief's mean (one target: to this belief the others are false alarms)."""
+        assert self._session is not None
+        out: list[Observation] = []
+        views: dict[tuple[float, float], Observation | None] = {}
+        mean = self._session.belief.mean_xy()
+        for look in looks:
+            pose = track.pose if look.inferred else track.pose_at(look.t_s)
+            if pose is None:
+                continue
+            key = (pose.x_m, pose.y_m)
+            if key not in views:
+                views[key] = self._view(track, pose)
+            view = views[key]
+            if view is None:
+                continue
+            if not look.detections_xy:
+                out.append(view)
+                continue
+            z = min(look.detections_xy, key=lambda p: math.dist(p, mean))
+            out.append(Observation(view.agent, view.x_m, view.y_m, view.spec, view.cells,
+                                   view.occupied, detected=True, detection_xy=z))
+        return out
 
     # ------------------------------------------------------------------ planning
     def planning_view(self) -> PlanningView:

@@ -23,6 +23,7 @@ from geometry_msgs.msg import (
     Point,
     PointStamped,
     Pose,
+    PoseArray,
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
@@ -444,6 +445,68 @@ class Detection:
     stamp_s: float
 
 
+@dataclass(frozen=True)
+class DetectorLook:
+    """One look of a robot's detector (a ``geometry_msgs/PoseArray`` on ``/<robot>/detections``),
+    in the global frame.
+
+    Attributes:
+        robot: whose detector looked.
+        points_xy: the detections in the frame, metres; empty: it looked and saw nothing.
+        stamp_s: header stamp, seconds: the time of the frame the detector processed.
+    """
+
+    robot: str
+    points_xy: tuple[tuple[float, float], ...]
+    stamp_s: float
+
+
+def _placed(
+    topic: str,
+    frame_id: str,
+    points: Sequence[tuple[float, float]],
+    *,
+    global_frame: str,
+    robot: str | None,
+    robot_of_frame: dict[str, str],
+    robot_poses: dict[str, Pose2D],
+) -> tuple[str, list[tuple[float, float]]]:
+    """``(robot, points in the global frame)`` of points given in ``frame_id`` (see
+    :func:`detection_from_point` for the convention)."""
+    fid = frame_id.lstrip("/")
+    if fid == global_frame.lstrip("/"):
+        if robot is None:
+            raise InputError(
+                topic,
+                f"a detection in {global_frame!r} on the shared topic names no robot; "
+                "use frame_id '<robot>/base_link' or the topic '/<robot>/detection'",
+                key="header.frame_id",
+            )
+        return robot, [(float(x), float(y)) for x, y in points]
+    owner = robot_of_frame.get(fid)
+    if owner is None:
+        prefix = fid.split("/", 1)[0]
+        if robot is None and "/" in fid and prefix not in robot_of_frame.values():
+            raise InputError(
+                topic, f"detection from unknown robot {prefix!r}", key="header.frame_id"
+            )
+        raise InputError(
+            topic,
+            f"unknown frame {frame_id!r} (expected {global_frame!r} or a "
+            "robot's base frame)",
+            key="header.frame_id",
+        )
+    if robot is not None and owner != robot:
+        raise InputError(
+            topic, f"frame {fid!r} belongs to {owner!r}, not {robot!r}", key="header.frame_id"
+        )
+    pose = robot_poses.get(owner)
+    if pose is None:
+        raise InputError(topic, f"no pose of {owner!r} yet to place a body-frame detection")
+    c, s = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
+    return owner, [(pose.x_m + c * px - s * py, pose.y_m + s * px + c * py) for px, py in points]
+
+
 def detection_from_point(
     msg: PointStamped,
     *,
@@ -455,7 +518,7 @@ def detection_from_point(
 ) -> Detection:
     """A :class:`Detection` from a ``geometry_msgs/PointStamped``.
 
-    The convention (documented in docs/ros.md):
+    The convention (README, "Topics"):
 
     * on ``/<robot>/detection`` (``robot`` given): ``header.frame_id`` is the global frame (the
       point is the target in the world) or that robot's base frame (the point is relative to
@@ -477,39 +540,61 @@ def detection_from_point(
     p = msg.point
     if not all(math.isfinite(v) for v in (p.x, p.y, p.z)):
         raise InputError(topic, "point is not finite", key="point")
-    stamp_s = stamp_to_s(msg.header.stamp)
-    fid = msg.header.frame_id.lstrip("/")
-    if fid == global_frame.lstrip("/"):
-        if robot is None:
-            raise InputError(
-                topic,
-                f"a detection in {global_frame!r} on the shared topic names no robot; "
-                "use frame_id '<robot>/base_link' or the topic '/<robot>/detection'",
-                key="header.frame_id",
-            )
-        return Detection(robot, float(p.x), float(p.y), stamp_s)
-    owner = robot_of_frame.get(fid)
-    if owner is None:
-        prefix = fid.split("/", 1)[0]
-        if robot is None and "/" in fid and prefix not in robot_of_frame.values():
-            raise InputError(
-                topic, f"detection from unknown robot {prefix!r}", key="header.frame_id"
-            )
-        raise InputError(
-            topic,
-            f"unknown frame {msg.header.frame_id!r} (expected {global_frame!r} or a "
-            "robot's base frame)",
-            key="header.frame_id",
-        )
-    if robot is not None and owner != robot:
-        raise InputError(
-            topic, f"frame {fid!r} belongs to {owner!r}, not {robot!r}", key="header.frame_id"
-        )
-    pose = robot_poses.get(owner)
-    if pose is None:
-        raise InputError(topic, f"no pose of {owner!r} yet to place a body-frame detection")
-    c, s = math.cos(pose.theta_rad), math.sin(pose.theta_rad)
-    return Detection(owner, pose.x_m + c * p.x - s * p.y, pose.y_m + s * p.x + c * p.y, stamp_s)
+    owner, [(x, y)] = _placed(topic, msg.header.frame_id, [(p.x, p.y)],
+                              global_frame=global_frame, robot=robot,
+                              robot_of_frame=robot_of_frame, robot_poses=robot_poses)
+    return Detection(owner, x, y, stamp_to_s(msg.header.stamp))
+
+
+def look_from_pose_array(
+    msg: PoseArray,
+    *,
+    topic: str,
+    global_frame: str,
+    robot: str,
+    robot_of_frame: dict[str, str],
+    robot_poses: dict[str, Pose2D],
+) -> DetectorLook:
+    """A :class:`DetectorLook` from a ``geometry_msgs/PoseArray`` on ``/<robot>/detections``.
+
+    One message per frame the detector processed, ``header.stamp`` = the frame's time; each
+    pose's position is a detection (its orientation is ignored), in ``header.frame_id``: the
+    global frame or the robot's base frame, as for :func:`detection_from_point`. An EMPTY
+    array is a look that saw nothing: negative information, the belief drops in the view.
+
+    Raises:
+        InputError: a non-finite position, a frame that is neither the global frame nor the
+            robot's base frame, no pose yet for a body-frame detection.
+
+    >>> m = pose_array_msg([(1.0, 2.0)], frame_id="map", t_s=3.5)
+    >>> look_from_pose_array(m, topic="/r1/detections", global_frame="map", robot="r1",
+    ...                      robot_of_frame={}, robot_poses={})
+    DetectorLook(robot='r1', points_xy=((1.0, 2.0),), stamp_s=3.5)
+    """
+    points = [(p.position.x, p.position.y, p.position.z) for p in msg.poses]
+    for i, xyz in enumerate(points):
+        if not all(math.isfinite(v) for v in xyz):
+            raise InputError(topic, "position is not finite", key=f"poses[{i}].position")
+    owner, placed = _placed(topic, msg.header.frame_id, [(x, y) for x, y, _ in points],
+                            global_frame=global_frame, robot=robot,
+                            robot_of_frame=robot_of_frame, robot_poses=robot_poses)
+    return DetectorLook(owner, tuple(placed), stamp_to_s(msg.header.stamp))
+
+
+def pose_array_msg(points_xy: Sequence[tuple[float, float]], *, frame_id: str, t_s: float
+                   ) -> PoseArray:
+    """A ``geometry_msgs/PoseArray`` of detections (identity orientations); empty: a look
+    that saw nothing."""
+    msg = PoseArray()
+    msg.header = make_header(frame_id, t_s)
+    poses = []
+    for x, y in points_xy:
+        pose = Pose()
+        pose.position.x, pose.position.y = float(x), float(y)
+        pose.orientation.w = 1.0
+        poses.append(pose)
+    msg.poses = poses
+    return msg
 
 
 def point_stamped_msg(x_m: float, y_m: float, *, frame_id: str, t_s: float) -> PointStamped:

@@ -21,7 +21,7 @@ This module does not import rclpy.
 >>> p = RosParams.model_validate({"robots": {"r1": {"rank": 1, "max_speed_mps": 0.5,
 ...     "fov_half_width_m": 1.0}}})
 >>> r = p.robot("r1")
->>> r.resolved_pose_topic, r.plan_topic, r.resolved_base_frame
+>>> r.resolved_pose_topic, r.resolved_plan_topic, r.resolved_base_frame
 ('/r1/pose', '/r1/plan', 'r1/base_link')
 """
 
@@ -83,7 +83,13 @@ class RobotParams(_Strict):
         pose_type: ``PoseStamped`` (on ``/<name>/pose``), ``Odometry`` (on ``/<name>/odom``) or
             ``PoseWithCovarianceStamped`` (on ``/<name>/amcl_pose``, what Nav2's AMCL publishes).
         pose_topic: override of the pose topic.
+        plan_topic: override of the plan topic (default ``/<name>/plan``).
         base_frame: the robot's body frame; detections may be given in it.
+        detector_rate_hz: for a detector that sends positives only (``/<name>/detection``):
+            the rate it looks at, Hz. A look with no message within two periods counts as
+            "looked, saw nothing" (negative information). None (default): silence is no
+            evidence, only detections and explicit looks (``/<name>/detections``, an empty
+            PoseArray = looked, saw nothing) change the target belief.
     """
 
     name: str = ""
@@ -97,7 +103,9 @@ class RobotParams(_Strict):
     detection_sigma_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     pose_type: Literal["PoseStamped", "Odometry", "PoseWithCovarianceStamped"] = "PoseStamped"
     pose_topic: str | None = None
+    plan_topic: str | None = None
     base_frame: str | None = None
+    detector_rate_hz: float | None = Field(default=None, gt=0, allow_inf_nan=False)
 
     @property
     def effective_range_m(self) -> float:
@@ -116,9 +124,9 @@ class RobotParams(_Strict):
         return self._topic(leaf[self.pose_type])
 
     @property
-    def plan_topic(self) -> str:
-        """``/<name>/plan`` (nav_msgs/Path)."""
-        return self._topic("plan")
+    def resolved_plan_topic(self) -> str:
+        """``plan_topic`` or ``/<name>/plan`` (nav_msgs/Path)."""
+        return self.plan_topic or self._topic("plan")
 
     @property
     def goal_topic(self) -> str:
@@ -127,8 +135,14 @@ class RobotParams(_Strict):
 
     @property
     def detection_topic(self) -> str:
-        """``/<name>/detection`` (geometry_msgs/PointStamped)."""
+        """``/<name>/detection`` (geometry_msgs/PointStamped): positives only."""
         return self._topic("detection")
+
+    @property
+    def looks_topic(self) -> str:
+        """``/<name>/detections`` (geometry_msgs/PoseArray): every look of the detector, an
+        empty array = looked, saw nothing."""
+        return self._topic("detections")
 
     @property
     def resolved_base_frame(self) -> str:
@@ -216,6 +230,9 @@ class RosParams(_Strict):
         publish_viz: publish ``entropy_map``, ``target_belief`` and ``candidates`` for RViz.
         agent_goal_pose: decentralised agents also publish ``/<name>/goal_pose`` (for an
             on-board Nav2); its bytes count in what the agent sends.
+        agent_estimate: decentralised agents also publish their own target estimate on
+            ``/<name>/<estimate_topic>`` every sensing cycle (as the server does on
+            ``estimate_topic``); its bytes count in what the agent sends.
         warn_period_s: the same drop reason on the same topic is logged at most this often.
     """
 
@@ -254,6 +271,7 @@ class RosParams(_Strict):
     seed: int = Field(default=0, ge=0)
     publish_viz: bool = True
     agent_goal_pose: bool = False
+    agent_estimate: bool = False
     warn_period_s: float = Field(default=5.0, ge=0, allow_inf_nan=False)
 
     @field_validator("robots", mode="before")

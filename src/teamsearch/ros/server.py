@@ -9,6 +9,7 @@ topic                       type                                  QoS
 ``/<r>/pose`` (``odom``,    PoseStamped (Odometry,                ``qos.sensor_reliability``
 ``amcl_pose``)              PoseWithCovarianceStamped)
 ``/<r>/detection``          geometry_msgs/PointStamped            ``qos.sensor_reliability``
+``/<r>/detections``         geometry_msgs/PoseArray (every look)  ``qos.sensor_reliability``
 ``detections``              geometry_msgs/PointStamped            (frame ``<r>/base_link``)
 ==========================  ====================================  ==========================
 
@@ -37,7 +38,7 @@ from collections.abc import Callable
 from typing import Any, TextIO
 
 import numpy as np
-from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
+from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.context import Context
 from rclpy.node import Node
@@ -53,6 +54,7 @@ from teamsearch.ros.messages import (
     Pose2D,
     candidate_markers,
     detection_from_point,
+    look_from_pose_array,
     occupancy_grid_from_values,
     occupancy_map_from_grid,
     path_msg,
@@ -134,6 +136,10 @@ class MessageIntake:
                 self._detection_cb(robot.name, robot.detection_topic),
                 detection,
             )
+            node.create_subscription(
+                PoseArray, robot.looks_topic, self._look_cb(robot.name, robot.looks_topic),
+                detection,
+            )
         node.create_subscription(
             PointStamped,
             params.detections_topic,
@@ -181,10 +187,19 @@ class MessageIntake:
 
         return cb
 
-    def _detection_cb(self, robot: str | None, topic: str) -> Callable[[PointStamped], None]:
-        def cb(msg: PointStamped) -> None:
+    def _detection_cb(self, robot: str | None, topic: str) -> Callable[[Any], None]:
+        """A positives-only detection (PointStamped) of ``robot`` (None: named by its frame)."""
+        return self._sighting_cb(robot, topic, detection_from_point, self.core.on_detection)
+
+    def _look_cb(self, robot: str, topic: str) -> Callable[[Any], None]:
+        """A look of ``robot``'s detector (PoseArray; empty: it saw nothing)."""
+        return self._sighting_cb(robot, topic, look_from_pose_array, self.core.on_look)
+
+    def _sighting_cb(self, robot: str | None, topic: str, convert: Callable[..., Any],
+                     deliver: Callable[[Any, float], None]) -> Callable[[Any], None]:
+        def cb(msg: Any) -> None:
             try:
-                det = detection_from_point(
+                sighting = convert(
                     msg,
                     topic=topic,
                     global_frame=self.params.global_frame,
@@ -195,8 +210,8 @@ class MessageIntake:
             except InputError as err:
                 self.drops.drop(topic, f"{err.key}: {err.reason}" if err.key else err.reason)
                 return
-            self.core.on_detection(det)
-            self.on_event("detection", det.robot)
+            deliver(sighting, now_s(self.node))
+            self.on_event("detection", sighting.robot)
 
         return cb
 
@@ -235,7 +250,7 @@ class SearchServer:
         latched = latched_qos(params.qos.plan_depth)
         for robot in params.ranked():
             self._plan_pubs[robot.name] = self.node.create_publisher(
-                Path, robot.plan_topic, latched
+                Path, robot.resolved_plan_topic, latched
             )
             self._goal_pubs[robot.name] = self.node.create_publisher(
                 PoseStamped, robot.goal_topic, latched

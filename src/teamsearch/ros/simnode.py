@@ -9,7 +9,8 @@ paths from ROS instead of from its own planner:
   Nav2-style client that sends only goals);
 * publishes ``map`` (the FUSED known map, nav_msgs/OccupancyGrid, transient-local) when it
   changes, each robot's pose (its ``pose_type`` on its pose topic) every step,
-  ``/<r>/detection`` (PointStamped in the global frame) when the robot's detector fires, and
+  ``/<r>/detections`` (PoseArray in the global frame) for every look of the robot's detector
+  (one per simulation step: the detection, or an empty array when it saw nothing), and
   ``/clock`` (rosgraph_msgs/Clock) so the other nodes can run on simulated time;
 * with ``wait_for_plans_s > 0`` holds the clock at 0 until every robot has received a path
   (or that many wall seconds pass), so a slow-starting planner does not cost simulated time;
@@ -38,7 +39,7 @@ from typing import Any, TextIO
 
 import numpy as np
 from geometry_msgs.msg import (
-    PointStamped,
+    PoseArray,
     PoseStamped,
     PoseWithCovariance,
     PoseWithCovarianceStamped,
@@ -57,7 +58,7 @@ from teamsearch.ros.messages import (
     occupancy_grid_from_map,
     odometry_msg,
     path_from_msg,
-    point_stamped_msg,
+    pose_array_msg,
     pose_from_pose_stamped,
     pose_stamped_msg,
     s_to_stamp,
@@ -209,14 +210,14 @@ class SimNode:
                 msg_type, rp.resolved_pose_topic, stream_qos(qos.pose_depth)
             )
             self._det_pubs[agent.name] = self.node.create_publisher(
-                PointStamped,
-                rp.detection_topic,
+                PoseArray,
+                rp.looks_topic,
                 stream_qos(qos.detection_depth),
             )
             self.node.create_subscription(
                 Path,
-                rp.plan_topic,
-                self._plan_cb(agent.name, rp.plan_topic),
+                rp.resolved_plan_topic,
+                self._plan_cb(agent.name, rp.resolved_plan_topic),
                 latched_qos(qos.plan_depth),
             )
             self.node.create_subscription(
@@ -237,6 +238,7 @@ class SimNode:
             raise InputError("--rate", f"must be a finite number > 0, got {rate_hz}")
         self.pose_period_s = 0.0 if rate_hz is None else 1.0 / rate_hz
         self._last_pose_pub_s = -math.inf
+        self._looks_published_step = -1
         self._started = self.wait_for_plans_s <= 0
         self.finished = False
         self.result_summary: dict[str, Any] | None = None
@@ -351,11 +353,14 @@ class SimNode:
             self._pose_pubs[robot.name].publish(msg)
 
     def _publish_detections(self, t: float) -> None:
+        # one message per look: once per simulation step, however often the poses go out
+        if self.sim.steps == self._looks_published_step:
+            return
+        self._looks_published_step = self.sim.steps
         frame_id = self.params.global_frame
         for obs in self.sim.last_observations:
-            if obs.detected and obs.detection_xy is not None:
-                x, y = obs.detection_xy
-                self._det_pubs[obs.agent].publish(point_stamped_msg(x, y, frame_id=frame_id, t_s=t))
+            points = [] if obs.detection_xy is None else [obs.detection_xy]
+            self._det_pubs[obs.agent].publish(pose_array_msg(points, frame_id=frame_id, t_s=t))
 
     def _publish_map(self, t: float) -> None:
         frame_id = self.params.global_frame

@@ -5,6 +5,7 @@ it with messages, so both run the same search loop.
 """
 
 from teamsearch.session.layers import SearchedLayer, resample_to_frame
+from teamsearch.session.looks import DetectorLooks, Look
 from teamsearch.session.session import (
     FuseResult,
     SearchSession,
@@ -15,7 +16,9 @@ from teamsearch.session.session import (
 )
 
 __all__ = [
+    "DetectorLooks",
     "FuseResult",
+    "Look",
     "SearchSession",
     "SearchedLayer",
     "SessionConfig",

@@ -328,12 +328,25 @@ class SearchSession:
 
     # ------------------------------------------------------------------ sensing
     def integrate(self, observations: Sequence[Observation], dt_s: float, *,
-                  mapped: Sequence[Observation] | None = None) -> FuseResult:
+                  mapped: Sequence[Observation] | None = None,
+                  looks: Sequence[Observation] | None = None) -> FuseResult:
         """One sensing step: fold every robot's observation into the map, the searched layer
         and the belief (predicted over ``dt_s`` first, eq. 1, then corrected, eq. 2).
 
         ``mapped``: the part of the observations that updates the sensed map (default: all of
         them), e.g. only the cells a prebuilt map knows.
+
+        ``looks``: the looks the robots' detectors actually made in this step, the only
+        evidence the belief is corrected with (default: the observations themselves, as for
+        the simulator's detector, which looks at every step). A detector that runs at its own
+        rate contributes only its looks (:class:`~teamsearch.session.looks.DetectorLooks`): a
+        step in which it reported nothing is no evidence that the target is not in view.
+
+        A found target stays found: in one-time search (no ``decay_half_life_s``), once the
+        ``found`` event has fired, looks that saw nothing no longer correct the belief (the
+        detections still sharpen it), so a detector that misses the found target, or a view
+        that moved past it, cannot erase it; in continuous search every look counts (the
+        target may have moved) and the team tracks the belief (:meth:`tracking`).
         """
         empty = np.zeros((0, 2), dtype=np.int64)
         new_cells = empty
@@ -364,9 +377,12 @@ class SearchSession:
             self.searched.decay(dt_s, half_life)
         if dt_s > 0 and not self._skip_predict:
             self.belief.predict(dt_s, self.motion, self.obstacles)
-        self.belief.update(observations, self.obstacles)
+        evidence = observations if looks is None else looks
+        if self.found_s is not None and half_life is None:
+            evidence = [o for o in evidence if o.detected]
+        self.belief.update(evidence, self.obstacles)
         self.searched.integrate(observations)
-        detections = sum(1 for o in observations if o.detected)
+        detections = sum(1 for o in evidence if o.detected)
         found_now = False
         if detections and self.found_s is None:
             found_now = self.estimate().found
