@@ -11,7 +11,6 @@ Usage: ``python benchmarks/bench_ros_prebuilt.py [MAP.yaml ...]`` (root, `unshar
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 import tempfile
@@ -19,20 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from _cases import load_ros_case
 from _machine import machine_lines
 
 REPO = Path(__file__).resolve().parents[1]
 MAPS = ["turtlebot3_world/map.yaml", "willow_garage/willow-2010-02-18-0.10.yaml"]
 
 
-def _test_module():  # the scenario lives with its test; load it rather than copy it
-    sys.path.insert(0, str(REPO / "tests" / "ros"))
-    spec = importlib.util.spec_from_file_location(
-        "prebuilt_case", REPO / "tests" / "ros" / "test_ros_prebuilt_map.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def _test_module():
+    return load_ros_case("test_ros_prebuilt_map.py", "prebuilt_case")
 
 
 def main(argv: list[str]) -> int:

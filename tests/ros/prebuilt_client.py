@@ -41,12 +41,45 @@ def load_grid(yaml_path: Path) -> tuple[dict[str, Any], list[int]]:
     return meta, [int(v) for v in rows.ravel()]
 
 
+def open_client(name: str, robots: tuple[str, ...], detection_topic: str) -> tuple[Any, ...]:
+    """``(node, latched QoS, map publisher, {robot: pose publisher}, detection publisher)``
+    of a plain client (rclpy initialised)."""
+    import rclpy
+    from geometry_msgs.msg import PointStamped, PoseStamped
+    from nav_msgs.msg import OccupancyGrid
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    rclpy.init()
+    node = rclpy.create_node(name)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    return (node, latched, node.create_publisher(OccupancyGrid, "map", latched),
+            {r: node.create_publisher(PoseStamped, f"/{r}/pose", 10) for r in robots},
+            node.create_publisher(PointStamped, detection_topic, 10))
+
+
+def follow(xy: list[float], path: list[list[float]], budget_m: float) -> list[float]:
+    """Where a robot at ``xy`` gets driving ``budget_m`` along ``path`` (reached waypoints are
+    popped from it)."""
+    while budget_m > 0 and path:
+        x, y = xy
+        gx, gy = path[0]
+        d = math.hypot(gx - x, gy - y)
+        if d <= budget_m:
+            xy = [gx, gy]
+            path.pop(0)
+            budget_m -= d
+        else:
+            xy = [x + (gx - x) * budget_m / d, y + (gy - y) * budget_m / d]
+            budget_m = 0.0
+    return xy
+
+
 def main(argv: list[str]) -> int:
     import rclpy
     from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
     from nav_msgs.msg import OccupancyGrid
     from nav_msgs.msg import Path as PathMsg
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     meta, data = load_grid(Path(argv[0]))
     where = {"robot1": [float(argv[1]), float(argv[2])],
@@ -54,13 +87,8 @@ def main(argv: list[str]) -> int:
     img_h = len(data) // Image.open(Path(argv[0]).parent / meta["image"]).size[0]
     img_w = len(data) // img_h
 
-    rclpy.init()
-    node = rclpy.create_node("prebuilt_client")
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    map_pub = node.create_publisher(OccupancyGrid, "map", latched)
-    pose_pubs = {r: node.create_publisher(PoseStamped, f"/{r}/pose", 10) for r in ROBOTS}
-    det_pub = node.create_publisher(PointStamped, "/robot1/detection", 10)
+    node, latched, map_pub, pose_pubs, det_pub = open_client("prebuilt_client", ROBOTS,
+                                                              "/robot1/detection")
     phase = ["start"]
     t0 = time.monotonic()
     plans: list[dict[str, Any]] = []
@@ -111,19 +139,7 @@ def main(argv: list[str]) -> int:
         return p
 
     def advance(robot: str, dt: float) -> None:
-        budget = SPEED_MPS * dt
-        path = paths[robot]
-        while budget > 0 and path:
-            x, y = where[robot]
-            gx, gy = path[0]
-            d = math.hypot(gx - x, gy - y)
-            if d <= budget:
-                where[robot] = [gx, gy]
-                path.pop(0)
-                budget -= d
-            else:
-                where[robot] = [x + (gx - x) * budget / d, y + (gy - y) * budget / d]
-                budget = 0.0
+        where[robot] = follow(where[robot], paths[robot], SPEED_MPS * dt)
 
     def spin(until: Any, deadline_s: float, *, moving: tuple[str, ...] = ROBOTS,
              talking: tuple[str, ...] = ROBOTS) -> None:

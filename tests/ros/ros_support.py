@@ -8,9 +8,13 @@ are not collected at all (tests/ros/conftest.py); test_ros_extra.py then reports
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import shutil
 import subprocess
+import sys
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -63,3 +67,21 @@ def require_netns() -> None:
     problem = netns_problem()
     if problem is not None:
         _unavailable(problem)
+
+
+def run_with_client(spec: dict[str, Any], tmp_path: Path, *, timeout_s: float
+                    ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Run a harness spec (tests/ros/ros_harness.py) in a private network namespace; returns
+    the harness result and the JSON report the proc named ``client`` printed last."""
+    repo = Path(__file__).resolve().parents[2]
+    spec_path = tmp_path / "spec.json"
+    spec_path.write_text(json.dumps(spec))
+    out = subprocess.run(["unshare", "-n", sys.executable, str(repo / "tests" / "ros" /
+                                                                "ros_harness.py"),
+                          str(spec_path)],
+                         capture_output=True, text=True, timeout=timeout_s, cwd=repo)
+    assert out.returncode == 0, out.stderr[-3000:]
+    res: dict[str, Any] = json.loads(out.stdout.strip().splitlines()[-1])
+    client = res["procs"]["client"]
+    assert client["rc"] == 0, client["stderr"][-3000:]
+    return res, json.loads(client["stdout"][-1])

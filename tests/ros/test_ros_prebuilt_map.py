@@ -9,14 +9,13 @@ network namespace; under CI=true a missing ROS or namespace fails the test (ros_
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from ros_support import require_netns
+from ros_support import require_netns, run_with_client
 from scipy import ndimage
 
 from teamsearch.maps import load_map
@@ -24,7 +23,6 @@ from teamsearch.session import dense_path_crosses
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / ".." / "shared" / "data" / "rosmaps"
-HARNESS = REPO / "tests" / "ros" / "ros_harness.py"
 CLIENT = REPO / "tests" / "ros" / "prebuilt_client.py"
 MAX_PLANS_PER_ROBOT_PER_MIN = 120.0
 """The requirement (README, ROS section): with ``min_replan_interval_s = 0.5`` no robot is
@@ -84,15 +82,7 @@ def _run(yaml_path: Path, tmp_path: Path) -> tuple[dict[str, Any], dict[str, Any
                 {"name": "client", "argv": [sys.executable, str(CLIENT), str(yaml_path),
                                             *starts], "wait": True},
             ]}
-    spec_path = tmp_path / "spec.json"
-    spec_path.write_text(json.dumps(spec))
-    out = subprocess.run(["unshare", "-n", sys.executable, str(HARNESS), str(spec_path)],
-                         capture_output=True, text=True, timeout=460, cwd=REPO)
-    assert out.returncode == 0, out.stderr[-3000:]
-    res: dict[str, Any] = json.loads(out.stdout.strip().splitlines()[-1])
-    client = res["procs"]["client"]
-    assert client["rc"] == 0, client["stderr"][-3000:]
-    return res, json.loads(client["stdout"][-1])
+    return run_with_client(spec, tmp_path, timeout_s=460)
 
 
 @pytest.mark.ros
