@@ -1,0 +1,129 @@
+"""Tracks of people with the posterior that each is the person sought (issue 16, item 1)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.stats import norm
+
+from teamsearch.belief.tracks import ScoreModel, TrackSet
+
+TARGET = ScoreModel(0.8, 0.15)
+LOOK_ALIKE = ScoreModel(0.5, 0.15)
+
+
+def _truncated_pdf(s: float, model: ScoreModel) -> float:
+    """The truncated Gaussian density written out: φ((s − μ)/σ) / σ / (Φ((1 − μ)/σ) − Φ(−μ/σ))."""
+    mass = norm.cdf((1 - model.mean) / model.sigma) - norm.cdf(-model.mean / model.sigma)
+    return float(norm.pdf((s - model.mean) / model.sigma) / model.sigma / mass)
+
+
+def _draw(rng: np.random.Generator, model: ScoreModel) -> float:
+    while True:
+        s = rng.normal(model.mean, model.sigma)
+        if 0.0 <= s <= 1.0:
+            return float(s)
+
+
+reports = st.lists(
+    st.lists(st.tuples(st.floats(0.0, 6.0), st.floats(0.0, 6.0),
+                       st.one_of(st.none(), st.floats(0.0, 1.0))), max_size=4),
+    max_size=25)
+
+
+@settings(max_examples=80, deadline=None)
+@given(frames=reports, people=st.one_of(st.none(), st.integers(1, 30)))
+def test_posteriors_stay_in_unit_interval_and_sum_with_the_unseen_mass_to_one(
+        frames: list[list[tuple[float, float, float | None]]], people: int | None) -> None:
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=people, speed_sigma_mps=0.3)
+    for i, frame in enumerate(frames):
+        ids = tracks.observe(float(i), frame, sigma_m=0.3)
+        assert len(ids) == len(frame) and len(set(ids)) == len(ids)  # one report per track
+        post = [t.posterior for t in tracks.tracks]
+        assert all(0.0 <= p <= 1.0 for p in post)
+        assert 0.0 <= tracks.unseen_probability <= 1.0
+        assert sum(post) + tracks.unseen_probability == pytest.approx(1.0, abs=1e-9)
+
+
+def test_the_posterior_is_bayes_rule_over_the_hypotheses() -> None:
+    """Two people of 11, three reports: the weights written out by hand."""
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=11)
+    tracks.observe(0.0, [(1.0, 1.0, 0.85), (5.0, 5.0, 0.45)], sigma_m=0.3)
+    tracks.observe(1.0, [(1.1, 1.0, 0.9)], sigma_m=0.3)
+    ratio = [_truncated_pdf(s, TARGET) / _truncated_pdf(s, LOOK_ALIKE) for s in (0.85, 0.45, 0.9)]
+    w1 = (1 / 11) * ratio[0] * ratio[2]          # seen first: 1 of the 11 people
+    w2 = (10 / 11) * (1 / 10) * ratio[1]         # then 1 of the 10 others
+    w0 = (10 / 11) * (9 / 10)                    # one of the 9 unseen
+    total = w0 + w1 + w2
+    got = [t.posterior for t in tracks.tracks]
+    assert got == pytest.approx([w1 / total, w2 / total], rel=1e-9)
+    assert tracks.unseen_probability == pytest.approx(w0 / total, rel=1e-9)
+    assert [t.looks for t in tracks.tracks] == [2, 1]
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), looks=st.integers(1, 200))
+def test_a_look_alike_with_the_targets_score_model_cannot_be_told_apart(seed: int, looks: int
+                                                                        ) -> None:
+    """When look-alikes score like the target, scores carry no information: the posterior of
+    the one person seen stays its prior, 1 / people, however many looks."""
+    rng = np.random.default_rng(seed)
+    tracks = TrackSet(TARGET, TARGET, people=11)
+    for i in range(looks):
+        tracks.observe(float(i), [(2.0, 2.0, _draw(rng, TARGET))], sigma_m=0.3)
+    assert len(tracks.tracks) == 1
+    assert tracks.tracks[0].posterior == pytest.approx(1 / 11, abs=1e-9)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_look_alike_with_a_far_lower_mean_is_never_confirmed(seed: int) -> None:
+    """A person scoring like a look-alike of mean 0.2 (the target's is 0.8), looked at 300
+    times, never reaches confirm_probability 0.99, and its posterior ends near 0."""
+    rng = np.random.default_rng(seed)
+    low = ScoreModel(0.2, 0.15)
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=11)
+    for i in range(300):
+        tracks.observe(float(i), [(2.0, 2.0, _draw(rng, low))], sigma_m=0.3)
+        assert tracks.confirmed(0.99) is None
+    assert tracks.tracks[0].posterior < 1e-6
+
+
+def test_the_target_is_confirmed_among_look_alikes() -> None:
+    """Ten look-alikes (mean 0.5) and the target (0.8), σ 0.15, each seen ten times: the
+    target, and only it, is confirmed."""
+    rng = np.random.default_rng(4)
+    people = [(float(x), 0.0) for x in range(0, 22, 2)]  # 11 people 2 m apart, target last
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=11)
+    for i in range(10):
+        frame = [(x, y, _draw(rng, TARGET if k == 10 else LOOK_ALIKE))
+                 for k, (x, y) in enumerate(people)]
+        tracks.observe(float(i), frame, sigma_m=0.3)
+    confirmed = tracks.confirmed(0.99)
+    assert confirmed is not None and (confirmed.x_m, confirmed.y_m) == pytest.approx((20.0, 0.0),
+                                                                                    abs=0.3)
+
+
+def test_reports_without_a_score_track_positions_but_change_no_posterior() -> None:
+    tracks = TrackSet(TARGET, LOOK_ALIKE, new_track_prior=0.25, speed_sigma_mps=0.5)
+    tracks.observe(0.0, [(1.0, 1.0, None)], sigma_m=0.3)
+    for i in range(1, 6):  # walks 0.3 m per second to the east
+        tracks.observe(float(i), [(1.0 + 0.3 * i, 1.0, None)], sigma_m=0.3)
+    (track,) = tracks.tracks
+    assert track.posterior == pytest.approx(0.25)
+    assert track.looks == 6 and track.scored_looks == 0
+    assert math.dist((track.x_m, track.y_m), (2.5, 1.0)) < 0.3
+
+
+@pytest.mark.parametrize("score", [-0.1, 1.5, float("nan")])
+def test_a_score_outside_the_unit_interval_is_refused_and_changes_nothing(score: float) -> None:
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=3)
+    tracks.observe(0.0, [(1.0, 1.0, 0.7)], sigma_m=0.3)
+    before = tracks.tracks
+    with pytest.raises(ValueError, match="score must lie in"):
+        tracks.observe(1.0, [(1.0, 1.0, 0.8), (4.0, 4.0, score)], sigma_m=0.3)
+    assert tracks.tracks == before
