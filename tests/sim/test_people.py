@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from teamsearch.maps import load_map
 from teamsearch.maps.grid import OccupancyMap
+from teamsearch.sim import Simulator, get_scenario
 from teamsearch.sim.people import Walkers
 
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
@@ -90,3 +91,21 @@ def test_a_crowd_needs_free_cells() -> None:
     with pytest.raises(ValueError, match="off the free cells"):
         Walkers(m.free_mask, m.frame, m.frame.cell_to_world(np.argwhere(m.occupied_mask)[:1]),
                 "static", 0.3, np.random.default_rng(0))
+
+
+def test_the_evader_of_the_simulator_keeps_to_free_cells_and_its_speed() -> None:
+    """``target: {motion: evasive}`` in a scenario: the simulator's evader (run among the team
+    for 30 s of the registered evasive scenario) stays on free cells within its speed."""
+    spec = get_scenario("evasive-25m-3r-v1")
+    sim = Simulator(spec, "hierarchical", 2)
+    free = spec.true_map.free_mask
+    xy = [np.array(sim.target_xy)]
+    while not sim.done and sim.time_s < 30.0:
+        sim.step()
+        xy.append(np.array(sim.target_xy))
+    path = np.array(xy)
+    cells = spec.true_map.frame.world_to_cell(path)
+    assert free[cells[:, 0], cells[:, 1]].all()
+    steps = np.hypot(*np.diff(path, axis=0).T)
+    assert steps.max() <= spec.target.speed_mps * spec.dt_s + 1e-9
+    assert steps.sum() > 0.5  # it moved

@@ -264,6 +264,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         float(t.speed_mps),
         None if t.heading_rad == "random" else float(t.heading_rad),
         t.min_start_distance_m,
+        float(t.view_range_m),
     )
     st = model.start
     start = StartSpec(

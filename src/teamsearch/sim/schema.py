@@ -44,8 +44,11 @@ reachable free cells)::
          max_yaw_accel_rps2: 3.0, radius_m: 0.2, fov_half_width_m: 2.0, range_m: 3.0,
          detection_probability: 0.95, false_alarm_probability: 0.0}
     target: {motion: static, start_xy_m: random, speed_mps: 0.3, heading_rad: random,
-             min_start_distance_m: null}   # motion: static | constant-velocity |
-                                           #   random-waypoints; random starts out of view
+             min_start_distance_m: null,   # motion: static | constant-velocity |
+             view_range_m: 5.0}            #   random-waypoints | evasive (flees the nearest
+                                           #   robot it sees within view_range_m, else
+                                           #   wanders: teamsearch.sim.people); random
+                                           #   starts out of view
     start: {mode: random, entry_xy_m: random, gap_m: 0.1, min_target_distance_m: 5.0}
                                  # mode random: each robot at its own random start (or its
                                  #   start_xy_m); mode entry: the whole team together at one
@@ -158,11 +161,12 @@ class AgentModel(AgentDefaultsModel):
 class TargetModel(_Strict):
     """The true target."""
 
-    motion: Literal["static", "constant-velocity", "random-waypoints"] = "static"
+    motion: Literal["static", "constant-velocity", "random-waypoints", "evasive"] = "static"
     start_xy_m: list[float] | str = "random"
     speed_mps: float = Field(default=0.3, ge=0, le=20)
     heading_rad: float | Literal["random"] = "random"
     min_start_distance_m: float | None = Field(default=None, ge=0)
+    view_range_m: float = Field(default=5.0, gt=0, le=1e3)
 
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 

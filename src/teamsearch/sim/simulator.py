@@ -65,6 +65,7 @@ from teamsearch.sim.metrics import (
     coverage_lower_bound_s,
     time_decomposition,
 )
+from teamsearch.sim.people import Walkers
 from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
@@ -234,15 +235,23 @@ class _TrueTarget:
         region = reachable_region(spec.true_map, *agent_footprints(spec.agents),
                                   spec.agents_start_cell_hint())
         self._goals = np.argwhere(region & self._passable)
+        self._evader = (Walkers(self._passable, spec.true_map.frame, [xy], "evasive",
+                                spec.target.speed_mps, rng, region=region,
+                                view_range_m=spec.target.view_range_m)
+                        if spec.target.motion == "evasive" else None)
 
     def _free(self, xy: NDArray[np.float64]) -> bool:
         frame = self._spec.true_map.frame
         cells, inside = frame.world_to_cell_masked(xy.reshape(1, 2))
         return bool(inside[0]) and bool(self._passable[cells[0, 0], cells[0, 1]])
 
-    def step(self, dt_s: float) -> None:
+    def step(self, dt_s: float, robots_xy: NDArray[np.float64] | None = None) -> None:
         motion = self._spec.target.motion
         if motion == "static" or self._spec.target.speed_mps == 0.0:
+            return
+        if self._evader is not None:
+            self._evader.step(dt_s, robots_xy)
+            self.xy = self._evader.xy[0].copy()
             return
         if motion == "constant-velocity":
             nxt = self.xy + self._v * dt_s
@@ -595,7 +604,7 @@ class Simulator:
             radii = np.array([r.spec.radius_m for r in self.robots])
             lim = radii[:, None] + radii[None, :]
             self.robot_contacts += int(np.triu(d < lim, 1).sum())
-        self._target.step(dt)
+        self._target.step(dt, xy)
         self.time_s = round(self.time_s + dt, 9)
         self.steps += 1
         self._sense_and_fuse()

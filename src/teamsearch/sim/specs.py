@@ -103,13 +103,15 @@ class SearchSpec:
 
 @dataclass(frozen=True)
 class TargetSpec:
-    """The true target: motion, start (None = random) and speed."""
+    """The true target: motion, start (None = random) and speed; an ``evasive`` target sees
+    robots within ``view_range_m`` (line of sight on the true map)."""
 
-    motion: Literal["static", "constant-velocity", "random-waypoints"]
+    motion: Literal["static", "constant-velocity", "random-waypoints", "evasive"]
     start_xy_m: tuple[float, float] | None
     speed_mps: float
     heading_rad: float | None
     min_start_distance_m: float | None
+    view_range_m: float = 5.0
 
 
 @dataclass(frozen=True)
