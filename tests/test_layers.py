@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("session",),
     ("sim",),
     ("experiments",),
-    ("cli", "viz", "ros"),  # the adapters
+    ("cli", "viz", "ros", "record", "envs"),  # the adapters
 )
 """Lowest first, as docs/ARCHITECTURE.md lists them."""
 

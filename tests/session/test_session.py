@@ -247,9 +247,12 @@ def test_the_search_is_exhausted_only_when_nothing_is_left_to_search() -> None:
     spec = RobotSpec("r1", 1.0, 2.0, 3.0, 0.1, 1)
     session = SearchSession(frame, [spec], make_planner("hierarchical"),
                             np.random.default_rng(0), motion=StaticMotion(0.0),
-                            config=SessionConfig(exhausted_rounds=3), known_map=known)
+                            config=SessionConfig(exhausted_rounds=3, sweep_floor=0.3),
+                            known_map=known)
     pose = {"r1": (1.0, 1.0, 0.0)}
-    look = SensorSpec(2.0, 3.0, 0.3)  # one look searches a cell to s = 0.3 < 0.5
+    # one look searches a cell to s = 0.3 < 0.5; Pd = 0.3 is not below the sweep floor, so
+    # the team does not sweep again once everything is searched
+    look = SensorSpec(2.0, 3.0, 0.3)
     cells, occ = visible_cells(known.occupied_mask, frame, 1.0, 1.0, 2.0, 3.0)
     session.integrate([Observation("r1", 1.0, 1.0, look, cells, occ, detected=False)], 0.0)
     assert session.planning_view().unsearched.any()  # type: ignore[union-attr]

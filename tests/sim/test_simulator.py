@@ -314,12 +314,13 @@ def test_a_plugged_in_pure_pursuit_controller_finds_the_target() -> None:
 
 
 def _room_team(n_robots: int = 2) -> ScenarioSpec:
-    # (almost) no detection and no periodic replanning: the plans are the test's
+    # (almost) no detection, no periodic replanning and no plan asked before arrival: the
+    # plans are the test's
     agents = [{"name": "r1", "start_xy_m": [1.0, 1.0], "detection_probability": 1e-9},
               {"name": "r2", "start_xy_m": [1.0, 3.0], "detection_probability": 1e-9}]
     return scenario_from_dict({
         "world": ROOM, "resolution_m": 0.1, "max_time_s": 60.0, "replan_period_s": 1000.0,
-        "agents": agents[:n_robots], "target": {"start_xy_m": [5.5, 0.5]},
+        "control": {"replan_ahead_s": 0.0}, "agents": agents[:n_robots], "target": {"start_xy_m": [5.5, 0.5]},
     }, source="room.yaml")
 
 
@@ -349,7 +350,17 @@ def test_apply_plan_drives_the_planned_robots_and_leaves_the_others_on_their_pat
             break
     assert math.dist(_xy(sim)["r1"], goal) <= 0.3, _xy(sim)
     assert math.dist(_xy(sim)["r2"], r2_moving) > 0.5  # r2 kept following its own path
-    # a "no-plan" for r2 stops it where it is
+    # r1's arrival replans the team (r2 too); after it, a "no-plan" for r2 stops it where it is
+    def last_reasons() -> tuple[str, ...]:
+        history = sim.result().history
+        assert history is not None
+        return history.plans[-1].reasons
+
+    for _ in range(20):
+        if "r1:arrived" in last_reasons():
+            break
+        sim.step()
+    assert "r1:arrived" in last_reasons()
     sim.apply_plan(TeamPlan("remote", (RobotPlan("r2", "no-plan", "told to stop"),)))
     for _ in range(10):  # braking
         sim.step()
@@ -393,8 +404,10 @@ def _goal_events(ahead_s: float) -> tuple[list[tuple[float, float]], int]:
     import dataclasses
 
     spec = get_scenario("paper-13m-1r-v1")
+    # the paper's 10 s horizon: goals near enough to reach several in 30 s
     spec = dataclasses.replace(spec, control=dataclasses.replace(spec.control,
-                                                                 replan_ahead_s=ahead_s))
+                                                                 replan_ahead_s=ahead_s),
+                               planner=dataclasses.replace(spec.planner, horizon_s=10.0))
     sim = Simulator(spec, "hierarchical", 2, record_history=True)
     res = sim.run(max_time_s=30.0)
     assert res.history is not None

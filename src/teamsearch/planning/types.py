@@ -287,7 +287,9 @@ class PlannerConfig:
             (target-belief probability mass the path would observe, scaled by Pd: the expected
             probability of detecting the target along the path; measured, not adopted).
         horizon_s: planning horizon h, seconds: only the first v_max·h metres of a path are
-            sampled for IG.
+            sampled for IG. 20 s by default (the paper preset: 10 s); on the tune half of
+            ``quality-v1`` (3 robots, 128 paired episodes) 20 s needs 0.92× the time of 10 s
+            [95 % bootstrap 0.86, 0.99]: it sees farther along a path (sweep 0.61 → 0.65).
         sample_dt_s: Δt between IG samples, seconds; samples every ds = v_max·Δt metres.
         travel_cost_weight: w_c, dimensionless (≥ 0), in c(s) = w_c · (|s|/v_i) · R_i with
             R_i = 2·a_i·v_i/δ² · ν the robot's maximal information rate, bits/s (a_i its FOV
@@ -366,7 +368,7 @@ class PlannerConfig:
     """
 
     objective: Objective = "occupancy"
-    horizon_s: float = 10.0
+    horizon_s: float = 20.0
     sample_dt_s: float = 1.0
     travel_cost_weight: float = 1.0
     goal_hysteresis: float = 0.05

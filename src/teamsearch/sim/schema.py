@@ -69,7 +69,7 @@ reachable free cells)::
     control: {predict_time_s: 1.5, v_samples: 7, omega_samples: 15, heading_weight: 0.4,
               clearance_weight: 0.2, speed_weight: 0.2, progress_weight: 0.6,
               safety_margin_m: 0.05, lookahead_m: 1.0, goal_tolerance_m: 0.3,
-              replan_ahead_s: 0.0}       # ask for the next plan this long before the goal
+              replan_ahead_s: 1.0}       # ask for the next plan this long before the goal
 """
 
 from __future__ import annotations
@@ -212,7 +212,7 @@ class ControlModel(_Strict):
     safety_margin_m: float = Field(default=0.05, ge=0)
     lookahead_m: float = Field(default=1.0, gt=0)
     goal_tolerance_m: float = Field(default=0.3, gt=0)
-    replan_ahead_s: float = Field(default=0.0, ge=0, le=60)
+    replan_ahead_s: float = Field(default=1.0, ge=0, le=60)
 
 
 class SearchModel(_Strict):

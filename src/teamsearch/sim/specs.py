@@ -151,6 +151,8 @@ class ControlSpec:
     ``replan_ahead_s``: a robot asks for its next plan when the path it follows has this
     long left at its top speed (``<robot>:approaching``), so that the plan comes while it still
     drives; 0 asks only on arrival (the robot brakes at its goal and waits for the plan).
+    1 s by default: with a 20 s horizon it needs 0.95× the time of asking on arrival on the
+    tune half of ``quality-v1`` (BENCHMARKS.md, planner-quality).
     """
 
     predict_time_s: float = DWAConfig.predict_time_s
@@ -163,7 +165,7 @@ class ControlSpec:
     safety_margin_m: float = DWAConfig.safety_margin_m
     lookahead_m: float = 1.0
     goal_tolerance_m: float = 0.3
-    replan_ahead_s: float = 0.0
+    replan_ahead_s: float = 1.0
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,7 @@
       name: hierarchical        # teamsearch planners: hierarchical, nearest-frontier, ...
       config:                   # teamsearch.planning.PlannerConfig fields
         objective: occupancy
-        horizon_s: 10.0
+        horizon_s: 20.0
         sample_dt_s: 1.0
     belief:
       motion: static
