@@ -44,7 +44,9 @@ def _read(bag: Path) -> dict[str, list[tuple[int, str, Any]]]:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     out = tmp_path_factory.mktemp("rec") / "run"
-    assert main(["run", SCENARIO, "--max-time", "25", "--no-animation", "--record",
+    # seed 27: the team covers 95 % (24.4 s) before it finds the target (33.4 s), so both
+    # times are there to compare
+    assert main(["run", SCENARIO, "--seed", "27", "--max-time", "40", "--no-animation", "--record",
                  "--out", str(out)]) == 0
     return out, json.loads((out / "summary.json").read_text())
 
@@ -145,6 +147,9 @@ def test_evaluate_reproduces_the_run(recorded: tuple[Path, dict[str, Any]],
         assert run[key] is not None and abs(ev[key] - run[key]) <= dt + 1e-9, key
     assert ev["coverage_efficiency"] == pytest.approx(run["coverage_efficiency"], rel=0.05)
     assert ev["t_lb_s"] == pytest.approx(run["t_lb_s"], rel=0.01)
+    # where the time went: the same speed / sweep / order split as the simulator's
+    for key in ("speed_efficiency", "sweep_efficiency", "order_factor"):
+        assert ev[key] == pytest.approx(run[key], rel=0.05), key
     for r in ROBOTS:
         assert ev["path_length_m"][r] == pytest.approx(run["path_length_m"][r], rel=1e-6)
     run_cov, ev_cov = np.array(run["coverage_curve"]), np.array(ev["coverage_curve"])

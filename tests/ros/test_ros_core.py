@@ -285,3 +285,24 @@ def test_rate_limited_logger_one_line_per_pair_per_period() -> None:
         ("/r1/pose", "NaN", 101, 2), ("/r2/pose", "NaN", 1, 1), ("/r1/pose", "frame", 1, 1)}
     with pytest.raises(ValueError):
         RateLimitedLogger(sink, period_s=-1.0)
+
+
+def test_a_robot_near_the_end_of_its_path_gets_its_next_plan_before_it_arrives() -> None:
+    """``replan_ahead_s``: with 1 s of driving left (top speed 1 m/s, so 1 m of path) the team
+    is replanned, once per goal, while the robot is still short of its goal; with 0, only on
+    arrival."""
+    frame = Frame(0.0, 0.0, 1.0, 1, 8)
+    for ahead_s, expected in ((1.0, ("robot1:approaching",)), (0.0, ())):
+        core = _core(replan_ahead_s=ahead_s, min_replan_interval_s=0.0)
+        core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+        core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+        core.sense(0.0)
+        core.mark_planned(0.0)
+        core.set_goal("robot1", np.array([[0.5, 0.5], [3.5, 0.5], [6.5, 0.5]]))
+        core.on_pose("robot1", Pose2D(4.0, 0.5, 0.0, 0.0), now_s=0.2)
+        assert core.replan_reasons(0.2) == ()  # 2.5 m left
+        core.on_pose("robot1", Pose2D(5.7, 0.5, 0.0, 0.0), now_s=0.4)
+        assert core.replan_reasons(0.4) == expected  # 0.8 m left, beyond goal_tolerance_m
+        core.mark_planned(0.4)
+        core.on_pose("robot1", Pose2D(5.8, 0.5, 0.0, 0.0), now_s=0.6)
+        assert core.replan_reasons(0.6) == ()  # once per goal

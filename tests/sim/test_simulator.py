@@ -320,7 +320,8 @@ def _room_team(n_robots: int = 2) -> ScenarioSpec:
               {"name": "r2", "start_xy_m": [1.0, 3.0], "detection_probability": 1e-9}]
     return scenario_from_dict({
         "world": ROOM, "resolution_m": 0.1, "max_time_s": 60.0, "replan_period_s": 1000.0,
-        "control": {"replan_ahead_s": 0.0}, "agents": agents[:n_robots], "target": {"start_xy_m": [5.5, 0.5]},
+        "control": {"replan_ahead_s": 0.0}, "agents": agents[:n_robots],
+        "target": {"start_xy_m": [5.5, 0.5]},
     }, source="room.yaml")
 
 

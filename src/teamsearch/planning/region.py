@@ -122,7 +122,7 @@ def _seen_from(true_map: OccupancyMap, cells: NDArray[np.bool_], footprint_m: fl
     labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
     ids = np.unique(labels[cells])
     far = np.argwhere(np.isin(labels, ids[ids > 0]) & free & ~near)
-    seen = (near | cells) & free
+    seen: NDArray[np.bool_] = (near | cells) & free
     if len(far) and fov_half_width_m > 0:
         blocked = ~free
         for (r, c), (x, y) in zip(far, true_map.frame.cell_to_world(far)):

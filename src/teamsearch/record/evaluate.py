@@ -7,7 +7,7 @@ range from a parameters file (a teamsearch bag carries its own):
   ``t``: every pose is a look, its cells ray-cast on the reference map
   (:func:`teamsearch.sensing.raycast.visible_cells`, the simulator's own sensor geometry).
   The reference map is ``/truth/map`` when the bag has it (a simulated run), else the newest
-  map. ``A`` is :func:`teamsearch.sim.config.reachable_region` of the reference map for this
+  map. ``A`` is :func:`teamsearch.planning.region.reachable_region` of the reference map for this
   team, seeded at the first robot's first pose (or at the cell the run record names);
 * **time to 95 % coverage** ``T_95`` and the **coverage efficiency** ``T_lb / T_95`` with
   ``T_lb = 0.95 · A / Σ 2 w_i v_i`` (:mod:`teamsearch.sim.metrics`);
@@ -41,6 +41,7 @@ from teamsearch.sim.metrics import (
     coverage_efficiency,
     coverage_lower_bound_s,
     subsample_curve,
+    time_decomposition,
 )
 
 __all__ = ["IDLE_SPEED_MPS", "Evaluation", "evaluate_bag", "parse_remaps"]
@@ -97,13 +98,12 @@ def _params(raw: RawBag, params_file: Path | None) -> tuple[RosParams, dict[str,
                                  source=f"{bag}:/teamsearch/params"), run)
 
 
-def _agents(robots: tuple[RobotParams, ...]) -> tuple[Any, ...]:
-    from teamsearch.sim.config import AgentSpec
-
-    return tuple(AgentSpec(r.name, r.rank, None, None, r.max_speed_mps, 1.0, 1.0, 1.0,
-                           r.radius_m, r.fov_half_width_m, r.effective_range_m,
-                           r.detection_probability, r.false_alarm_probability,
-                           r.detection_sigma_m) for r in robots)
+def _footprints(robots: tuple[RobotParams, ...]
+                ) -> tuple[tuple[float, ...], tuple[tuple[float, float], ...]]:
+    """``(radii_m, sensors_m)`` of the robots, as :func:`teamsearch.sim.specs.agent_footprints`
+    gives them for a scenario's agents."""
+    return (tuple(r.radius_m for r in robots),
+            tuple((r.fov_half_width_m, r.effective_range_m) for r in robots))
 
 
 def _cell_entropy_bits(occ: NDArray[np.int8]) -> float:
@@ -121,8 +121,8 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
         InputError: see :func:`teamsearch.record.reader.read_bag`, and a parameters file
             that does not validate, or robots with no pose.
     """
+    from teamsearch.planning.region import reachable_region
     from teamsearch.sensing.raycast import visible_cells
-    from teamsearch.sim.config import reachable_region
 
     remap = dict(remap or {})
     raw = load_bag(bag)
@@ -134,14 +134,14 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
     ref = data.truth_map if data.truth_map is not None else data.maps[-1][1]
     frame = ref.frame
     blocking = ~ref.passable()
-    agents = _agents(ranked)
     first = data.tracks[ranked[0].name]
     region_cfg = run.get("region") or {}
     seed_cell = region_cfg.get("seed_cell")
     if seed_cell is None and len(first.times_s):
         x0, y0 = first.poses[0, :2]
         seed_cell = frame.point_to_cell(float(x0), float(y0))
-    region = reachable_region(ref, agents, None if seed_cell is None else tuple(seed_cell),
+    seed = None if seed_cell is None else tuple(seed_cell)
+    region = reachable_region(ref, *_footprints(ranked), seed,
                               safety_margin_m=region_cfg.get("safety_margin_m", 0.05),
                               inflation_radius_m=region_cfg.get("inflation_radius_m"),
                               frame_is_wall=region_cfg.get("frame_is_wall", True))
@@ -209,6 +209,22 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
                None)
     from teamsearch.sim.metrics import plan_time_stats
 
+    # where the time went (the simulator's decomposition): up to the find (T_95 in coverage
+    # mode), else up to the end; the distances and the seen area at that time
+    coverage_mode = run.get("mode") == "coverage"
+    t_end = (t95 if coverage_mode else t_find)
+    t_end = end_s if t_end is None else t_end
+    driven = []
+    for r in ranked:
+        tr = data.tracks[r.name]
+        upto = tr.poses[tr.times_s <= t_end + 1e-9, :2]
+        driven.append(float(np.hypot(*np.diff(upto, axis=0).T).sum()) if len(upto) > 1 else 0.0)
+    at = [c for t, c in curve if t <= t_end + 1e-9]
+    seen_m2 = (at[-1] if at else 0.0) * count * frame.resolution_m ** 2
+    decomposition = time_decomposition(
+        t_end, t_lb if coverage_mode else t_lb / (2.0 * COVERAGE_GOAL), driven,
+        [r.max_speed_mps for r in ranked], [r.fov_half_width_m for r in ranked], seen_m2)
+
     summary: dict[str, Any] = {
         "scenario": run.get("scenario"),
         "planner": run.get("planner"),
@@ -234,6 +250,10 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
         "plan_ms": plan_time_stats([float(e["plan_ms"]) for e in plans if "plan_ms" in e]),
         "wall_s": None,
         "path_length_m": lengths,
+        "speed_efficiency": decomposition.speed_efficiency,
+        "sweep_efficiency": decomposition.sweep_efficiency,
+        "order_factor": decomposition.order_factor,
+        "decomposition": decomposition.to_dict(),
         "entropy_curve": subsample_curve(np.array(entropy).reshape(-1, 2)).tolist(),
         "coverage_curve": subsample_curve(np.array(curve).reshape(-1, 2)).tolist(),
         "config": params.model_dump(mode="json", exclude_none=True),

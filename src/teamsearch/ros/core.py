@@ -52,6 +52,7 @@ from teamsearch.errors import InputError, OutOfBoundsError, PlanningError
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.reparam import path_length_m
 from teamsearch.planning.types import (
     Planner,
     PlannerConfig,
@@ -132,6 +133,16 @@ def planner_config(params: RosParams, source: str = "<params>") -> PlannerConfig
         raise InputError(source, str(err), key="planner.config") from None
 
 
+def _remaining_m(xy: tuple[float, float], waypoints_xy: NDArray[np.float64]) -> float:
+    """Length of a path still to drive from ``xy``: to the nearest waypoint, then along the
+    rest (infinite for no path)."""
+    if len(waypoints_xy) == 0:
+        return math.inf
+    d = np.hypot(waypoints_xy[:, 0] - xy[0], waypoints_xy[:, 1] - xy[1])
+    k = int(np.argmin(d))
+    return float(d[k]) + path_length_m(waypoints_xy[k:])
+
+
 @dataclass(frozen=True)
 class RobotStatus:
     """What the core knows about one robot at one instant.
@@ -161,6 +172,7 @@ class _Track:
         self.live = False
         self.progress_anchor: tuple[float, float, float] | None = None  # (t, x, y)
         self.arrived_goal: tuple[float, float] | None = None
+        self.approached_goal: tuple[float, float] | None = None
         self.history: deque[Pose2D] = deque()
 
     def pose_at(self, stamp_s: float) -> Pose2D | None:
@@ -414,6 +426,8 @@ class SearchCore:
 
         ``start`` (a map, a pose and a sensing step, never planned), ``period``,
         ``<robot>:arrived`` (within ``goal_tolerance_m`` of its goal, once per goal),
+        ``<robot>:approaching`` (its path has ``replan_ahead_s`` left at its top speed, once
+        per goal),
         ``<robot>:blocked`` (the rest of its path passes an obstacle unknown when it was
         planned), ``<robot>:stuck`` (it has a goal but moved less than ``stuck_distance_m`` in
         ``stuck_timeout_s`` since its last plan), ``team-changed`` (a robot joined or was
@@ -436,6 +450,11 @@ class SearchCore:
                     track.arrived_goal = goal
                     session.request_replan(f"{name}:arrived")
                 continue
+            ahead_m = self.params.replan_ahead_s * track.params.max_speed_mps
+            if (track.approached_goal != goal and ahead_m > 0
+                    and _remaining_m((p.x_m, p.y_m), session.waypoints_of(name)) <= ahead_m):
+                track.approached_goal = goal
+                session.request_replan(f"{name}:approaching")
             anchor = track.progress_anchor
             since = max(anchor[0] if anchor else now_s, last)
             if now_s - since >= self.params.stuck_timeout_s:

@@ -215,6 +215,10 @@ class RosParams(_Strict):
         progress_period_s: a ``progress`` event (replan rate, found probability) this often (s).
         sense_period_s: fold the robots' fields of view into the maps this often (s).
         goal_tolerance_m: a robot within this distance of its goal has reached it (m).
+        replan_ahead_s: the team is replanned (``<robot>:approaching``, once per goal) when a
+            robot's path has this long left at its top speed, so that its next plan arrives
+            while it still drives (s; 0 = only on arrival). As ``control.replan_ahead_s`` in
+            the simulator.
         pose_timeout_s: a robot with no pose for this long is lost (s).
         stuck_timeout_s / stuck_distance_m: a robot with a goal that moved less than
             ``stuck_distance_m`` (m) in ``stuck_timeout_s`` (s) is stuck: replan.
@@ -257,6 +261,7 @@ class RosParams(_Strict):
     progress_period_s: float = Field(default=10.0, gt=0, allow_inf_nan=False)
     sense_period_s: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     goal_tolerance_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
+    replan_ahead_s: float = Field(default=1.0, ge=0, le=60, allow_inf_nan=False)
     pose_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
     stuck_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
     stuck_distance_m: float = Field(default=0.1, gt=0, allow_inf_nan=False)
@@ -424,6 +429,7 @@ def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
         "robots": robots,
         "use_sim_time": True,
         "replan_period_s": spec.replan_period_s,
+        "replan_ahead_s": spec.control.replan_ahead_s,
         "sense_period_s": max(spec.dt_s, 0.2),
         "planner": {"name": "hierarchical", "config": cfg},
         "belief": {

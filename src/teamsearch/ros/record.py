@@ -67,7 +67,7 @@ def record_topics(params: RosParams) -> dict[str, tuple[Any, bool]]:
         pass
     for r in params.ranked():
         topics[_abs(r.resolved_pose_topic)] = (_POSE_CLASSES[r.pose_type], False)
-        topics[_abs(r.plan_topic)] = (PathMsg, True)
+        topics[_abs(r.resolved_plan_topic)] = (PathMsg, True)
         topics[_abs(r.goal_topic)] = (PoseStamped, True)
         topics[_abs(r.detection_topic)] = (PointStamped, False)
     return topics

@@ -36,6 +36,7 @@
     replan_period_s: 2.0        # replan at least this often (simulated seconds here)
     sense_period_s: 0.2         # fold the robots' fields of view into the maps this often
     goal_tolerance_m: 0.5
+    replan_ahead_s: 1.0         # replan when a path has this long left at top speed (0: on arrival)
     pose_timeout_s: 3.0         # a robot silent this long is lost; its share goes to the others
     heartbeat_period_s: 0.5     # decentralised agents
     heartbeat_timeout_s: 2.0    # an agent silent this long: the ranks below move up
