@@ -2,20 +2,30 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+BASE := $(VENV)/.teamsearch-base
 STAMP := $(VENV)/.teamsearch-installed
 PYTEST_WORKERS ?= 2
 
 .PHONY: demo test lint typecheck unit bench clean
 
-$(STAMP): pyproject.toml
+# What the demo needs: teamsearch and its figures (the base install and the viz extra).
+$(BASE): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[viz]'
+	touch $(BASE)
+
+# Everything else: the dev extras (tests, lint, ROS, Dask, ...) and numba's on-disk cache of
+# every kernel (`teamsearch warm-up`: a minute or more of compiling on a fresh install).
+$(STAMP): $(BASE)
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	$(BIN)/teamsearch warm-up
 	touch $(STAMP)
 
-demo: $(STAMP)
+# The demo compiles only the kernels it needs before its result, the others after it.
+demo: $(BASE)
 	$(BIN)/teamsearch demo
+	$(BIN)/teamsearch warm-up
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

@@ -575,17 +575,22 @@ def _bar(total: float, desc: str, unit: str) -> Any:
 
 # ------------------------------------------------------------------ subcommands
 def _cmd_demo(args: argparse.Namespace, stdout: TextIO) -> int:
-    return _run_one(
-        DEMO_SCENARIO,
-        agents=None,
-        planner=args.planner,
-        seed=args.seed,
-        out_dir=args.out,
-        max_time_s=None,
-        animation=not args.no_animation,
-        video=args.video,
-        stdout=stdout,
-    )
+    from teamsearch.experiments.warmup import DEMO_SCOPE, WarmUpScope, warm_up_scope
+
+    # on a fresh install only the kernels of the demo's kind compile before its clock starts
+    # (`make demo` runs the whole `teamsearch warm-up` after the demo's result)
+    with warm_up_scope(WarmUpScope((args.planner,), DEMO_SCOPE.episodes)):
+        return _run_one(
+            DEMO_SCENARIO,
+            agents=None,
+            planner=args.planner,
+            seed=args.seed,
+            out_dir=args.out,
+            max_time_s=None,
+            animation=not args.no_animation,
+            video=args.video,
+            stdout=stdout,
+        )
 
 
 def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:

@@ -227,3 +227,15 @@ def test_ros_params_has_the_comments_of_the_shipped_file_and_loads(tmp_path: Pat
     assert sorted(data["robots"]) == ["robot1", "robot2"]
     assert load_params(tmp_path / "team.yaml", node_names=(AGENT_NODE,)).robots
 
+
+
+def test_the_demo_warms_up_only_its_kind_and_a_later_warm_up_the_rest(tmp_path: Path) -> None:
+    code = ("from teamsearch.experiments.warmup import DEMO_SCOPE, warm_up, warm_up_scenarios\n"
+            "total = sum(len(p) for _, p in warm_up_scenarios())\n"
+            "a = warm_up(DEMO_SCOPE); b = warm_up(); c = warm_up()\n"
+            "print(a.episodes, b.episodes, total, c is b)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    demo, rest, total, same = proc.stdout.split()
+    assert (int(demo), int(rest), same) == (1, int(total) - 1, "True")

@@ -20,16 +20,44 @@ It is called
 Once per process: a second call returns at once. The episodes are seeded and their results
 discarded; nothing is written but numba's cache (``NUMBA_CACHE_DIR`` if set, else
 ``__pycache__`` beside the sources).
+
+A run that knows it needs less can say so: inside ``with warm_up_scope(DEMO_SCOPE)`` (what
+``teamsearch demo`` does), :func:`warm_up` runs only the episodes of the demo's kind (its planner,
+a one-time search with a static belief, the exact planning grid), which on a fresh install
+compiles in a fraction of the time of the whole set; the rest is compiled by the next unscoped
+call (``teamsearch warm-up``, which ``make demo`` runs after the demo's result, or the next
+``run`` before its clock starts), so no compile lands in a measured ``plan_ms`` either way.
 """
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["WarmUpReport", "warm_up", "warm_up_scenarios"]
+__all__ = ["DEMO_SCOPE", "WarmUpReport", "WarmUpScope", "warm_up", "warm_up_scenarios",
+           "warm_up_scope"]
+
+
+@dataclass(frozen=True)
+class WarmUpScope:
+    """The part of the warm-up a run needs: its planners and the warm-up episodes it takes.
+
+    Attributes:
+        planners: planner names (None: every registered one).
+        episodes: ids of :func:`warm_up_scenarios` episodes (None: all of them).
+    """
+
+    planners: tuple[str, ...] | None = None
+    episodes: tuple[str, ...] | None = None
+
+
+DEMO_SCOPE = WarmUpScope(planners=("hierarchical",), episodes=("warm-up-one-time",))
+"""What ``teamsearch demo`` (one-time search, static target, hierarchical planner on a small
+world) needs before its clock starts."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +78,20 @@ class WarmUpReport:
 
 _LOCK = threading.Lock()
 _DONE: WarmUpReport | None = None
+_SCOPE: WarmUpScope | None = None
+_WARMED: set[tuple[str, str]] = set()
+"""(episode id, planner) pairs this process has already run, and ("walls", planner)."""
+
+
+@contextlib.contextmanager
+def warm_up_scope(scope: WarmUpScope) -> Iterator[None]:
+    """Within the block, :func:`warm_up` called without a scope warms only ``scope``."""
+    global _SCOPE
+    previous, _SCOPE = _SCOPE, scope
+    try:
+        yield
+    finally:
+        _SCOPE = previous
 
 _WORLD: dict[str, Any] = {"builtin": "paper-13m"}
 _TEAM: list[dict[str, Any]] = [
@@ -169,13 +211,17 @@ class _CompileCounter:
         event.unregister("numba:compile", self._listener)  # type: ignore[no-untyped-call]
 
 
-def warm_up() -> WarmUpReport:
+def warm_up(scope: WarmUpScope | None = None) -> WarmUpReport:
     """Compile or load every numba kernel a run uses, once per process (see the module).
 
+    Args:
+        scope: only this part (default: the enclosing :func:`warm_up_scope`'s, else all).
+
     Returns:
-        What was done; a second call in the same process returns the first call's report.
+        What was done; once everything is warm, later calls return the full warm-up's report.
     """
     global _DONE
+    scope = scope if scope is not None else _SCOPE
     with _LOCK:
         if _DONE is not None:
             return _DONE
@@ -184,13 +230,28 @@ def warm_up() -> WarmUpReport:
 
         t0 = time.perf_counter()
         episodes = 0
+        all_planners = warm_up_scenarios()[0][1]
+        wanted = all_planners if scope is None or scope.planners is None else scope.planners
         with _CompileCounter() as counter:
             for data, planners in warm_up_scenarios():
+                if scope is not None and scope.episodes is not None and \
+                        data["id"] not in scope.episodes:
+                    continue
                 spec = scenario_from_dict(data, source="<warm-up>")
                 for planner in planners:
+                    if planner not in wanted or (data["id"], planner) in _WARMED:
+                        continue
                     Simulator(spec, planner, 0).run()
+                    _WARMED.add((data["id"], planner))
                     episodes += 1
-            _plan_hugging_walls(warm_up_scenarios()[0][1])
-            _predict_with_walls()
-        _DONE = WarmUpReport(time.perf_counter() - t0, counter.count, episodes)
-        return _DONE
+            walls = tuple(p for p in all_planners if p in wanted and ("walls", p) not in _WARMED)
+            if walls:
+                _plan_hugging_walls(walls)
+                _WARMED.update(("walls", p) for p in walls)
+            if ("walls", "predict") not in _WARMED:
+                _predict_with_walls()
+                _WARMED.add(("walls", "predict"))
+        report = WarmUpReport(time.perf_counter() - t0, counter.count, episodes)
+        if scope is None:
+            _DONE = report
+        return report
