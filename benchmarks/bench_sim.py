@@ -12,6 +12,14 @@ Run: ``.venv/bin/python benchmarks/bench_sim.py [--quick] [--write] [--sections 
 (d) Search time on the 13 m scenario with 1, 2 and 3 robots, paired seeds (the same seed gives
     the same target; robots added in rank order): does adding a second robot more than halve
     the time to find, as the paper claims?
+(e) Episode throughput: episodes per CPU-second of 3-robot HouseExpo house episodes (quality-v1
+    entry cells, hierarchical planner, as ``teamsearch bench`` runs them), each round in a fresh
+    process after ``warm_up``; with ``--baseline DIR`` (another checkout, e.g. a ``git worktree``
+    of an older commit) the two trees take turns, round by round, and the episodes' summaries
+    (minus wall-clock fields) must be identical.
+(f) Where a step's CPU goes, 50 robots on the nav2 warehouse (1006 × 1674 cells at 0.03 m):
+    ray casts, map update, searched layer and missed looks, belief, DWA, replanning; with
+    ``--baseline DIR`` side by side with the other tree.
 
 ``--write`` stores the markdown in ``benchmarks/results/sim.md`` (temp file + rename).
 """
@@ -20,9 +28,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import hashlib
+import json
 import math
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -237,8 +248,144 @@ def _search_time(quick: bool, overrides: dict[str, Any]) -> list[str]:
     return lines
 
 
+BASELINE: list[Path] = []
+"""Section (e)/(f)'s other tree, from ``--baseline``."""
+HOUSES = ("quality-v1/house-1eb932/entry", "quality-v1/house-5c4be7/entry")
+WAREHOUSE = REPO.parent / "shared/data/rosmaps/nav2_bringup/warehouse.yaml"
+
+
+def child_throughput(episodes: int) -> dict[str, Any]:
+    """Run ``episodes`` seeds of every house cell here; CPU seconds and a digest of summaries."""
+    from teamsearch.experiments.episode import resolve_scenario
+    from teamsearch.experiments.warmup import warm_up
+
+    warm_up()
+    digest = hashlib.sha256()
+    cpu = 0.0
+    steps = 0
+    for ref in HOUSES:
+        spec = resolve_scenario(ref, 3)
+        for seed in range(episodes):
+            c0 = time.process_time()
+            sim = Simulator(spec, "hierarchical", seed, record_history=True,
+                            snapshot_every_steps=1 << 40, max_snapshots=2)
+            summary = sim.run().to_summary()
+            cpu += time.process_time() - c0
+            steps += sim.steps
+            summary.pop("wall_s")
+            summary.pop("plan_ms")
+            digest.update(json.dumps(summary, sort_keys=True).encode())
+    return {"cpu_s": cpu, "episodes": episodes * len(HOUSES), "steps": steps,
+            "digest": digest.hexdigest()}
+
+
+PARTS = (("ray casts (sensor)", "teamsearch.sensing.sensor", "RaySensor", "sense"),
+         ("map update", "teamsearch.maps.logodds", "OccupancyGridMap", "update"),
+         ("searched layer + missed looks", "teamsearch.session.layers", "SearchedLayer",
+          "integrate"),
+         ("belief correction", "teamsearch.belief.target", "TargetBelief", "update"),
+         ("belief prediction", "teamsearch.belief.target", "TargetBelief", "predict"),
+         ("fusion, whole (session.integrate)", "teamsearch.session.session", "SearchSession",
+          "integrate"),
+         ("DWA (all robots)", "teamsearch.control.dwa", "DWAController", "command"),
+         ("replanning", "teamsearch.sim.simulator", "Simulator", "_replan"),
+         ("step, whole", "teamsearch.sim.simulator", "Simulator", "step"))
+
+
+def child_parts(agents: int, sim_s: float) -> dict[str, Any]:
+    """CPU ms per step of each part (by wrapping the callables) over ``sim_s`` simulated s."""
+    import importlib
+
+    from teamsearch.experiments.episode import resolve_scenario
+    from teamsearch.experiments.warmup import warm_up
+
+    spent: dict[str, float] = {}
+
+    def wrap(label: str, owner: Any, name: str) -> None:
+        fn = getattr(owner, name)
+        spent[label] = 0.0
+
+        def timed(*a: Any, **k: Any) -> Any:
+            c0 = time.process_time()
+            try:
+                return fn(*a, **k)
+            finally:
+                spent[label] += time.process_time() - c0
+
+        setattr(owner, name, timed)
+
+    warm_up()
+    sim = Simulator(resolve_scenario(str(WAREHOUSE), agents=agents), "hierarchical", 0)
+    for label, module, cls, name in PARTS:
+        wrap(label, getattr(importlib.import_module(module), cls), name)
+    steps = 0
+    c0 = time.process_time()
+    while sim.time_s < sim_s and not sim.done:
+        sim.step()
+        steps += 1
+    cpu = time.process_time() - c0
+    return {"steps": steps, "sim_s": sim.time_s, "cpu_s": cpu,
+            "ms_per_step": {k: 1e3 * v / max(steps, 1) for k, v in spent.items()}}
+
+
+def _child(tree: Path, *args: str) -> dict[str, Any]:
+    """Run this script's child mode with ``tree``'s sources; its JSON answer."""
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
+    out = subprocess.run([sys.executable, __file__, *args], env=env, check=True,
+                         capture_output=True, text=True).stdout
+    answer: dict[str, Any] = json.loads(out.strip().splitlines()[-1])
+    return answer
+
+
+def _trees() -> list[tuple[str, Path]]:
+    trees = [("this tree", REPO)]
+    return [*trees, (f"baseline {BASELINE[0]}", BASELINE[0])] if BASELINE else trees
+
+
+def section_throughput(quick: bool) -> list[str]:
+    episodes, rounds = (3, 2) if quick else (8, 3)
+    runs: dict[str, list[dict[str, Any]]] = {name: [] for name, _ in _trees()}
+    for _ in range(rounds):  # the trees take turns: both see the same machine load
+        for name, tree in _trees():
+            runs[name].append(_child(tree, "--child-throughput", str(episodes)))
+    lines = [f"### (e) Episode throughput: 3 robots, {', '.join(HOUSES)}, hierarchical "
+             f"({episodes} seeds each per round, {rounds} rounds, trees alternating)", "",
+             "| tree | episodes per CPU-second (median round) | CPU ms per step | rounds |",
+             "|---|---|---|---|"]
+    rate: dict[str, float] = {}
+    for name, rs in runs.items():
+        rate[name] = statistics.median(r["episodes"] / r["cpu_s"] for r in rs)
+        per_step = statistics.median(1e3 * r["cpu_s"] / r["steps"] for r in rs)
+        each = ", ".join(f"{r['episodes'] / r['cpu_s']:.3f}" for r in rs)
+        lines.append(f"| {name} | {rate[name]:.3f} | {per_step:.2f} | {each} |")
+    digests = {r["digest"] for rs in runs.values() for r in rs}
+    if BASELINE:
+        names = list(runs)
+        lines += ["", f"- speed-up (median rounds): **{rate[names[0]] / rate[names[1]]:.2f}×** "
+                  "episodes per CPU-second",
+                  f"- summaries identical across trees and rounds: "
+                  f"**{'yes' if len(digests) == 1 else 'NO'}**"]
+    return [*lines, ""]
+
+
+def section_parts(quick: bool) -> list[str]:
+    sim_s = 1.0 if quick else 3.0
+    res = {name: _child(tree, "--child-parts", "50", str(sim_s)) for name, tree in _trees()}
+    names = list(res)
+    lines = [f"### (f) CPU ms per step by part, 50 robots on the warehouse ({sim_s:g} simulated "
+             "s from the first plan; parts nest: fusion holds the map, layer and belief rows)",
+             "", "| part | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for label, *_ in PARTS:
+        lines.append(f"| {label} | " + " | ".join(
+            f"{res[n]['ms_per_step'][label]:.1f}" for n in names) + " |")
+    lines.append("| real-time factor per CPU (sim s / CPU s) | " + " | ".join(
+        f"{res[n]['sim_s'] / res[n]['cpu_s']:.2f}×" for n in names) + " |")
+    return [*lines, ""]
+
+
 SECTIONS: dict[str, Callable[[bool], list[str]]] = {
     "a": section_step, "b": section_growth, "c": section_episodes, "d": section_search_time,
+    "e": section_throughput, "f": section_parts,
 }
 
 
@@ -246,10 +393,22 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer steps and episodes")
     ap.add_argument("--write", action="store_true", help=f"write {RESULTS}")
-    ap.add_argument("--sections", default="a,b,c,d", help="comma-separated subset of a,b,c,d")
+    ap.add_argument("--sections", default="a,b,c,d,e,f",
+                    help="comma-separated subset of a,b,c,d,e,f")
+    ap.add_argument("--baseline", type=Path, help="another checkout for sections e and f")
+    ap.add_argument("--child-throughput", type=int, help=argparse.SUPPRESS)
+    ap.add_argument("--child-parts", nargs=2, help=argparse.SUPPRESS)
     ap.add_argument("--planner-set", action="append", default=[], metavar="KEY=VALUE",
                     help="PlannerConfig override for section d (repeatable)")
     args = ap.parse_args(argv)
+    if args.child_throughput is not None:
+        print(json.dumps(child_throughput(args.child_throughput)))
+        return 0
+    if args.child_parts is not None:
+        print(json.dumps(child_parts(int(args.child_parts[0]), float(args.child_parts[1]))))
+        return 0
+    if args.baseline is not None:
+        BASELINE.append(args.baseline.resolve())
     for item in args.planner_set:
         key, _, value = item.partition("=")
         PLANNER_SET[key] = float(value)

@@ -555,6 +555,10 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         written.append(plot_survival(rows_all, args.out / "survival.png"))
     _print_bench(outcome.groups, settings, stdout)
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
+    if outcome.throughput.get("episodes_per_cpu_minute") is not None:
+        stdout.write(f"{outcome.throughput['episodes_per_cpu_minute']:.1f} episodes per "
+                     f"CPU-minute ({outcome.throughput['episode_cpu_s']:.1f} CPU s in "
+                     f"{outcome.throughput['episodes']} episodes)\n")
     _say_written(written, stdout)
     return 0
 

@@ -68,6 +68,12 @@ def test_serial_bench_outputs(reference: Path) -> None:
             assert g["time_to_find_s"]["mean"] == pytest.approx(mean)
     for name in ("time_to_find.png", "coverage_efficiency.png", "bench.json"):
         assert (reference / name).exists()
+    # throughput: every episode's CPU seconds, summed into episodes per CPU-minute
+    cpu = [float(r["cpu_s"]) for r in ResultsTable.open(reference / "results.csv").rows]
+    assert len(cpu) == TOTAL and all(c > 0 for c in cpu)
+    speed = summary["throughput"]
+    assert speed["episodes"] == TOTAL
+    assert speed["episodes_per_cpu_minute"] == pytest.approx(60.0 * TOTAL / sum(cpu))
 
 
 def test_two_workers_and_dask_give_the_serial_rows(reference: Path, tmp_path: Path) -> None:

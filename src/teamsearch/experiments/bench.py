@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
@@ -40,9 +40,9 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 WALL_CLOCK_COLUMNS: frozenset[str] = frozenset(
-    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean"}
+    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean", "cpu_s"}
 )
-"""Columns measured on the wall clock: they differ between runs of the same seed."""
+"""Columns measured on a clock (wall or CPU): they differ between runs of the same seed."""
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -430,6 +430,7 @@ class BenchOutcome:
         skipped: episodes found finished in ``results.csv`` at start (resumed).
         ran: episodes run by this call.
         groups: the per-group statistics (:func:`summarize_rows`) written to ``summary.json``.
+        throughput: :func:`throughput` of every row (also in ``summary.json``).
     """
 
     out_dir: Path
@@ -437,6 +438,21 @@ class BenchOutcome:
     skipped: int
     ran: int
     groups: tuple[dict[str, Any], ...]
+    throughput: dict[str, Any] = field(default_factory=dict)
+
+
+def throughput(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Episodes per CPU-minute over the rows that carry ``cpu_s`` (the CPU time of each
+    episode in its worker, start-up and warm-up excluded): the bench's speed whatever the
+    number of workers or the load beside it.
+
+    >>> throughput([{"cpu_s": 1.5}, {"cpu_s": 4.5}, {}])
+    {'episodes': 2, 'episode_cpu_s': 6.0, 'episodes_per_cpu_minute': 20.0}
+    """
+    cpu = [float(r["cpu_s"]) for r in rows if isinstance(r.get("cpu_s"), (int, float))]
+    total = sum(cpu)
+    return {"episodes": len(cpu), "episode_cpu_s": total,
+            "episodes_per_cpu_minute": 60.0 * len(cpu) / total if total > 0 else None}
 
 
 FRONTIER_BASELINES: tuple[str, ...] = ("nearest-frontier", "coordinated-frontier")
@@ -537,6 +553,7 @@ def run_bench(
     table.finalize([t.key for t in tasks])
     groups = summarize_rows(table.rows)
     baselines = reference_baselines(settings)
+    speed = throughput(table.rows)
     summary = {
         "format": "teamsearch-bench-summary-1",
         "settings": settings.to_dict(),
@@ -555,9 +572,11 @@ def run_bench(
             "time to find to the best frontier baseline's",
         },
         "baselines": list(baselines),
+        "throughput": speed,
         "groups": groups,
         "comparisons": compare(table.rows, baselines),
         "aggregate": aggregate(groups, baselines, settings.start),
     }
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
-    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))
+    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups),
+                        speed)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import functools
 import threading
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from typing import Any
@@ -219,7 +220,8 @@ def run_task(task: BenchTask) -> Row:
     then ``find_bound_s`` (:func:`~teamsearch.sim.metrics.find_time_lower_bound_s` of the
     team on the reachable free area), and the team's ``path_driven_m``, ``path_planned_m``
     and ``path_ratio`` = driven / planned (:func:`~teamsearch.sim.metrics.path_following`;
-    the episode records its poses and plans for it, which does not change the episode).
+    the episode records its poses and plans for it, which does not change the episode), and
+    ``cpu_s``, the CPU seconds of this process in the episode (the bench's throughput).
     """
     spec = resolve_scenario(
         task.scenario,
@@ -230,9 +232,11 @@ def run_task(task: BenchTask) -> Row:
         task.mode,
     )
     warm_up()  # once per worker process, before its first episode's clock starts
+    cpu0 = time.process_time()
     sim = Simulator(spec, task.planner, task.seed, record_history=True,
                     snapshot_every_steps=1 << 40, max_snapshots=2)
     result = sim.run()
+    cpu_s = time.process_time() - cpu0
     summary: Mapping[str, Any] = result.to_summary()
     row: Row = {
         "scenario": task.scenario,
@@ -250,4 +254,5 @@ def run_task(task: BenchTask) -> Row:
         driven, planned = sum(d for d, _ in follow), sum(p for _, p in follow)
         row["path_driven_m"], row["path_planned_m"] = driven, planned
         row["path_ratio"] = driven / planned if planned > 0 else None
+    row["cpu_s"] = cpu_s
     return row
