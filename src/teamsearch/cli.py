@@ -6,6 +6,7 @@ Subcommands::
     teamsearch run SCENARIO|MAP|FILE.yaml [...]      one episode: summary.json + figures
     teamsearch bench SCENARIO|MAP... [...]           Monte Carlo comparison, resumable
     teamsearch bench --suite quality-v1 [--quick]    a versioned benchmark suite
+    teamsearch evaluate BAG [--out DIR]              the same metrics from a ROS 2 bag
     teamsearch scenarios                             the registered scenarios
     teamsearch suites                                the benchmark suites
     teamsearch planners                              the registered planners
@@ -43,6 +44,18 @@ class _Parser(argparse.ArgumentParser):
         sub = self.prog.split(" ", 1)[1] if " " in self.prog else ""
         hint = f" (see '{PROG} {sub} --help')" if sub else f" (see '{PROG} --help')"
         raise _UsageError(f"{message}{hint}")
+
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        ns, extras = super().parse_known_args(args, namespace)
+        if not hasattr(ns, "_leaf_parser"):  # the innermost (sub)command parser: its help
+            ns._leaf_parser = self
+        return ns, extras
+
+    def parse_args(self, args: Any = None, namespace: Any = None) -> Any:
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:  # argparse would blame the top-level parser and point to `teamsearch --help`
+            ns._leaf_parser.error(f"unrecognized arguments: {' '.join(extras)}")
+        return ns
 
 
 # ------------------------------------------------------------------ flag value types
@@ -189,6 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_start_and_resolution(r)
     r.add_argument("--no-animation", action="store_true", help="skip the animation")
     _add_video(r)
+    _add_record(r)
     r.set_defaults(handler=_cmd_run)
 
     b = sub.add_parser("bench", help="Monte Carlo comparison of planners and team sizes")
@@ -233,7 +247,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     b.add_argument("--seed", type=_seed, help="bench seed (default 0; a suite's own)")
     b.add_argument(
-        "--out", type=Path, default=Path("runs/bench"), help="output folder (default runs/bench)"
+        "--out", type=Path, help="output folder (default runs/bench-<what it runs>-<hash of the "
+        "settings but --episodes>: the same bench resumes there, more --episodes extend it)"
+    )
+    b.add_argument(
+        "--dry-run", action="store_true",
+        help="only print the number of episodes, the estimated time and the folder",
     )
     _add_max_time(b)
     _add_start_and_resolution(b)
@@ -248,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
         "LocalCluster of --workers processes on this machine",
     )
     b.add_argument("--no-plots", action="store_true", help="skip the figures")
+    _add_record_episodes(b)
     b.set_defaults(handler=_cmd_bench)
 
     s = sub.add_parser("scenarios", help="list the registered scenarios")
@@ -261,6 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     w.set_defaults(handler=_cmd_warm_up)
 
+    _add_evaluate_parser(sub)
+
     ros = sub.add_parser(
         "ros", help="ROS 2 nodes: serve | agent | sim | demo | params (needs rclpy)", add_help=False
     )
@@ -271,8 +293,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 # ------------------------------------------------------------------ shared helpers
 def _check_planner(name: str, source: str) -> None:
-    from teamsearch.planning.registry import available_planners
+    from teamsearch.planning.registry import POLICY_PREFIX, available_planners, make_planner
 
+    if name.startswith(POLICY_PREFIX):  # loads and checks the policy file
+        make_planner(name, source=source)
+        return
     names = available_planners()
     if name not in names:
         raise InputError(source, f"unknown planner {name!r} (available: {', '.join(names)})")
@@ -336,6 +361,7 @@ def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
     _table(
         [
             ["result", "value"],
+            ["search ended", _end_words(summary)],
             ["target found", "yes" if found else "no"],
             ["time to find", _fmt(summary.get("time_to_find_s"), ".1f", " s (simulated)")],
             ["time to 95 % coverage", _fmt(summary.get("time_to_95_coverage_s"), ".1f", " s")],
@@ -372,6 +398,24 @@ def _print_episode(spec: Any, summary: dict[str, Any], out: TextIO) -> None:
     )
 
 
+END_REASONS = {
+    "found": "target found",
+    "covered": "95 % of the reachable free area seen",
+    "max-time": "time limit",
+    "exhausted": "nothing reachable left to look at",
+}
+"""The words of ``summary.json``'s ``end_reason`` in the result table."""
+
+
+def _end_words(summary: dict[str, Any]) -> str:
+    """``time limit at 300.0 s, 0.7 % of the reachable free area covered``."""
+    reason = str(summary.get("end_reason", ""))
+    words = END_REASONS.get(reason, reason or "-")
+    coverage = summary.get("final_coverage")
+    cov = "" if coverage is None else f", {100 * coverage:.1f} % of the reachable free area seen"
+    return f"{words} at {_fmt(summary.get('sim_time_s'), '.1f', ' s')}{cov}"
+
+
 def _run_one(
     ref: str,
     *,
@@ -386,28 +430,51 @@ def _run_one(
     start: str | None = None,
     resolution_m: float | None = None,
     mode: str | None = None,
+    record: Any = None,
 ) -> int:
     from teamsearch.experiments.episode import resolve_scenario, run_recorded
 
     _check_planner(planner, "--planner")
-    if animation and video == "mp4":
+    figures = _figures_available(stdout)
+    if figures and animation and video == "mp4":
         from teamsearch.viz.animation import ffmpeg_available
 
         if not ffmpeg_available():
             raise InputError("--video", "mp4 needs ffmpeg on PATH; use --video gif")
     spec = resolve_scenario(ref, agents, max_time_s, start, resolution_m, mode)
     _make_dir(out_dir)
-    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n\n")
+    stdout.write(f"{spec.id}: {spec.description}\nplanner {planner}, seed {seed}\n")
+    for note in size_notes(ref, spec, limit_given=max_time_s is not None):
+        stdout.write(f"note: {note}\n")
+    stdout.write("\n")
     stdout.flush()
+    recorder = None
+    if record is not None and (record.record or record.live):
+        recorder = _open_recorder(out_dir, spec, planner, seed, record)
     with _bar(spec.max_time_s, "simulating", "sim s") as bar:
-        result = run_recorded(
-            spec, planner, seed, on_time=lambda t: bar.update(min(t, bar.total) - bar.n)
-        )
+        try:
+            result = run_recorded(
+                spec,
+                planner,
+                seed,
+                on_time=lambda t: bar.update(min(t, bar.total) - bar.n),
+                on_step=None if recorder is None else recorder.observe,
+            )
+            if recorder is not None:
+                recorder.close(result.end_reason, result.sim_time_s)
+        finally:
+            if recorder is not None:
+                recorder.close()  # Ctrl-C: a complete bag up to the interruption
     summary = result.to_summary()
     _write_json(out_dir / "summary.json", summary)
     _print_episode(spec, summary, stdout)
     stdout.flush()
     written = [out_dir / "summary.json"]
+    if recorder is not None and record.record:
+        written.append(out_dir / "bag")
+    if not figures:
+        _say_written(written, stdout)
+        return 0
 
     from teamsearch.viz.animation import save_animation
     from teamsearch.viz.episode_plots import plot_curves, plot_trajectories
@@ -426,6 +493,67 @@ def _run_one(
             )
     _say_written(written, stdout)
     return 0
+
+
+def _figures_available(stdout: TextIO) -> bool:
+    """Whether matplotlib imports; if not, one line says the figures are skipped and why.
+
+    matplotlib is a base dependency, so this only catches an install that lost it (a venv
+    that reuses a system Python, an ``--no-deps`` install): the results are still written.
+    """
+    try:
+        import teamsearch.viz  # noqa: F401  (imports matplotlib)
+    except ModuleNotFoundError as exc:
+        if not (exc.name or "").startswith("matplotlib"):
+            raise
+        stdout.write("note: figures skipped: matplotlib is not installed "
+                     "(pip install 'teamsearch[viz]' brings it)\n")
+        stdout.flush()
+        return False
+    return True
+
+
+LONG_EPISODE_S = 60.0
+"""``run`` says so before simulating when an episode may take longer than this (wall s)."""
+FEW_CELLS = 250_000
+"""The cell count ``run`` suggests a ``--resolution`` for (an episode of seconds)."""
+_IMAGE_SUFFIXES = (".png", ".pgm", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
+
+
+def size_notes(ref: str, spec: Any, *, limit_given: bool = False) -> list[str]:
+    """What a user should know before an episode of ``spec`` starts: a grid so large that it
+    takes minutes (cells, estimated time, the flag that fixes it), and (unless the user set
+    the time limit, ``limit_given``) a world so large that the limit lets even a perfect team
+    see only a sliver of it."""
+    import numpy as np
+
+    from teamsearch.experiments.bench import estimate_episode_wall_s, format_duration
+
+    frame = spec.true_map.frame
+    rows, cols = frame.shape
+    notes = []
+    wall = estimate_episode_wall_s(spec, sim_s=spec.max_time_s)
+    if wall > LONG_EPISODE_S:
+        res = frame.resolution_m
+        need = math.sqrt(rows * cols / FEW_CELLS)
+        factor = next((f for f in (2, 4, 5, 10, 20, 25, 50, 100) if f >= need), math.ceil(need))
+        suffix = Path(ref).suffix.lower()
+        if suffix in _IMAGE_SUFFIXES or (suffix in (".yaml", ".yml") and Path(ref).is_file()):
+            fix = (f"--resolution {factor * res:g} (a whole multiple of its {res:g} m cells) "
+                   f"makes it about {math.ceil(rows / factor)} x {math.ceil(cols / factor)}")
+        else:
+            fix = "--max-time shortens it (or crop the map in a scenario file)"
+        notes.append(f"{cols} x {rows} cells at {res:g} m: up to {spec.max_time_s:g} simulated "
+                     f"s may take about {format_duration(wall)} of wall time; {fix}")
+    if spec.mode != "continuous" and not limit_given:
+        area_m2 = float(np.count_nonzero(spec.true_map.free_mask)) * frame.resolution_m ** 2
+        sweep = sum(2.0 * a.fov_half_width_m * a.max_speed_mps for a in spec.agents)
+        share = spec.max_time_s * sweep / max(area_m2, 1e-12)
+        if share < 0.5:
+            notes.append(f"{area_m2:,.0f} m2 of free space: in {spec.max_time_s:g} s even a "
+                         f"perfect sweep by {len(spec.agents)} robots sees at most "
+                         f"{100 * share:.1f} % of it; --max-time or a smaller map")
+    return notes
 
 
 def _bar(total: float, desc: str, unit: str) -> Any:
@@ -478,6 +606,7 @@ def _cmd_run(args: argparse.Namespace, stdout: TextIO) -> int:
         start=args.start,
         resolution_m=args.resolution,
         mode=args.mode,
+        record=args,
     )
 
 
@@ -496,7 +625,7 @@ def _bench_backend(args: argparse.Namespace) -> Any:
 def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     from tqdm import tqdm
 
-    from teamsearch.experiments.bench import run_bench
+    from teamsearch.experiments.bench import default_bench_folder, run_bench
     from teamsearch.experiments.episode import resolve_scenario, run_task, team_size
 
     settings = _bench_settings(args, stdout)
@@ -505,6 +634,11 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         for n in sizes:
             resolve_scenario(ref, n, settings.max_time_s, settings.start, settings.resolution_m,
                              settings.mode)
+    if args.out is None:
+        args.out = default_bench_folder(settings)
+    _print_bench_size(settings, args, stdout)
+    if args.dry_run:
+        return 0
     bar: list[Any] = []
 
     def on_start(total: int, done: int) -> None:
@@ -539,7 +673,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
             bar[0].close()
         backend.close()
     written = [args.out / "results.csv", args.out / "summary.json"]
-    if not args.no_plots:
+    if not args.no_plots and _figures_available(stdout):
         from teamsearch.experiments.results import ResultsTable
         from teamsearch.viz.bench_plots import (
             plot_coverage_efficiency,
@@ -553,6 +687,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         )
         rows_all = ResultsTable.open(args.out / "results.csv").rows
         written.append(plot_survival(rows_all, args.out / "survival.png"))
+    written += _record_bench_episodes(args, settings, team_size, stdout)
     _print_bench(outcome.groups, settings, stdout)
     stdout.write(f"\nran {outcome.ran} episodes, kept {outcome.skipped} finished before\n")
     if outcome.throughput.get("episodes_per_cpu_minute") is not None:
@@ -563,15 +698,48 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
     return 0
 
 
+def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
+    """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
+    episode runs (and all that ``--dry-run`` prints)."""
+    from teamsearch.experiments.bench import (
+        bench_tasks,
+        estimate_episode_wall_s,
+        format_duration,
+    )
+    from teamsearch.experiments.episode import resolve_scenario, team_size
+
+    tasks = bench_tasks(settings, team_size)
+    wall: dict[tuple[str, int, bool], float] = {}
+    total = 0.0
+    for task in tasks:
+        key = (task.scenario, task.agents, task.override_agents)
+        if key not in wall:
+            spec = resolve_scenario(task.scenario, task.agents if task.override_agents else None,
+                                    settings.max_time_s, settings.start, settings.resolution_m,
+                                    settings.mode)
+            wall[key] = estimate_episode_wall_s(spec)
+        total += wall[key]
+    workers = max(1, int(args.workers))
+    worlds = len(settings.scenarios)
+    teams = len({t.agents for t in tasks})
+    stdout.write(
+        f"bench: {len(tasks):,} episodes ({worlds} scenario{'s' * (worlds != 1)}, "
+        f"{teams} team size{'s' * (teams != 1)}, {len(settings.planners)} "
+        f"planner{'s' * (len(settings.planners) != 1)}, {settings.episodes} episodes each), "
+        f"about {format_duration(total / workers)} on {workers} worker"
+        f"{'s' * (workers != 1)} (a rough estimate); into {args.out}\n")
+    stdout.flush()
+
+
 def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
     """The per (world, start, team, planner) table and, with baselines, the aggregate one."""
     from teamsearch.experiments.bench import reference_baselines
-    from teamsearch.experiments.quality import aggregate, cell_labels
+    from teamsearch.experiments.quality import FACTORS, aggregate, cell_labels
 
     coverage = settings.mode == "coverage"
     rows = [["world", "start", "robots", "planner", "found" if not coverage else "covered",
              "mean [95 % CI] s", "median", "p90", "worst", "exh.", "find eff.",
-             "cov. eff.", "driven/planned", "plan ms"]]
+             "cov. eff.", "speed", "sweep", "order", "driven/planned", "plan ms"]]
     for g in groups:
         world, start = cell_labels(str(g["scenario"]), settings.start)
         t = g["time_to_find_s"] if not coverage else g["time_to_95_coverage_s"]
@@ -581,7 +749,9 @@ def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
             world, start, str(g["agents"]), g["planner"], f"{done}/{g['episodes']}",
             f"{_fmt(t['mean'])} {ci}".strip(), _fmt(t["median"]), _fmt(t.get("p90")),
             _fmt(t.get("worst")), str(g.get("exhausted", 0)), _fmt(g.get("find_efficiency"), ".2f"),
-            _fmt(g["coverage_efficiency"]["mean"], ".2f"), _fmt(g["path_ratio"]["mean"], ".2f"),
+            _fmt(g["coverage_efficiency"]["mean"], ".2f"),
+            *(_fmt((g.get("time_decomposition") or {}).get(k), ".2f") for k in FACTORS),
+            _fmt(g["path_ratio"]["mean"], ".2f"),
             _fmt(g["plan_ms"]["median"]),
         ])
     _table(rows, stdout)
@@ -591,11 +761,12 @@ def _print_bench(groups: Sequence[Any], settings: Any, stdout: TextIO) -> None:
     stdout.write(f"\nover worlds, against the best of {', '.join(baselines)} per world "
                  "(geometric mean of the per-world ratios; < 1 = faster):\n")
     agg = [["start", "robots", "planner", "worlds", "mean ratio", "p90 ratio", "success",
-            "exhausted"]]
+            "exhausted", "speed", "sweep", "order"]]
     for a in aggregate(groups, baselines, settings.start):
         agg.append([a["start"], str(a["agents"]), a["planner"], str(a["worlds"]),
                     _fmt(a["ratio_of_means"], ".2f"), _fmt(a["p90_ratio"], ".2f"),
-                    _fmt(100 * (a["success_rate"] or 0.0), ".0f", " %"), str(a["exhausted"])])
+                    _fmt(100 * (a["success_rate"] or 0.0), ".0f", " %"), str(a["exhausted"]),
+                    *(_fmt(a.get(k), ".2f") for k in FACTORS)])
     _table(agg, stdout)
 
 
@@ -744,6 +915,173 @@ def _cmd_ros(args: argparse.Namespace, stdout: TextIO) -> int:
         raise InputError(
             "ros", f"needs ROS 2 (rclpy): pip install 'teamsearch[ros]' ({exc})"
         ) from None
+
+
+# ------------------------------------------------------------------ recording (issue 18)
+def _add_record(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--record",
+        action="store_true",
+        help="also write the run as a ROS 2 bag, <out>/bag/ (rosbag2, MCAP storage: the live "
+        "nodes' topics plus /truth/...); needs teamsearch[record]",
+    )
+    p.add_argument(
+        "--live",
+        action="store_true",
+        help="serve the same topics over the Foxglove WebSocket protocol while the run goes "
+        "on (ws://127.0.0.1:8765), at --live-speed simulated seconds per wall second",
+    )
+    p.add_argument("--live-port", type=int, default=8765, help="live server port (default 8765)")
+    p.add_argument(
+        "--live-host", default="127.0.0.1", help="live server address (default 127.0.0.1)"
+    )
+    p.add_argument(
+        "--live-speed",
+        type=_positive_float,
+        default=1.0,
+        help="with --live: simulated seconds per wall second (default 1)",
+    )
+
+
+def _open_recorder(out_dir: Path, spec: Any, planner: str, seed: int, args: Any) -> Any:
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("--live" if args.live else "--record")
+    from teamsearch.record.recorder import Outputs, open_recorder
+
+    if not 0 <= args.live_port <= 65535:
+        raise InputError("--live-port", f"must be 0..65535, got {args.live_port}")
+    outputs = Outputs(
+        bag_dir=out_dir / "bag" if args.record else None,
+        live_port=args.live_port if args.live else None,
+        live_host=args.live_host,
+    )
+    rec = open_recorder(
+        outputs, spec, planner=planner, seed=seed, live_speed=args.live_speed if args.live else None
+    )
+    if args.live:
+        port = rec.sink.live_port
+        sys.stderr.write(f"{PROG}: live on ws://{args.live_host}:{port} (Foxglove: Open "
+                         "connection -> Foxglove WebSocket)\n")
+        sys.stderr.flush()
+    return rec
+
+
+def _add_record_episodes(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--record-episodes",
+        type=lambda text: _whole_number(text, 0),
+        default=0,
+        metavar="N",
+        help="also write the first N episodes as ROS 2 bags, <out>/bags/<episode>/ (each "
+        "episode run again with its seed: the same episode); needs teamsearch[record]",
+    )
+
+
+def _record_bench_episodes(
+    args: argparse.Namespace, settings: Any, team_size: Any, stdout: TextIO
+) -> list[Path]:
+    """The first ``--record-episodes`` tasks of the bench, run again into bags (same seed,
+    same episode: the simulator is deterministic)."""
+    if not args.record_episodes:
+        return []
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("--record-episodes")
+    from teamsearch.experiments.bench import bench_tasks
+    from teamsearch.experiments.episode import resolve_scenario, run_recorded
+    from teamsearch.record.recorder import Outputs, open_recorder
+
+    written = []
+    for task in bench_tasks(settings, team_size)[: args.record_episodes]:
+        stem = Path(task.scenario).stem if Path(task.scenario).suffix else task.scenario
+        name = f"{stem.replace('/', '-')}-{task.planner}-n{task.agents}-e{task.episode}"
+        bag = args.out / "bags" / name
+        if bag.exists():  # a resumed bench keeps the bags it wrote
+            continue
+        spec = resolve_scenario(
+            task.scenario,
+            task.agents if task.override_agents else None,
+            task.max_time_s,
+            task.start,
+            task.resolution_m,
+            task.mode,
+        )
+        rec = open_recorder(Outputs(bag_dir=bag), spec, planner=task.planner, seed=task.seed)
+        try:
+            result = run_recorded(spec, task.planner, task.seed, on_step=rec.observe)
+            rec.close(result.end_reason, result.sim_time_s)
+        finally:
+            rec.close()
+        written.append(bag)
+    return written
+
+
+def _add_evaluate_parser(sub: Any) -> None:
+    e = sub.add_parser(
+        "evaluate",
+        help="the simulator's metrics (summary.json, figures) from a ROS 2 bag of a search",
+    )
+    e.add_argument("bag", type=Path, metavar="BAG", help="a rosbag2 folder (MCAP or sqlite3)")
+    e.add_argument("--out", type=Path, help="output folder (default <BAG>/../evaluate)")
+    e.add_argument(
+        "--params",
+        type=Path,
+        metavar="FILE",
+        help="the robots' specs as a teamsearch ROS parameters file (default: the bag's own "
+        "/teamsearch/params)",
+    )
+    e.add_argument(
+        "--topics",
+        metavar="FROM:=TO,...",
+        help="remap topics, e.g. /map:=/slam/map,/robot1/pose:=/robot1/odom",
+    )
+    e.set_defaults(handler=_cmd_evaluate)
+
+
+def _cmd_evaluate(args: argparse.Namespace, stdout: TextIO) -> int:
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("evaluate")
+    from teamsearch.record.evaluate import evaluate_bag, parse_remaps
+    from teamsearch.record.figures import plot_evaluation
+
+    bag = Path(args.bag)
+    result = evaluate_bag(bag, params_file=args.params, remap=parse_remaps(args.topics))
+    summary = result.summary
+    out_dir = _make_dir(args.out if args.out is not None else bag.parent / "evaluate")
+    cut = summary["evaluate"]["cut"]
+    if cut:
+        sys.stderr.write(f"{PROG}: warning: {bag}: {cut}\n")
+    _write_json(out_dir / "summary.json", summary)
+    rows = [["robot", "poses", "path length", "idle time"]]
+    for name, length in summary["path_length_m"].items():
+        rows.append(
+            [
+                name,
+                str(summary["evaluate"]["poses"][name]),
+                _fmt(length, ".1f", " m"),
+                _fmt(summary["evaluate"]["idle_time_s"][name], ".1f", " s"),
+            ]
+        )
+    _table(rows, stdout)
+    stdout.write("\n")
+    _table(
+        [
+            ["result", "value"],
+            ["target found", "yes" if summary["found"] else "no"],
+            ["time to find", _fmt(summary["time_to_find_s"], ".1f", " s")],
+            ["time to 95 % coverage", _fmt(summary["time_to_95_coverage_s"], ".1f", " s")],
+            ["coverage efficiency", _fmt(summary["coverage_efficiency"], ".2f", " (T_lb / T_95)")],
+            ["final coverage", _fmt(100 * summary["final_coverage"], ".1f", " %")],
+            ["field-of-view overlap", _fmt(summary["evaluate"]["fov_overlap"], ".2f")],
+            ["bag time", _fmt(summary["sim_time_s"], ".1f", " s")],
+        ],
+        stdout,
+    )
+    written = [out_dir / "summary.json", *plot_evaluation(result, out_dir)]
+    _say_written(written, stdout)
+    return 0
 
 
 # ------------------------------------------------------------------ entry point

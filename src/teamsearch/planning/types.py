@@ -84,6 +84,8 @@ class RobotSpec:
         radius_m: footprint radius, metres (≥ 0); obstacles are inflated by it.
         rank: place in the hierarchy, 1 = leader; lower ranks plan first.
         detection_probability: Pd of the target detector, scales the ``target`` objective.
+        max_yaw_rate_rps: top turn rate, rad/s (> 0); prices a path's initial turn when
+            ``PlannerConfig.turn_cost`` is on.
 
     >>> RobotSpec("r1", 1.0, 1.0, 2.0, 0.2, rank=1).rank
     1
@@ -96,11 +98,13 @@ class RobotSpec:
     radius_m: float = 0.0
     rank: int = 1
     detection_probability: float = 1.0
+    max_yaw_rate_rps: float = 1.5
 
     def __post_init__(self) -> None:
         if not self.name:
             raise ValueError("RobotSpec.name must be non-empty")
         _positive("max_speed_mps", self.max_speed_mps)
+        _positive("max_yaw_rate_rps", self.max_yaw_rate_rps)
         _positive("range_m", self.range_m)
         for key in ("fov_half_width_m", "radius_m"):
             v = getattr(self, key)
@@ -315,7 +319,10 @@ class PlannerConfig:
         max_search_cells: when the map has more cells than this, the path search runs on a
             grid coarsened by the smallest integer factor that brings it under the cap (blocked
             if any fine cell is blocked, so coarse paths stay collision-free); IG is always
-            evaluated on the full-resolution grid.
+            evaluated on the full-resolution grid. Never coarser than the team's narrowest
+            robot (a coarse cell at most its diameter): a wider one closes the doorways the
+            robot fits through and holds the robot and the wall beside it, so the path's first
+            leg cuts the wall (a Moving AI map at 1 m cells: every path rejected, issue 19).
         search_downsample: force this coarsening factor instead (1 = exact search).
         frame_is_wall: the outside of the frame is an obstacle the search keeps the robot's
             inflation radius from (as the simulator's controller does: the frame is the world's
@@ -345,6 +352,10 @@ class PlannerConfig:
             paper: only the claims of the higher ranks split the team).
         allocation_slack_s: the margin of that comparison, seconds (≥ 0): robots that reach a
             region within it of each other share it (robots starting together share all).
+        turn_cost: price the turn onto a path as travel time: the path's heading
+            (toward its point ``TURN_PROBE_M`` ahead) differs from the robot's by Δθ, which
+            takes |Δθ| / ω_max (``RobotSpec.max_yaw_rate_rps``) to turn through, charged at
+            the robot's information rate like the driving time. Our addition.
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -376,6 +387,7 @@ class PlannerConfig:
     fallback: bool = True
     allocation_share: float = 1.0
     allocation_slack_s: float = 2.0
+    turn_cost: bool = False
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -417,7 +429,7 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig.utility must be 'difference' or 'rate', got {self.utility!r}"
             )
-        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion"):
+        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion", "turn_cost"):
             if not isinstance(getattr(self, key), bool):
                 raise ValueError(f"PlannerConfig.{key} must be true or false, "
                                  f"got {getattr(self, key)!r}")
@@ -453,11 +465,17 @@ class PlannerConfig:
                    if getattr(self, k) == _DEFAULT_VALUES[k] and getattr(self, k) != v}
         return replace(self, **changes) if changes else self
 
-    def downsample_for(self, shape: tuple[int, int]) -> int:
-        """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``).
+    def downsample_for(self, shape: tuple[int, int], cell_m: float = 0.0,
+                       max_cell_m: float = math.inf) -> int:
+        """The search coarsening factor f for a grid of ``shape`` (see ``max_search_cells``),
+        at most ``max_cell_m / cell_m`` (coarse cells no wider than ``max_cell_m``; ≥ 1).
 
         >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000))
         10
+        >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000), 0.1, 0.4)
+        4
+        >>> PlannerConfig(max_search_cells=10_000).downsample_for((1000, 1000), 1.0, 0.4)
+        1
         """
         if self.search_downsample is not None:
             return int(self.search_downsample)
@@ -465,6 +483,8 @@ class PlannerConfig:
         f = 1
         while math.ceil(shape[0] / f) * math.ceil(shape[1] / f) > self.max_search_cells:
             f += 1
+        if cell_m > 0 and math.isfinite(max_cell_m):
+            f = min(f, max(1, math.floor(max_cell_m / cell_m + 1e-9)))
         return f if n > self.max_search_cells else 1
 
 

@@ -5,8 +5,11 @@
     teamsearch ros serve --params FILE                   centralised search server
     teamsearch ros agent --name NAME --rank K --params FILE   one decentralised agent
     teamsearch ros sim SCENARIO [--seed S] [--time-scale X] [--rate HZ] [--max-time S]
-    teamsearch ros demo [SCENARIO] [--agents]            sim + serve (or agents), one command
+    teamsearch ros demo [SCENARIO] [--agents] [--time-scale X (default 3)]   sim + serve (or
+                                                         agents), one command
     teamsearch ros params SCENARIO [--out FILE]          a parameters file for a scenario
+    teamsearch ros record --params FILE --out BAG         record a live search (rosbag2, MCAP)
+    teamsearch ros rviz-config [--params FILE]           an RViz config for the search topics
 
 Handlers return the exit status; a bad flag or file raises
 :class:`~teamsearch.errors.InputError`, which the main CLI prints as one line (exit 2).
@@ -131,13 +134,18 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="never run more than S simulated seconds ahead of the newest stamp heard from "
         "each planner (heartbeats, plans): a starved planner holds the clock (default: off)",
     )
+    sim.add_argument("--quiet", action="store_true", help="no JSON event lines on stdout")
     sim.set_defaults(handler=cmd_sim)
 
     demo = sub.add_parser("demo", help="sim + serve (or --agents) as subprocesses, one command")
     demo.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO)
     demo.add_argument("--seed", type=_seed, default=0)
-    demo.add_argument("--time-scale", dest="time_scale", type=_positive_float, default=3.0)
-    demo.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None)
+    demo.add_argument("--time-scale", dest="time_scale", type=_positive_float, default=3.0,
+                      help="simulated seconds per wall second (default 3)")
+    demo.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None,
+                      help="end after this many simulated seconds (default: the scenario's)")
+    demo.add_argument("--quiet", action="store_true",
+                      help="print nothing; the exit status says found (0) or not (1)")
     demo.add_argument(
         "--agents",
         action="store_true",
@@ -154,12 +162,51 @@ def add_ros_parser(subparsers: Any) -> argparse.ArgumentParser:
     params.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO)
     params.add_argument("--out", type=Path, default=None, help="file (default: stdout)")
     params.set_defaults(handler=cmd_params)
+    _add_record_parsers(sub)
     return ros
+
+
+# ------------------------------------------------------------------ recording (issue 18)
+def _add_record_parsers(sub: Any) -> None:
+    rec = sub.add_parser("record", help="record a live search into a rosbag2 folder (MCAP)")
+    rec.add_argument("--params", required=True, type=Path, help="the team's parameters YAML")
+    rec.add_argument("--out", required=True, type=Path, help="the bag folder to create")
+    rec.add_argument("--max-time", dest="max_time_s", type=_positive_float, default=None,
+                     help="stop at this node time, s (default: at SIGINT/SIGTERM)")
+    rec.add_argument("--quiet", action="store_true", help="no JSON progress lines on stdout")
+    rec.set_defaults(handler=cmd_record)
+    rviz = sub.add_parser("rviz-config", help="print an RViz 2 config for the search topics")
+    rviz.add_argument("--params", type=Path, default=None,
+                      help="the team's parameters YAML (default: paper-13m-3r-v1's team)")
+    rviz.set_defaults(handler=cmd_rviz_config)
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """``ros record``: the search's topics into ``--out`` until SIGINT/SIGTERM."""
+    from teamsearch.fileio import read_text
+    from teamsearch.record import require_record_extra
+
+    require_record_extra("ros record")
+    from teamsearch.ros.record import RECORD_NODE, run_record
+
+    params = load_params(args.params, node_names=(SERVER_NODE, RECORD_NODE))
+    return run_record(params, read_text(args.params), args.out, max_time_s=args.max_time_s,
+                      quiet=args.quiet)
+
+
+def cmd_rviz_config(args: argparse.Namespace) -> int:
+    """``ros rviz-config``: an RViz 2 display config on stdout."""
+    from teamsearch.record.viewers import rviz_config
+    from teamsearch.ros.params import example_params_path
+
+    path = args.params or example_params_path()
+    sys.stdout.write(rviz_config(load_params(path, node_names=(SERVER_NODE,))))
+    return 0
 
 
 def load_scenario_ref(name: str) -> Any:
     """A registered scenario id or a scenario YAML path, as a ``ScenarioSpec``."""
-    from teamsearch.sim.config import load_scenario
+    from teamsearch.sim.loading import load_scenario
     from teamsearch.sim.scenarios import get_scenario, list_scenarios
 
     if name in list_scenarios():
@@ -208,20 +255,47 @@ def cmd_sim(args: argparse.Namespace) -> int:
         wait_for_plans_s=max(0.0, args.wait_for_plans_s),
         rate_hz=args.rate_hz,
         lockstep_s=args.lockstep_s,
+        out=None if args.quiet else sys.stdout,
     )
 
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``ros params``: the parameters of a scenario's team as a ROS parameters file."""
-    from teamsearch.ros.params import dump_params, write_params
-    from teamsearch.ros.simnode import params_from_scenario
+    from teamsearch.ros.params import dump_params, params_from_scenario
 
     params = params_from_scenario(load_scenario_ref(args.scenario))
+    text = commented_params(dump_params(params), args.scenario)
     if args.out is None:
-        sys.stdout.write(dump_params(params))
+        sys.stdout.write(text)
     else:
-        write_params(params, args.out)
+        from teamsearch.fileio import atomic_write_text
+
+        atomic_write_text(args.out, text)
     return 0
+
+
+def commented_params(text: str, scenario: str) -> str:
+    """A parameters YAML ``text`` with the comments of the shipped example file
+    (:func:`~teamsearch.ros.params.example_params_path`): its header, with the commands that
+    use the file, and the end-of-line comment of every key the example explains (once)."""
+    from teamsearch.ros.params import example_params_path
+
+    example = example_params_path().read_text(encoding="utf-8").splitlines()
+    notes: dict[str, str] = {}
+    for line in example:
+        key, sep, rest = line.strip().partition(":")
+        _value, hash_, comment = rest.partition("#")
+        if sep and hash_ and key.isidentifier():
+            notes.setdefault(key, comment.strip())
+    header = [f"# teamsearch ROS 2 parameters for the team of scenario {scenario}. Used by:"]
+    header += [ln.replace("paper-13m-3r-v1", scenario) for ln in example[2:]
+               if ln.startswith("#")]
+    out = []
+    for line in text.splitlines():
+        key = line.strip().partition(":")[0]
+        note = notes.pop(key, None)  # once, at the key's first line (robot1's for a robot)
+        out.append(f"{line.ljust(28)}  # {note}" if note else line)
+    return "\n".join([*header, *out]) + "\n"
 
 
 def demo_commands(
@@ -268,8 +342,7 @@ def demo_commands(
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """``ros demo``: the end-to-end ROS demo in one command; prints the sim's summary line."""
-    from teamsearch.ros.params import write_params
-    from teamsearch.ros.simnode import params_from_scenario
+    from teamsearch.ros.params import params_from_scenario, write_params
 
     spec = load_scenario_ref(args.scenario)
     params = params_from_scenario(spec)
@@ -299,10 +372,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
                     text=True,
                     stdout=subprocess.PIPE if name == "sim" else subprocess.DEVNULL,
                 )
-            sys.stderr.write(
-                f"teamsearch ros demo: started {', '.join(procs)}; waiting for "
-                "the target to be found...\n"
-            )
+            if not args.quiet:
+                sys.stderr.write(
+                    f"teamsearch ros demo: started {', '.join(procs)}; waiting for "
+                    "the target to be found...\n"
+                )
             sim = procs["sim"]
             planners = [p for n, p in procs.items() if n != "sim"]
             gave_up: list[str] = []
@@ -328,7 +402,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
                     continue
                 if doc.get("event") == "summary":
                     summary = doc
-                    sys.stdout.write(line)
+                    if not args.quiet:
+                        sys.stdout.write(line)
             rc = sim.wait()
         finally:
             for p in procs.values():

@@ -21,7 +21,7 @@ This module does not import rclpy.
 >>> p = RosParams.model_validate({"robots": {"r1": {"rank": 1, "max_speed_mps": 0.5,
 ...     "fov_half_width_m": 1.0}}})
 >>> r = p.robot("r1")
->>> r.resolved_pose_topic, r.plan_topic, r.resolved_base_frame
+>>> r.resolved_pose_topic, r.resolved_plan_topic, r.resolved_base_frame
 ('/r1/pose', '/r1/plan', 'r1/base_link')
 """
 
@@ -31,7 +31,7 @@ import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -39,6 +39,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from teamsearch.errors import InputError
 from teamsearch.fileio import atomic_write_text, parse_yaml, read_text
 from teamsearch.validation import input_error_from_validation
+
+if TYPE_CHECKING:
+    from teamsearch.sim.config import ScenarioSpec
 
 SERVER_NODE = "teamsearch_server"
 """Default node name of the search server (its section in the parameters file)."""
@@ -83,7 +86,13 @@ class RobotParams(_Strict):
         pose_type: ``PoseStamped`` (on ``/<name>/pose``), ``Odometry`` (on ``/<name>/odom``) or
             ``PoseWithCovarianceStamped`` (on ``/<name>/amcl_pose``, what Nav2's AMCL publishes).
         pose_topic: override of the pose topic.
+        plan_topic: override of the plan topic (default ``/<name>/plan``).
         base_frame: the robot's body frame; detections may be given in it.
+        detector_rate_hz: for a detector that sends positives only (``/<name>/detection``):
+            the rate it looks at, Hz. A look with no message within two periods counts as
+            "looked, saw nothing" (negative information). None (default): silence is no
+            evidence, only detections and explicit looks (``/<name>/detections``, an empty
+            PoseArray = looked, saw nothing) change the target belief.
     """
 
     name: str = ""
@@ -97,7 +106,9 @@ class RobotParams(_Strict):
     detection_sigma_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     pose_type: Literal["PoseStamped", "Odometry", "PoseWithCovarianceStamped"] = "PoseStamped"
     pose_topic: str | None = None
+    plan_topic: str | None = None
     base_frame: str | None = None
+    detector_rate_hz: float | None = Field(default=None, gt=0, allow_inf_nan=False)
 
     @property
     def effective_range_m(self) -> float:
@@ -116,9 +127,9 @@ class RobotParams(_Strict):
         return self._topic(leaf[self.pose_type])
 
     @property
-    def plan_topic(self) -> str:
-        """``/<name>/plan`` (nav_msgs/Path)."""
-        return self._topic("plan")
+    def resolved_plan_topic(self) -> str:
+        """``plan_topic`` or ``/<name>/plan`` (nav_msgs/Path)."""
+        return self.plan_topic or self._topic("plan")
 
     @property
     def goal_topic(self) -> str:
@@ -127,8 +138,14 @@ class RobotParams(_Strict):
 
     @property
     def detection_topic(self) -> str:
-        """``/<name>/detection`` (geometry_msgs/PointStamped)."""
+        """``/<name>/detection`` (geometry_msgs/PointStamped): positives only."""
         return self._topic("detection")
+
+    @property
+    def looks_topic(self) -> str:
+        """``/<name>/detections`` (geometry_msgs/PoseArray): every look of the detector, an
+        empty array = looked, saw nothing."""
+        return self._topic("detections")
 
     @property
     def resolved_base_frame(self) -> str:
@@ -216,6 +233,9 @@ class RosParams(_Strict):
         publish_viz: publish ``entropy_map``, ``target_belief`` and ``candidates`` for RViz.
         agent_goal_pose: decentralised agents also publish ``/<name>/goal_pose`` (for an
             on-board Nav2); its bytes count in what the agent sends.
+        agent_estimate: decentralised agents also publish their own target estimate on
+            ``/<name>/<estimate_topic>`` every sensing cycle (as the server does on
+            ``estimate_topic``); its bytes count in what the agent sends.
         warn_period_s: the same drop reason on the same topic is logged at most this often.
     """
 
@@ -254,6 +274,7 @@ class RosParams(_Strict):
     seed: int = Field(default=0, ge=0)
     publish_viz: bool = True
     agent_goal_pose: bool = False
+    agent_estimate: bool = False
     warn_period_s: float = Field(default=5.0, ge=0, allow_inf_nan=False)
 
     @field_validator("robots", mode="before")
@@ -375,3 +396,44 @@ def write_params(
 def example_params_path(name: str = "paper-13m-3r-v1") -> Path:
     """Path of an example parameters file shipped in ``teamsearch/data/ros/``."""
     return Path(__file__).resolve().parent.parent / "data" / "ros" / f"{name}.yaml"
+
+
+def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
+    """Parameters for the ROS nodes matching a scenario's team and timing.
+
+    Robots get the scenario agents' names, ranks, speeds, FOVs, ranges, radii and detector
+    probabilities; the planner config and replan period are the scenario's; ``use_sim_time``
+    is on (``ros sim`` publishes ``/clock``). ``overrides`` replace top-level fields.
+    """
+    robots = {
+        a.name: RobotParams(
+            name=a.name,
+            rank=a.rank,
+            max_speed_mps=a.max_speed_mps,
+            fov_half_width_m=a.fov_half_width_m,
+            range_m=a.range_m,
+            radius_m=a.radius_m,
+            detection_probability=max(a.detection_probability, 1e-6),
+            false_alarm_probability=min(a.false_alarm_probability, 1 - 1e-6),
+        )
+        for a in spec.agents
+    }
+    cfg = {k: v for k, v in vars(spec.planner).items() if not k.startswith("_")}
+    m = spec.belief_motion
+    data: dict[str, Any] = {
+        "robots": robots,
+        "use_sim_time": True,
+        "replan_period_s": spec.replan_period_s,
+        "sense_period_s": max(spec.dt_s, 0.2),
+        "planner": {"name": "hierarchical", "config": cfg},
+        "belief": {
+            "motion": m.model,
+            "sigma_m": m.sigma_m,
+            "vx_mps": m.vx_mps,
+            "vy_mps": m.vy_mps,
+            "speed_sigma_mps": m.speed_sigma_mps,
+            "decay_half_life_s": spec.decay_half_life_s if spec.mode == "continuous" else None,
+        },
+    }
+    data.update(overrides)
+    return RosParams.model_validate(data)

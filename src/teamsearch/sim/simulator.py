@@ -45,34 +45,29 @@ from teamsearch.belief import (
     StaticMotion,
     TargetBelief,
 )
-from teamsearch.control.dwa import (
-    ClearanceField,
-    Controller,
-    DWAConfig,
-    DWAController,
-    UnicycleState,
-    unicycle_step,
-)
+from teamsearch.control.clearance import ClearanceField
+from teamsearch.control.controller import Controller, DWAController
+from teamsearch.control.dwa import DWAConfig
+from teamsearch.control.unicycle import UnicycleState, unicycle_step
 from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.region import fits_mask, planning_footprint_m, reachable_region
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
 from teamsearch.session import SearchSession, SessionConfig
-from teamsearch.sim.config import (
-    AgentSpec,
-    ScenarioSpec,
-    fits_mask,
-    planning_footprint_m,
-    reachable_region,
-)
 from teamsearch.sim.metrics import (
+    COVERAGE_GOAL,
     EpisodeResult,
     History,
     PlanEvent,
     Snapshot,
+    TimeDecomposition,
     coverage_done,
     coverage_efficiency,
     coverage_lower_bound_s,
+    time_decomposition,
 )
+from teamsearch.sim.people import Walkers
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
 
@@ -93,7 +88,7 @@ class Placement:
 
 def place_agents(spec: ScenarioSpec, rng: np.random.Generator) -> Placement:
     """Fill in random starts and target, drawn from ``rng`` (see
-    :meth:`~teamsearch.sim.config.ScenarioSpec.search_region`).
+    :meth:`~teamsearch.sim.specs.ScenarioSpec.search_region`).
 
     The target lies in a free cell some robot can see from a cell it can enter as the planner
     inflates obstacles (so a search never ends short of it behind a doorway too narrow for
@@ -234,17 +229,26 @@ class _TrueTarget:
             heading = float(rng.uniform(-math.pi, math.pi))
         self._v = spec.target.speed_mps * np.array([math.cos(heading), math.sin(heading)])
         self._path: NDArray[np.float64] = np.zeros((0, 2))
-        region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        region = reachable_region(spec.true_map, *agent_footprints(spec.agents),
+                                  spec.agents_start_cell_hint())
         self._goals = np.argwhere(region & self._passable)
+        self._evader = (Walkers(self._passable, spec.true_map.frame, [xy], "evasive",
+                                spec.target.speed_mps, rng, region=region,
+                                view_range_m=spec.target.view_range_m)
+                        if spec.target.motion == "evasive" else None)
 
     def _free(self, xy: NDArray[np.float64]) -> bool:
         frame = self._spec.true_map.frame
         cells, inside = frame.world_to_cell_masked(xy.reshape(1, 2))
         return bool(inside[0]) and bool(self._passable[cells[0, 0], cells[0, 1]])
 
-    def step(self, dt_s: float) -> None:
+    def step(self, dt_s: float, robots_xy: NDArray[np.float64] | None = None) -> None:
         motion = self._spec.target.motion
         if motion == "static" or self._spec.target.speed_mps == 0.0:
+            return
+        if self._evader is not None:
+            self._evader.step(dt_s, robots_xy)
+            self.xy = self._evader.xy[0].copy()
             return
         if motion == "constant-velocity":
             nxt = self.xy + self._v * dt_s
@@ -301,6 +305,7 @@ class Robot:
     planning_spec: RobotSpec
     path_length_m: float = 0.0
     has_plan: bool = False
+    approach_asked: bool = False
 
     @property
     def name(self) -> str:
@@ -439,7 +444,8 @@ class Simulator:
         self._max_snapshots = max(2, int(max_snapshots))
         frame = spec.true_map.frame
         self._true_blocking = ~spec.true_map.passable()
-        self._region = reachable_region(spec.true_map, spec.agents, spec.agents_start_cell_hint())
+        self._region = reachable_region(spec.true_map, *agent_footprints(spec.agents),
+                                  spec.agents_start_cell_hint())
         self._region_free = self._region & spec.true_map.passable()
         self._region_count = max(1, int(self._region_free.sum()))
         self.t_lb_s = coverage_lower_bound_s(
@@ -467,9 +473,9 @@ class Simulator:
                                           agent.detection_sigma_m))
             pspec = RobotSpec(agent.name, agent.max_speed_mps, agent.fov_half_width_m,
                               agent.range_m, planning_footprint_m(
-                                  agent, frame.resolution_m, spec.control.safety_margin_m),
+                                  agent.radius_m, frame.resolution_m, spec.control.safety_margin_m),
                               agent.rank,
-                              agent.detection_probability)
+                              agent.detection_probability, agent.max_yaw_rate_rps)
             self.robots.append(Robot(agent, UnicycleState(*(float(p) for p in pose)), sensor,
                                      self._controller_factory(agent, spec),
                                      np.random.default_rng(s), pspec))
@@ -489,6 +495,7 @@ class Simulator:
             known_map=spec.true_map if search.known_map else None)
         self._seen = np.zeros(frame.shape, dtype=bool)
         self._covered = 0
+        self._driven_at_find: tuple[tuple[float, ...], int] | None = None
         self._clearance = ClearanceField.from_occupied(frame, self.session.obstacles)
         self.time_s = 0.0
         self.steps = 0
@@ -521,6 +528,7 @@ class Simulator:
         self._pose_stride = 1
         self._sense_and_fuse()
         self._record_step()
+        self._note_find()
         if self.found and spec.mode == "one-time":
             self.end_reason = "found"  # in view from the start: nothing to plan
             return StepInfo(0.0, True, self.false_alarms, 0, False, True)
@@ -583,6 +591,9 @@ class Simulator:
             cmd = robot.controller.command(robot.state, self._clearance, others)
             if cmd.replan:
                 reasons.append(f"{robot.name}:{'arrived' if cmd.arrived else 'stuck'}")
+            elif self._approaching(robot):
+                robot.approach_asked = True
+                reasons.append(f"{robot.name}:approaching")
             nxt = unicycle_step(robot.state, cmd.v_mps, cmd.omega_rps, dt)
             if self._blocked_true(nxt.x_m, nxt.y_m):
                 self.collisions += 1
@@ -598,11 +609,12 @@ class Simulator:
             radii = np.array([r.spec.radius_m for r in self.robots])
             lim = radii[:, None] + radii[None, :]
             self.robot_contacts += int(np.triu(d < lim, 1).sum())
-        self._target.step(dt)
+        self._target.step(dt, xy)
         self.time_s = round(self.time_s + dt, 9)
         self.steps += 1
         self._sense_and_fuse()
         self._record_step()
+        self._note_find()
         if self.found and spec.mode == "one-time":
             self.end_reason = "found"
         elif coverage_done(spec.mode, self.coverage):  # mode: coverage ends at 95 % seen
@@ -708,6 +720,18 @@ class Simulator:
         """
         self._apply(self.session.apply(plan, self.time_s), (reason,), 0.0)
 
+    def _approaching(self, robot: Robot) -> bool:
+        """The robot is within ``control.replan_ahead_s`` of top-speed driving of its goal and
+        has not asked for the next plan on this path yet: ask now, so that the plan comes
+        while it still drives (no stop at a goal)."""
+        ahead_s = self.spec.control.replan_ahead_s
+        if robot.approach_asked or not robot.has_plan or ahead_s <= 0:
+            return False
+        remaining = getattr(robot.controller, "remaining_m", None)
+        if remaining is None:
+            return False
+        return float(remaining) <= ahead_s * robot.spec.max_speed_mps
+
     def _replan(self, reasons: tuple[str, ...]) -> None:
         plan = self.session.plan(self.time_s, self._poses(), reasons)
         self._apply(plan, reasons, self.session.plan_ms[-1])
@@ -721,6 +745,7 @@ class Simulator:
             ok = rp.ok and len(rp.waypoints_xy) > 0
             robot.controller.set_path(np.asarray(rp.waypoints_xy) if ok else np.zeros((0, 2)))
             robot.has_plan = ok
+            robot.approach_asked = False
         if self.session.exhausted and self.spec.mode == "one-time" and not self.done:
             self.end_reason = "exhausted"
         if self._record:
@@ -758,6 +783,27 @@ class Simulator:
                                        for r in self.robots]))
         self._h_target.append(self._target.xy.copy())
         self._h_view.append(self._in_view_prev)
+
+    def _note_find(self) -> None:
+        """Keep the distances driven and the area seen at the first find (the decomposition
+        of the time to find is taken there, also in continuous search, which goes on)."""
+        if self.found and self._driven_at_find is None:
+            self._driven_at_find = (tuple(r.path_length_m for r in self.robots), self._covered)
+
+    def decomposition(self) -> TimeDecomposition:
+        """:func:`~teamsearch.sim.metrics.time_decomposition` of the time to find (of
+        ``T_95`` in coverage mode; of the episode so far while neither happened)."""
+        res2 = self.spec.true_map.frame.resolution_m ** 2
+        coverage = self.spec.mode == "coverage"
+        bound = self.t_lb_s if coverage else self.t_lb_s / (2.0 * COVERAGE_GOAL)
+        if self._driven_at_find is not None and self.time_to_find_s is not None:
+            t, (dist, covered) = self.time_to_find_s, self._driven_at_find
+        else:
+            t = self.time_s
+            dist, covered = tuple(r.path_length_m for r in self.robots), self._covered
+        return time_decomposition(t, bound, dist, [r.spec.max_speed_mps for r in self.robots],
+                                  [r.spec.fov_half_width_m for r in self.robots],
+                                  covered * res2)
 
     # ------------------------------------------------------------------ result
     @property
@@ -813,6 +859,7 @@ class Simulator:
             coverage_curve=np.array(self._coverage_curve).reshape(-1, 2),
             config=dict(self.spec.resolved),
             history=history,
+            decomposition=self.decomposition(),
         )
 
 
