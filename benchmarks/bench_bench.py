@@ -4,7 +4,8 @@ Runs the real command (``python -m teamsearch bench ...``) in subprocesses, end 
 workers, results.csv, summary, plots), after an untimed warm-up that fills numba's on-disk cache:
 
 1. **Target**: 100 episodes of ``paper-13m-3r-v1``, hierarchical planner, 2 workers, ≤ 60 s.
-   Beside it, the same scenario on 1 worker (fewer episodes), as an episodes/s ratio.
+   Beside it, the same episodes on 1 worker: the efficiency T1 / (n·Tn), and the episodes
+   per CPU-minute of each; then the same on 3-robot HouseExpo house episodes (--house-episodes).
 2. Episodes/s for each paper scenario (13 m with 1/2/3 robots, 25 m with 5, 35 m with 10).
 3. The comparison: ``paper-13m-3r-v1 --agents 1,2,3 --planners <all> --episodes K``, its table,
    and whether a second robot more than halves the mean search time (the paper's claim).
@@ -15,7 +16,7 @@ Outputs go to ``benchmarks/out/`` (git-ignored); the markdown report is printed 
 Usage::
 
     .venv/bin/python benchmarks/bench_bench.py [--episodes 100] [--compare-episodes 20]
-        [--skip-compare] [--workers 2]
+        [--skip-compare] [--skip-rates] [--workers 2] [--house-episodes 6]
 """
 
 from __future__ import annotations
@@ -98,12 +99,51 @@ def fmt(v: Any, spec: str = ".1f") -> str:
     return "-" if v is None else f"{v:{spec}}"
 
 
+def cpu_rate(summary: dict[str, Any]) -> str:
+    """The summary's episodes per CPU-minute (each episode's CPU time in its worker)."""
+    rate = summary.get("throughput", {}).get("episodes_per_cpu_minute")
+    return "–" if rate is None else f"{rate:.1f}"
+
+
+HOUSES = ("quality-v1/house-1eb932/entry", "quality-v1/house-5c4be7/entry")
+
+
+def efficiency(workers: int, episodes: int) -> list[str]:
+    """1 vs ``workers`` workers on the same 3-robot house episodes (a few CPU s each, the
+    quality suite's kind): T1 / (n·Tn), end to end and over the episodes' own wall times."""
+    common = [*HOUSES, "--agents", "3", "--planners", "hierarchical", "--episodes",
+              str(episodes), "--seed", "3", "--no-plots"]
+    runs = {n: bench(f"houses-{n}w", [*common, "--workers", str(n)]) for n in (1, workers)}
+    (t1, s1), (tn, sn) = runs[1], runs[workers]
+    same = [g["time_to_find_s"]["mean"] for g in s1["groups"]] == [
+        g["time_to_find_s"]["mean"] for g in sn["groups"]]
+    work1, _, _ = episode_seconds(OUT / "houses-1w" / "results.csv")
+    workn, _, _ = episode_seconds(OUT / f"houses-{workers}w" / "results.csv")
+    return [
+        f"### 1 vs {workers} workers on the same episodes: {', '.join(HOUSES)}, 3 robots, "
+        f"{episodes} episodes each",
+        "",
+        "| workers | wall s | Σ episode wall s | episodes per CPU-minute |",
+        "|---|---|---|---|",
+        f"| 1 | {t1:.1f} | {work1:.1f} | {cpu_rate(s1)} |",
+        f"| {workers} | {tn:.1f} | {workn:.1f} | {cpu_rate(sn)} |",
+        "",
+        f"Efficiency T1 / ({workers}·T{workers}) = **{t1 / (workers * tn):.2f}** end to end "
+        f"(ideal 1.0; below it when the cores are shared with other jobs: the Σ of episode wall "
+        f"times grows from {work1:.1f} to {workn:.1f} s on the same episodes); the same "
+        f"results on both: **{'yes' if same else 'NO'}**.",
+        "",
+    ]
+
+
 def main() -> int:
     """Run the benchmark and print its markdown report."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--compare-episodes", type=int, default=20)
+    ap.add_argument("--house-episodes", type=int, default=6,
+                    help="episodes per house for the 1 vs n workers efficiency")
     ap.add_argument("--skip-compare", action="store_true")
     ap.add_argument("--skip-rates", action="store_true", help="no per-scenario episodes/s")
     args = ap.parse_args()
@@ -116,8 +156,7 @@ def main() -> int:
 
     common = ["paper-13m-3r-v1", "--planners", "hierarchical", "--seed", "1"]
     wall2, s2 = bench("target", [*common, "--episodes", str(args.episodes), "--workers", w])
-    n1 = max(10, args.episodes // 5)
-    wall1, s1 = bench("serial", [*common, "--episodes", str(n1), "--workers", "1"])
+    wall1, s1 = bench("serial", [*common, "--episodes", str(args.episodes), "--workers", "1"])
     rate2, rate1 = episodes_in(s2) / wall2, episodes_in(s1) / wall1
     work2, slow2, fast2 = episode_seconds(OUT / "target" / "results.csv")
     work1, slow1, _ = episode_seconds(OUT / "serial" / "results.csv")
@@ -126,10 +165,12 @@ def main() -> int:
         f"### Target: {args.episodes} episodes of paper-13m-3r-v1 (hierarchical) on {w} workers",
         "",
         "| run | episodes | wall s | episodes/s | Σ episode wall s (in the workers) |"
-        f" episodes > {SLOW_EPISODE_S:.0f} s (JIT) |",
-        "|---|---|---|---|---|---|",
-        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} | {work2:.1f} | {slow2} |",
-        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} | {work1:.1f} | {slow1} |",
+        f" episodes > {SLOW_EPISODE_S:.0f} s (JIT) | episodes per CPU-minute |",
+        "|---|---|---|---|---|---|---|",
+        f"| {w} workers | {episodes_in(s2)} | {wall2:.1f} | {rate2:.2f} | {work2:.1f} | {slow2} |"
+        f" {cpu_rate(s2)} |",
+        f"| 1 worker | {episodes_in(s1)} | {wall1:.1f} | {rate1:.2f} | {work1:.1f} | {slow1} |"
+        f" {cpu_rate(s1)} |",
         "",
         f"Driver overhead (start-up, pool, results, summary, plots): about "
         f"{wall1 - work1:.1f} s serial; with {w} workers the ideal is Σ/{w} + overhead = "
@@ -137,8 +178,10 @@ def main() -> int:
         f"{fast2 / args.workers + wall1 - work1:.1f} s without the JIT-compiling episodes.",
         "",
         f"Target ≤ {TARGET_S:.0f} s: **{met}** ({wall2:.1f} s, end to end including start-up,"
-        f" summary and plots). Speed-up {w} workers / 1 worker: **{rate2 / rate1:.2f}×**.",
+        f" summary and plots). Same episodes on 1 and {w} workers: efficiency T1 / ({w}·T{w}) = "
+        f"**{wall1 / (args.workers * wall2):.2f}** end to end.",
         "",
+        *efficiency(args.workers, args.house_episodes),
     ]
 
     if not args.skip_rates:

@@ -287,7 +287,8 @@ PARTS = (("ray casts (sensor)", "teamsearch.sensing.sensor", "RaySensor", "sense
          ("belief prediction", "teamsearch.belief.target", "TargetBelief", "predict"),
          ("fusion, whole (session.integrate)", "teamsearch.session.session", "SearchSession",
           "integrate"),
-         ("DWA (all robots)", "teamsearch.control.dwa", "DWAController", "command"),
+         ("DWA (all robots)", "teamsearch.control.controller|teamsearch.control.dwa",
+          "DWAController", "command"),
          ("replanning", "teamsearch.sim.simulator", "Simulator", "_replan"),
          ("step, whole", "teamsearch.sim.simulator", "Simulator", "step"))
 
@@ -316,8 +317,10 @@ def child_parts(agents: int, sim_s: float) -> dict[str, Any]:
 
     warm_up()
     sim = Simulator(resolve_scenario(str(WAREHOUSE), agents=agents), "hierarchical", 0)
-    for label, module, cls, name in PARTS:
-        wrap(label, getattr(importlib.import_module(module), cls), name)
+    for label, modules, cls, name in PARTS:  # "a|b": the first module (of either tree) with it
+        owner = next(getattr(m, cls) for m in map(importlib.import_module, modules.split("|"))
+                     if hasattr(m, cls))
+        wrap(label, owner, name)
     steps = 0
     c0 = time.process_time()
     while sim.time_s < sim_s and not sim.done:

@@ -24,7 +24,8 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, NoReturn, TextIO
 
@@ -658,6 +659,13 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         )
 
     backend = _bench_backend(args)
+    busy_s: list[float] = []  # each new episode's wall time in its worker
+
+    def on_row(row: Mapping[str, Any]) -> None:
+        bar[0].update(1)
+        busy_s.append(float(row.get("wall_s") or 0.0))
+
+    t0 = time.perf_counter()
     try:
         outcome = run_bench(
             settings,
@@ -666,7 +674,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
             backend=backend,
             team_size=team_size,
             on_start=on_start,
-            on_row=lambda _row: bar[0].update(1),
+            on_row=on_row,
+            cost=_episode_estimate(settings),
         )
     finally:
         if bar:
@@ -694,31 +703,45 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         stdout.write(f"{outcome.throughput['episodes_per_cpu_minute']:.1f} episodes per "
                      f"CPU-minute ({outcome.throughput['episode_cpu_s']:.1f} CPU s in "
                      f"{outcome.throughput['episodes']} episodes)\n")
+    if outcome.ran:
+        workers = 1 if args.scheduler is None and args.workers <= 1 else args.workers
+        elapsed = time.perf_counter() - t0
+        stdout.write(f"{workers} worker{'s' * (workers != 1)} busy "
+                     f"{100 * sum(busy_s) / (workers * elapsed):.0f} % of the "
+                     f"{elapsed:.1f} s the episodes took\n")
     _say_written(written, stdout)
     return 0
 
 
-def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
-    """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
-    episode runs (and all that ``--dry-run`` prints)."""
-    from teamsearch.experiments.bench import (
-        bench_tasks,
-        estimate_episode_wall_s,
-        format_duration,
-    )
-    from teamsearch.experiments.episode import resolve_scenario, team_size
+def _episode_estimate(settings: Any) -> Callable[[Any], float]:
+    """A bench task's rough wall time (:func:`estimate_episode_wall_s`), one scenario
+    resolved per (scenario, team)."""
+    from teamsearch.experiments.bench import estimate_episode_wall_s
+    from teamsearch.experiments.episode import resolve_scenario
 
-    tasks = bench_tasks(settings, team_size)
     wall: dict[tuple[str, int, bool], float] = {}
-    total = 0.0
-    for task in tasks:
+
+    def estimate(task: Any) -> float:
         key = (task.scenario, task.agents, task.override_agents)
         if key not in wall:
             spec = resolve_scenario(task.scenario, task.agents if task.override_agents else None,
                                     settings.max_time_s, settings.start, settings.resolution_m,
                                     settings.mode)
             wall[key] = estimate_episode_wall_s(spec)
-        total += wall[key]
+        return wall[key]
+
+    return estimate
+
+
+def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
+    """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
+    episode runs (and all that ``--dry-run`` prints)."""
+    from teamsearch.experiments.bench import bench_tasks, format_duration
+    from teamsearch.experiments.episode import team_size
+
+    tasks = bench_tasks(settings, team_size)
+    estimate = _episode_estimate(settings)
+    total = sum(estimate(task) for task in tasks)
     workers = max(1, int(args.workers))
     worlds = len(settings.scenarios)
     teams = len({t.agents for t in tasks})

@@ -25,7 +25,14 @@ from teamsearch.experiments.bench import (
     run_bench,
     summarize_rows,
 )
-from teamsearch.experiments.results import ResultsTable, flatten_summary, format_cell, parse_cell
+from teamsearch.experiments.results import (
+    ResultsTable,
+    flatten_summary,
+    format_cell,
+    parse_cell,
+    row_key,
+    throughput,
+)
 from teamsearch.experiments.stats import summarize
 
 
@@ -195,6 +202,28 @@ def test_serial_bench_writes_every_row_and_a_summary(tmp_path: Path) -> None:
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert len(summary["groups"]) == 8
     assert summary["settings"] == SETTINGS.to_dict()
+
+
+def test_longest_expected_episodes_run_first_and_the_rows_do_not_change(
+        tmp_path: Path) -> None:
+    order: list[tuple[str, str, int, int]] = []
+
+    def cost(task: BenchTask) -> float:  # more robots and later episodes: longer
+        return 10.0 * task.agents + task.episode
+
+    ref = run_bench(SETTINGS, tmp_path / "ref", runner=fake_runner)
+    run_bench(SETTINGS, tmp_path / "lpt", runner=fake_runner, cost=cost,
+              on_row=lambda row: order.append(row_key(row)))
+    by_task = {t.key: t for t in ref.tasks}
+    costs = [cost(by_task[k]) for k in order]
+    assert costs == sorted(costs, reverse=True) and costs[0] > costs[-1]
+    assert _rows(tmp_path / "lpt") == _rows(tmp_path / "ref")
+
+
+def test_throughput_counts_the_rows_with_a_cpu_time() -> None:
+    speed = throughput([{"cpu_s": 2.0}, {"cpu_s": 1.0}, {"cpu_s": None}, {}])
+    assert speed == {"episodes": 2, "episode_cpu_s": 3.0, "episodes_per_cpu_minute": 40.0}
+    assert throughput([])["episodes_per_cpu_minute"] is None
 
 
 def test_resume_skips_finished_and_drops_a_torn_line(tmp_path: Path) -> None:

@@ -35,6 +35,7 @@ from teamsearch.experiments.results import (
     Row,
     atomic_write_text,
     row_key,
+    throughput,
 )
 from teamsearch.experiments.stats import success_rate, summarize
 from teamsearch.sim.metrics import TimeDecomposition
@@ -452,7 +453,8 @@ class BenchOutcome:
         skipped: episodes found finished in ``results.csv`` at start (resumed).
         ran: episodes run by this call.
         groups: the per-group statistics (:func:`summarize_rows`) written to ``summary.json``.
-        throughput: :func:`throughput` of every row (also in ``summary.json``).
+        throughput: :func:`~teamsearch.experiments.results.throughput` of every row
+            (also in ``summary.json``).
     """
 
     out_dir: Path
@@ -461,20 +463,6 @@ class BenchOutcome:
     ran: int
     groups: tuple[dict[str, Any], ...]
     throughput: dict[str, Any] = field(default_factory=dict)
-
-
-def throughput(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """Episodes per CPU-minute over the rows that carry ``cpu_s`` (the CPU time of each
-    episode in its worker, start-up and warm-up excluded): the bench's speed whatever the
-    number of workers or the load beside it.
-
-    >>> throughput([{"cpu_s": 1.5}, {"cpu_s": 4.5}, {}])
-    {'episodes': 2, 'episode_cpu_s': 6.0, 'episodes_per_cpu_minute': 20.0}
-    """
-    cpu = [float(r["cpu_s"]) for r in rows if isinstance(r.get("cpu_s"), (int, float))]
-    total = sum(cpu)
-    return {"episodes": len(cpu), "episode_cpu_s": total,
-            "episodes_per_cpu_minute": 60.0 * len(cpu) / total if total > 0 else None}
 
 
 FRONTIER_BASELINES: tuple[str, ...] = ("nearest-frontier", "coordinated-frontier")
@@ -558,6 +546,7 @@ def run_bench(
     team_size: Callable[[str], int] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     on_row: Callable[[Row], None] | None = None,
+    cost: Callable[[BenchTask], float] | None = None,
 ) -> BenchOutcome:
     """Run (or resume) a bench into ``out_dir``.
 
@@ -571,6 +560,8 @@ def run_bench(
         team_size: each scenario's own team size (needed when ``settings.agents`` is None).
         on_start: called once with ``(total, already_done)`` before any episode runs.
         on_row: called with each new row after it is on disk (e.g. a progress bar).
+        cost: an episode's expected run time; the longest are handed out first, so that the
+            workers finish together (no lone long episode at the end). Rows do not change.
 
     Returns:
         A :class:`BenchOutcome`.
@@ -594,6 +585,8 @@ def run_bench(
         raise InputError(str(table.path), f"holds {len(stray)} episodes that are not in this bench")
     done = table.done_keys()
     todo = [t for t in tasks if t.key not in done]
+    if cost is not None:  # longest processing time first (a stable sort: ties keep order)
+        todo.sort(key=lambda t: -cost(t))
     if on_start is not None:
         on_start(len(tasks), len(tasks) - len(todo))
     backend = backend or SerialBackend()

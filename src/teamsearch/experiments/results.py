@@ -243,3 +243,17 @@ class ResultsTable:
 
     def _rewrite(self, rows: Sequence[Row]) -> None:
         atomic_write_text(self.path, _csv_text(self.header, rows) if self.header else "")
+
+
+def throughput(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Episodes per CPU-minute over the rows that carry ``cpu_s`` (the CPU time of each
+    episode in its worker, start-up and warm-up excluded): the bench's speed whatever the
+    number of workers or the load beside it.
+
+    >>> throughput([{"cpu_s": 1.5}, {"cpu_s": 4.5}, {}])
+    {'episodes': 2, 'episode_cpu_s': 6.0, 'episodes_per_cpu_minute': 20.0}
+    """
+    cpu = [float(r["cpu_s"]) for r in rows if isinstance(r.get("cpu_s"), (int, float))]
+    total = sum(cpu)
+    return {"episodes": len(cpu), "episode_cpu_s": total,
+            "episodes_per_cpu_minute": 60.0 * len(cpu) / total if total > 0 else None}
