@@ -255,12 +255,12 @@ WAREHOUSE = REPO.parent / "shared/data/rosmaps/nav2_bringup/warehouse.yaml"
 
 
 def child_throughput(episodes: int) -> dict[str, Any]:
-    """Run ``episodes`` seeds of every house cell here; CPU seconds and a digest of summaries."""
+    """Run ``episodes`` seeds of every house cell here; CPU seconds and the summaries."""
     from teamsearch.experiments.episode import resolve_scenario
     from teamsearch.experiments.warmup import warm_up
 
     warm_up()
-    digest = hashlib.sha256()
+    summaries: list[dict[str, Any]] = []
     cpu = 0.0
     steps = 0
     for ref in HOUSES:
@@ -274,9 +274,9 @@ def child_throughput(episodes: int) -> dict[str, Any]:
             steps += sim.steps
             summary.pop("wall_s")
             summary.pop("plan_ms")
-            digest.update(json.dumps(summary, sort_keys=True).encode())
+            summaries.append(json.loads(json.dumps(summary)))
     return {"cpu_s": cpu, "episodes": episodes * len(HOUSES), "steps": steps,
-            "digest": digest.hexdigest()}
+            "summaries": summaries}
 
 
 PARTS = (("ray casts (sensor)", "teamsearch.sensing.sensor", "RaySensor", "sense"),
@@ -361,13 +361,17 @@ def section_throughput(quick: bool) -> list[str]:
         per_step = statistics.median(1e3 * r["cpu_s"] / r["steps"] for r in rs)
         each = ", ".join(f"{r['episodes'] / r['cpu_s']:.3f}" for r in rs)
         lines.append(f"| {name} | {rate[name]:.3f} | {per_step:.2f} | {each} |")
-    digests = {r["digest"] for rs in runs.values() for r in rs}
+    # the keys both trees report (a newer tree may add fields), as one digest per round
+    shared = set.intersection(*(set(r["summaries"][0]) for rs in runs.values() for r in rs))
+    digests = {hashlib.sha256(json.dumps([{k: e[k] for k in sorted(shared)}
+                                          for e in r["summaries"]]).encode()).hexdigest()
+               for rs in runs.values() for r in rs}
     if BASELINE:
         names = list(runs)
         lines += ["", f"- speed-up (median rounds): **{rate[names[0]] / rate[names[1]]:.2f}×** "
                   "episodes per CPU-second",
-                  f"- summaries identical across trees and rounds: "
-                  f"**{'yes' if len(digests) == 1 else 'NO'}**"]
+                  f"- summaries identical across trees and rounds ({len(shared)} fields "
+                  f"both report): **{'yes' if len(digests) == 1 else 'NO'}**"]
     return [*lines, ""]
 
 

@@ -359,6 +359,37 @@ def test_incremental_clearance_equals_a_full_rebuild(
     assert not np.shares_memory(grown.lower_bound_m, base.lower_bound_m)
 
 
+walls = st.lists(st.tuples(st.integers(0, 39), st.integers(0, 59), st.integers(1, 12),
+                           st.booleans()), min_size=1, max_size=6)
+
+
+@settings(deadline=None)
+@given(first=walls, second=walls)
+def test_new_wall_cells_update_only_their_normal_lines_with_the_same_bits(
+    first: list[tuple[int, int, int, bool]], second: list[tuple[int, int, int, bool]]
+) -> None:
+    """Along a wall the incremental update skips the window cells a neighbour of the new cell
+    is nearer to: the field is bit-identical to the update over every window cell."""
+    from teamsearch.control.clearance import _lower_near
+
+    def cells(runs: list[tuple[int, int, int, bool]]) -> np.ndarray:
+        out = [(min(r + i, 39), c) if down else (r, min(c + i, 59))
+               for r, c, n, down in runs for i in range(n)]
+        return np.array(out, dtype=np.int64).reshape(-1, 2)
+
+    occ = np.zeros(FRAME.shape, bool)
+    old = cells(first)
+    occ[old[:, 0], old[:, 1]] = True
+    base = ClearanceField.from_occupied(FRAME, occ, max_distance_m=0.8)
+    grown = base.with_obstacles(cells(second))
+    new = cells(second)
+    new = new[~occ[new[:, 0], new[:, 1]]]
+    every = base.lower_bound_m.copy()
+    k = math.ceil(0.8 / FRAME.resolution_m + math.sqrt(2.0)) + 1
+    _lower_near(every, np.zeros_like(occ), new, k, FRAME.resolution_m)  # no neighbour skipped
+    assert np.array_equal(grown.lower_bound_m, every)
+
+
 def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> None:
     """The simulator grows the other robots' discs by a step of their motion (0.2 + 0.2 m
     here), so two robots that start 0.1 m apart (the entry formation) are already "too

@@ -255,3 +255,58 @@ def test_open_field_view_is_square_meet_disc_plus_own_cell(
     )
     np.testing.assert_array_equal(got[~edge], expect[~edge])
     assert not occupied.any()
+
+
+def _traced_view(occ: np.ndarray, u: float, v: float, half_w: float, range_c: float
+                 ) -> set[tuple[int, int]]:
+    """Every candidate cell traced (no shortcut): the centre ray, then the face rays of an
+    occupied cell, with the kernel's own ray test."""
+    from teamsearch.sensing.raycast import _ray_clear
+
+    r0, c0 = int(np.floor(v)), int(np.floor(u))
+    seen = {(r0, c0)}
+    for r in range(occ.shape[0]):
+        for c in range(occ.shape[1]):
+            dx, dy = c + 0.5 - u, r + 0.5 - v
+            if ((r, c) == (r0, c0) or abs(dx) > half_w + 1e-9 or abs(dy) > half_w + 1e-9
+                    or dx * dx + dy * dy > range_c * range_c + 1e-9):
+                continue
+            ok = _ray_clear(occ, u, v, r0, c0, r, c, c + 0.5, r + 0.5)
+            if not ok and occ[r, c]:
+                fu, fv = min(max(u, c + 0.25), c + 0.75), min(max(v, r + 0.25), r + 0.75)
+                if v < r or v > r + 1.0:
+                    ok = _ray_clear(occ, u, v, r0, c0, r, c, fu, r + 1e-6 if v < r else
+                                    r + 1.0 - 1e-6)
+                if not ok and (u < c or u > c + 1.0):
+                    ok = _ray_clear(occ, u, v, r0, c0, r, c, c + 1e-6 if u < c else
+                                    c + 1.0 - 1e-6, fv)
+            if ok:
+                seen.add((r, c))
+    return seen
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, N - 1), st.integers(0, N - 1), st.integers(1, 5),
+                          st.integers(1, 5)), min_size=1, max_size=6),
+       positions, st.floats(0.5, 4.0), st.floats(0.5, 6.0))
+def test_skipping_wall_insides_changes_no_view(
+    blocks: list[tuple[int, int, int, int]], pos: tuple[int, int, float, float],
+    half_w_m: float, range_m: float,
+) -> None:
+    """Filled blocks (cells inside them have 4 occupied neighbours): the view equals the one
+    with every cell traced, and no inside cell is in it."""
+    occ = np.zeros((N, N), dtype=bool)
+    for r, c, h, w in blocks:
+        occ[r:r + h, c:c + w] = True
+    r0, c0, fu, fv = pos
+    occ[r0, c0] = False
+    u, v = c0 + fu, r0 + fv
+    cells, _ = visible_cells(occ, FRAME, FRAME.origin_x_m + u * RES, FRAME.origin_y_m + v * RES,
+                             half_w_m, range_m)
+    got = {tuple(cell) for cell in cells.tolist()}
+    assert got == _traced_view(occ, u, v, half_w_m / RES, range_m / RES)
+    inside = occ.copy()
+    inside[1:-1, 1:-1] &= occ[:-2, 1:-1] & occ[2:, 1:-1] & occ[1:-1, :-2] & occ[1:-1, 2:]
+    inside[[0, -1], :] = False
+    inside[:, [0, -1]] = False
+    assert not any(inside[r, c] for r, c in got)

@@ -72,15 +72,31 @@ def _clear_many(
 
 
 @njit(cache=True)  # type: ignore[misc]
-def _lower_near(lb: NDArray[np.float64], cells: NDArray[np.int64], k: int, res: float) -> None:
+def _lower_near(lb: NDArray[np.float64], occ: NDArray[np.bool_], cells: NDArray[np.int64],
+                k: int, res: float) -> None:
+    """``lb ← min(lb, (‖c − o‖ − √2)·res)`` for each new obstacle ``o`` and cell ``c`` of its
+    window, except where an occupied 4-neighbour ``n`` of ``o`` lies toward ``c`` (a row or
+    column step toward it): ``‖c − n‖² ≤ ‖c − o‖² − 1``, so ``n`` (old, or new and itself
+    applied, or dominated in turn by one nearer still) already gives a smaller value and the
+    minimum is the same. Along a wall a new cell's window shrinks to its normal line."""
     rows, cols = lb.shape
     s2 = math.sqrt(2.0)
+    m = k + 1
+    table = np.empty((m, m))  # the value at offset (|dr|, |dc|), computed as before
+    for i in range(m):
+        for j in range(m):
+            table[i, j] = (math.hypot(i, j) - s2) * res
     for n in range(cells.shape[0]):
         r0 = cells[n, 0]
         c0 = cells[n, 1]
-        for r in range(max(0, r0 - k), min(rows, r0 + k + 1)):
-            for c in range(max(0, c0 - k), min(cols, c0 + k + 1)):
-                v = (math.hypot(r - r0, c - c0) - s2) * res
+        lo_r = r0 if r0 > 0 and occ[r0 - 1, c0] else r0 - k
+        hi_r = r0 if r0 < rows - 1 and occ[r0 + 1, c0] else r0 + k
+        lo_c = c0 if c0 > 0 and occ[r0, c0 - 1] else c0 - k
+        hi_c = c0 if c0 < cols - 1 and occ[r0, c0 + 1] else c0 + k
+        for r in range(max(0, lo_r), min(rows, hi_r + 1)):
+            dr = abs(r - r0)
+            for c in range(max(0, lo_c), min(cols, hi_c + 1)):
+                v = table[dr, abs(c - c0)]
                 if v < lb[r, c]:
                     lb[r, c] = v
 
@@ -162,7 +178,7 @@ class ClearanceField:
         c = c[~occ[c[:, 0], c[:, 1]]]
         occ[c[:, 0], c[:, 1]] = True
         k = math.ceil(self.max_distance_m / self.frame.resolution_m + math.sqrt(2.0)) + 1
-        _lower_near(lb, c, k, self.frame.resolution_m)
+        _lower_near(lb, occ, c, k, self.frame.resolution_m)
         occ.setflags(write=False)
         lb.setflags(write=False)
         return ClearanceField(self.frame, occ, lb, self.max_distance_m)

@@ -10,6 +10,8 @@ a point of a face turned to the agent is clear (the face point nearest the agent
 cell from the corners), so a wall seen at a grazing angle is seen along its face; cells behind
 an obstacle are not. A ray passing exactly through a grid corner is blocked if either cell
 beside the corner is occupied, so light never slips between two diagonal obstacle cells.
+An occupied cell whose four neighbours are occupied (the inside of a wall) is never observed:
+it is skipped without tracing, which is what the traces would conclude.
 """
 
 from __future__ import annotations
@@ -131,6 +133,11 @@ def _visible_kernel(
                 continue
             dx = c + 0.5 - u
             if abs(dx) > half_w + _EPS or dx * dx + dy * dy > range2:
+                continue
+            if (occ[r, c] and 0 < r < rows - 1 and 0 < c < cols - 1 and occ[r - 1, c]
+                    and occ[r + 1, c] and occ[r, c - 1] and occ[r, c + 1]):
+                # Inside a wall (its 4 neighbours occupied): every ray into it enters through
+                # a neighbour (or a corner beside two), so no trace below can be clear.
                 continue
             ra, rb = (r0, r) if r0 <= r else (r, r0)
             ca, cb = (c0, c) if c0 <= c else (c, c0)
