@@ -72,6 +72,33 @@ def _clear_many(
 
 
 @njit(cache=True)  # type: ignore[misc]
+def _farthest_clear(
+    points: NDArray[np.float64], lo: int, hi: int, x: float, y: float, need: float,
+    lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
+    exact_within: float,
+) -> int:
+    """The largest ``i`` in ``(lo, hi]`` whose segment from ``(x, y)`` keeps ``need`` of
+    clearance at its samples, else ``lo + 1`` (or ``hi`` when ``hi <= lo + 1``)."""
+    i = hi
+    while i > lo + 1:
+        tx = points[i, 0]
+        ty = points[i, 1]
+        n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
+        step = 1.0 / n
+        clear = True
+        for k in range(1, n + 1):
+            f = 1.0 if k == n else k * step  # np.linspace(0, 1, n + 1)[k], bit for bit
+            if _clear_at(x + f * (tx - x), y + f * (ty - y), lb, occ, ox, oy, res,
+                         exact_within) < need:
+                clear = False
+                break
+        if clear:
+            break
+        i -= 1
+    return i
+
+
+@njit(cache=True)  # type: ignore[misc]
 def _lower_near(lb: NDArray[np.float64], occ: NDArray[np.bool_], cells: NDArray[np.int64],
                 k: int, res: float) -> None:
     """``lb ← min(lb, (‖c − o‖ − √2)·res)`` for each new obstacle ``o`` and cell ``c`` of its
@@ -182,6 +209,25 @@ class ClearanceField:
         occ.setflags(write=False)
         lb.setflags(write=False)
         return ClearanceField(self.frame, occ, lb, self.max_distance_m)
+
+    def farthest_in_sight(self, points: NDArray[np.float64], lo: int, hi: int, x_m: float,
+                          y_m: float, need_m: float) -> int:
+        """The largest index ``i`` in ``(lo, hi]`` such that the segment from ``(x_m, y_m)``
+        to ``points[i]`` keeps at least ``need_m`` of clearance (:meth:`at`) at its samples,
+        ``n = max(2, ⌈length / (res / 2)⌉)`` evenly spaced after its start; ``lo + 1`` when
+        none does (``hi`` when ``hi ≤ lo + 1``).
+
+        >>> f = Frame(0.0, 0.0, 1.0, 5, 5)
+        >>> occ = np.zeros((5, 5), bool); occ[2, 2] = True
+        >>> pts = np.array([[0.5, 2.5], [1.5, 2.5], [2.5, 3.5], [4.5, 2.5]])
+        >>> ClearanceField.from_occupied(f, occ).farthest_in_sight(pts, 0, 3, 0.5, 2.5, 0.2)
+        2
+        """
+        f = self.frame
+        return int(_farthest_clear(np.ascontiguousarray(points, dtype=np.float64), int(lo),
+                                   int(hi), float(x_m), float(y_m), float(need_m),
+                                   self.lower_bound_m, self.occupied, f.origin_x_m,
+                                   f.origin_y_m, f.resolution_m, 1.0))
 
     def at(self, xy: ArrayLike, *, exact_within_m: float = 1.0) -> NDArray[np.float64]:
         """Clearance (m) at world points ``(N, 2)``: exact below ``exact_within_m``."""

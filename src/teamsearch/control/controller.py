@@ -286,17 +286,9 @@ class DWAController:
         self._index = proj
         # track the farthest point up to the look-ahead that the robot sees in a straight,
         # clear line (a corner of the path may hide the look-ahead point behind a wall)
-        res = clearance.frame.resolution_m
         need = min(self.config.robot_radius_m,
                    float(clearance.at([[x, y]])[0])) - 1e-9
-        while target > proj + 1:
-            tx, ty = wp[target]
-            n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
-            f = np.linspace(0.0, 1.0, n + 1)[1:]
-            pts = np.c_[x + f * (tx - x), y + f * (ty - y)]
-            if float(clearance.at(pts).min()) >= need:
-                break
-            target -= 1
+        target = clearance.farthest_in_sight(wp, proj, target, x, y, need)
         self._tracked = target
         return wp[target], goal_dist
 
