@@ -390,6 +390,44 @@ def test_new_wall_cells_update_only_their_normal_lines_with_the_same_bits(
     assert np.array_equal(grown.lower_bound_m, every)
 
 
+def _farthest_in_sight_loop(field: ClearanceField, wp: np.ndarray, lo: int, hi: int,
+                            x: float, y: float, need: float) -> int:
+    """The controller's former loop: a linspace and a clearance query per candidate."""
+    res = field.frame.resolution_m
+    while hi > lo + 1:
+        tx, ty = wp[hi]
+        n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
+        f = np.linspace(0.0, 1.0, n + 1)[1:]
+        if float(field.at(np.c_[x + f * (tx - x), y + f * (ty - y)]).min()) >= need:
+            break
+        hi -= 1
+    return hi
+
+
+@settings(deadline=None)
+@given(first=obstacle_grids,
+       path=st.lists(st.tuples(st.floats(0.05, 5.95), st.floats(0.05, 3.95)), min_size=1,
+                     max_size=12),
+       start=st.tuples(st.floats(0.05, 5.95), st.floats(0.05, 3.95)),
+       need=st.floats(0.0, 0.3), on_grid=st.booleans())
+def test_farthest_point_in_sight_is_the_former_loop_s(
+    first: list[tuple[int, int]], path: list[tuple[float, float]], start: tuple[float, float],
+    need: float, on_grid: bool,
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in first:
+        occ[r, c] = True
+    field = ClearanceField.from_occupied(FRAME, occ)
+    x, y = start
+    wp = np.array(path, dtype=np.float64)
+    if on_grid:  # distances of whole half-cells: the sample count sits on its ceil's edge
+        wp = np.array([[x + 0.05 * i, y] for i in range(len(path))])
+        wp = wp[wp[:, 0] < 5.99]
+    hi = len(wp) - 1
+    assert (field.farthest_in_sight(wp, 0, hi, x, y, need)
+            == _farthest_in_sight_loop(field, wp, 0, hi, x, y, need))
+
+
 def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> None:
     """The simulator grows the other robots' discs by a step of their motion (0.2 + 0.2 m
     here), so two robots that start 0.1 m apart (the entry formation) are already "too

@@ -75,15 +75,23 @@ def _clear_many(
 def _farthest_clear(
     points: NDArray[np.float64], lo: int, hi: int, x: float, y: float, need: float,
     lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
-    exact_within: float,
+    exact_within: float, first_n: int,
 ) -> int:
     """The largest ``i`` in ``(lo, hi]`` whose segment from ``(x, y)`` keeps ``need`` of
-    clearance at its samples, else ``lo + 1`` (or ``hi`` when ``hi <= lo + 1``)."""
+    clearance at its samples, else ``lo + 1`` (or ``hi`` when ``hi <= lo + 1``); ``-(i + 2)``
+    when the sample count of candidate ``i`` is too near an integer to trust this hypot (the
+    caller counts it with Python's and passes it as ``first_n`` from ``hi = i``)."""
     i = hi
     while i > lo + 1:
         tx = points[i, 0]
         ty = points[i, 1]
-        n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
+        if i == hi and first_n > 0:
+            n = first_n
+        else:
+            q = math.hypot(tx - x, ty - y) / (0.5 * res)
+            if abs(q - round(q)) <= 1e-9 * max(1.0, q):
+                return -(i + 2)
+            n = max(2, math.ceil(q))
         step = 1.0 / n
         clear = True
         for k in range(1, n + 1):
@@ -224,10 +232,19 @@ class ClearanceField:
         2
         """
         f = self.frame
-        return int(_farthest_clear(np.ascontiguousarray(points, dtype=np.float64), int(lo),
-                                   int(hi), float(x_m), float(y_m), float(need_m),
-                                   self.lower_bound_m, self.occupied, f.origin_x_m,
-                                   f.origin_y_m, f.resolution_m, 1.0))
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        first_n = 0
+        while True:
+            i = int(_farthest_clear(pts, int(lo), int(hi), float(x_m), float(y_m),
+                                    float(need_m), self.lower_bound_m, self.occupied,
+                                    f.origin_x_m, f.origin_y_m, f.resolution_m, 1.0, first_n))
+            if i >= 0:
+                return i
+            # numba's hypot (libm) and Python's may differ in the last bit: at an integer
+            # boundary count this candidate's samples with Python's, as the controller did
+            hi = -i - 2
+            tx, ty = pts[hi]
+            first_n = max(2, math.ceil(math.hypot(tx - x_m, ty - y_m) / (0.5 * f.resolution_m)))
 
     def at(self, xy: ArrayLike, *, exact_within_m: float = 1.0) -> NDArray[np.float64]:
         """Clearance (m) at world points ``(N, 2)``: exact below ``exact_within_m``."""
