@@ -21,7 +21,7 @@ import dataclasses
 import json
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
@@ -35,6 +35,7 @@ from teamsearch.experiments.results import (
     Row,
     atomic_write_text,
     row_key,
+    throughput,
 )
 from teamsearch.experiments.stats import success_rate, summarize
 from teamsearch.sim.metrics import TimeDecomposition
@@ -43,9 +44,9 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 WALL_CLOCK_COLUMNS: frozenset[str] = frozenset(
-    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean"}
+    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean", "cpu_s"}
 )
-"""Columns measured on the wall clock: they differ between runs of the same seed."""
+"""Columns measured on a clock (wall or CPU): they differ between runs of the same seed."""
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -452,6 +453,8 @@ class BenchOutcome:
         skipped: episodes found finished in ``results.csv`` at start (resumed).
         ran: episodes run by this call.
         groups: the per-group statistics (:func:`summarize_rows`) written to ``summary.json``.
+        throughput: :func:`~teamsearch.experiments.results.throughput` of every row
+            (also in ``summary.json``).
     """
 
     out_dir: Path
@@ -459,6 +462,7 @@ class BenchOutcome:
     skipped: int
     ran: int
     groups: tuple[dict[str, Any], ...]
+    throughput: dict[str, Any] = field(default_factory=dict)
 
 
 FRONTIER_BASELINES: tuple[str, ...] = ("nearest-frontier", "coordinated-frontier")
@@ -542,6 +546,7 @@ def run_bench(
     team_size: Callable[[str], int] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     on_row: Callable[[Row], None] | None = None,
+    cost: Callable[[BenchTask], float] | None = None,
 ) -> BenchOutcome:
     """Run (or resume) a bench into ``out_dir``.
 
@@ -555,6 +560,8 @@ def run_bench(
         team_size: each scenario's own team size (needed when ``settings.agents`` is None).
         on_start: called once with ``(total, already_done)`` before any episode runs.
         on_row: called with each new row after it is on disk (e.g. a progress bar).
+        cost: an episode's expected run time; the longest are handed out first, so that the
+            workers finish together (no lone long episode at the end). Rows do not change.
 
     Returns:
         A :class:`BenchOutcome`.
@@ -578,6 +585,8 @@ def run_bench(
         raise InputError(str(table.path), f"holds {len(stray)} episodes that are not in this bench")
     done = table.done_keys()
     todo = [t for t in tasks if t.key not in done]
+    if cost is not None:  # longest processing time first (a stable sort: ties keep order)
+        todo.sort(key=lambda t: -cost(t))
     if on_start is not None:
         on_start(len(tasks), len(tasks) - len(todo))
     backend = backend or SerialBackend()
@@ -594,6 +603,7 @@ def run_bench(
     table.finalize([t.key for t in tasks])
     groups = summarize_rows(table.rows)
     baselines = reference_baselines(settings)
+    speed = throughput(table.rows)
     summary = {
         "format": "teamsearch-bench-summary-1",
         "settings": settings.to_dict(),
@@ -612,12 +622,14 @@ def run_bench(
             "time to find to the best frontier baseline's",
         },
         "baselines": list(baselines),
+        "throughput": speed,
         "groups": groups,
         "comparisons": compare(table.rows, baselines),
         "aggregate": aggregate(groups, baselines, settings.start),
     }
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
-    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))
+    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups),
+                        speed)
 
 
 # ------------------------------------------------------------------ how long a bench takes
