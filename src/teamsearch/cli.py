@@ -837,7 +837,7 @@ def _record_bench_episodes(
 
     require_record_extra("--record-episodes")
     from teamsearch.experiments.bench import bench_tasks
-    from teamsearch.experiments.episode import resolve_scenario, run_recorded
+    from teamsearch.experiments.episode import run_recorded, task_scenario
     from teamsearch.record.recorder import Outputs, open_recorder
 
     written = []
@@ -847,14 +847,7 @@ def _record_bench_episodes(
         bag = args.out / "bags" / name
         if bag.exists():  # a resumed bench keeps the bags it wrote
             continue
-        spec = resolve_scenario(
-            task.scenario,
-            task.agents if task.override_agents else None,
-            task.max_time_s,
-            task.start,
-            task.resolution_m,
-            task.mode,
-        )
+        spec = task_scenario(task)
         rec = open_recorder(Outputs(bag_dir=bag), spec, planner=task.planner, seed=task.seed)
         try:
             result = run_recorded(spec, task.planner, task.seed, on_step=rec.observe)

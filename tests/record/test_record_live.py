@@ -75,7 +75,7 @@ def test_live_server_answers_a_foxglove_websocket_client(tmp_path: Path) -> None
             wall: list[float] = []
             poses = 0
             while len(clock) < 20 or poses < 20:
-                data = ws.recv(timeout=30)
+                data = ws.recv(timeout=120)  # the run warms its kernels up first
                 if isinstance(data, str):
                     continue  # status or advertise updates
                 assert data[0] == 0x01  # message data

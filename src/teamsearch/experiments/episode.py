@@ -224,6 +224,18 @@ def team_size(ref: str) -> int:
     return len(resolve_scenario(ref).agents)
 
 
+def task_scenario(task: BenchTask) -> ScenarioSpec:
+    """The scenario of one bench task (its team size, time limit, start and mode applied)."""
+    return resolve_scenario(
+        task.scenario,
+        task.agents if task.override_agents else None,
+        task.max_time_s,
+        task.start,
+        task.resolution_m,
+        task.mode,
+    )
+
+
 def run_task(task: BenchTask) -> Row:
     """Run one bench episode and return its results row (picklable, for worker processes).
 
@@ -234,14 +246,7 @@ def run_task(task: BenchTask) -> Row:
     and ``path_ratio`` = driven / planned (:func:`~teamsearch.sim.metrics.path_following`;
     the episode records its poses and plans for it, which does not change the episode).
     """
-    spec = resolve_scenario(
-        task.scenario,
-        task.agents if task.override_agents else None,
-        task.max_time_s,
-        task.start,
-        task.resolution_m,
-        task.mode,
-    )
+    spec = task_scenario(task)
     warm_up()  # once per worker process, before its first episode's clock starts
     sim = Simulator(spec, task.planner, task.seed, record_history=True,
                     snapshot_every_steps=1 << 40, max_snapshots=2)

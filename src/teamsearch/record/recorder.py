@@ -138,6 +138,7 @@ class BagSink:
             self._outs.append(live)
         self.messages = 0
         self._last_goal: dict[str, tuple[float, float]] = {}
+        self._templates: tuple[Any, list[Any], Any] | None = None
 
     def _write(self, topic: str, msg: Any, t_s: float) -> None:
         data = self._serialize(msg, self._types[topic])
@@ -152,26 +153,40 @@ class BagSink:
         self._write("/teamsearch/run", rm.make(rm.STRING, data=json.dumps(run)), 0.0)
         self._write("/truth/map", rm.grid_msg(frame, truth, 0.0), 0.0)
 
+    def _step_templates(self) -> tuple[Any, list[Any], Any]:
+        """The per-step messages, built once and updated in place (each is serialised at
+        once, so reusing them is safe; it halves the cost of a step)."""
+        types = rm.typestore().types
+        clock = types["rosgraph_msgs/msg/Clock"](clock=rm.stamp(0.0))
+        poses = [rm.pose_stamped(0.0, 0.0, 0.0, 0.0) for _ in self._names]
+        transforms = [types["geometry_msgs/msg/TransformStamped"](
+            header=ps.header, child_frame_id=f"{name}/base_link",
+            transform=types["geometry_msgs/msg/Transform"](
+                translation=rm.make("geometry_msgs/msg/Vector3"),
+                rotation=ps.pose.orientation))
+            for name, ps in zip(self._names, poses)]
+        return clock, poses, types["tf2_msgs/msg/TFMessage"](transforms=transforms)
+
     def step(self, t: float, poses: NDArray[np.float64],
              detections: list[tuple[int, float, float]]) -> None:
         """``/clock``, every robot's pose, ``/tf`` and the detections (``(robot index, x,
         y)`` in the robot's body frame)."""
-        types = rm.typestore().types
-        self._write("/clock", types["rosgraph_msgs/msg/Clock"](clock=rm.stamp(t)), t)
-        tf_type = types["geometry_msgs/msg/TransformStamped"]
-        tr_type, v3, q = (types["geometry_msgs/msg/Transform"],
-                          types["geometry_msgs/msg/Vector3"],
-                          types["geometry_msgs/msg/Quaternion"])
-        transforms = []
-        for name, (x, y, yaw) in zip(self._names, poses.tolist()):
-            ps = rm.pose_stamped(x, y, yaw, t)
+        if self._templates is None:
+            self._templates = self._step_templates()
+        clock, pose_msgs, tf = self._templates
+        stamp = rm.stamp(t)
+        clock.clock = stamp
+        self._write("/clock", clock, t)
+        for name, ps, tr, (x, y, yaw) in zip(self._names, pose_msgs, tf.transforms,
+                                              poses.tolist()):
+            ps.header.stamp = stamp
+            p, q = ps.pose.position, ps.pose.orientation
+            p.x, p.y = x, y
+            q.z, q.w = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
             self._write(f"/{name}/pose", ps, t)
-            o = ps.pose.orientation
-            transforms.append(tf_type(
-                header=ps.header, child_frame_id=f"{name}/base_link",
-                transform=tr_type(translation=v3(x=x, y=y, z=0.0),
-                                  rotation=q(x=o.x, y=o.y, z=o.z, w=o.w))))
-        self._write("/tf", types["tf2_msgs/msg/TFMessage"](transforms=transforms), t)
+            v = tr.transform.translation
+            v.x, v.y = x, y  # the header and the rotation are the pose's own objects
+        self._write("/tf", tf, t)
         for k, bx, by in detections:
             self._write("/detections", rm.make(
                 "geometry_msgs/msg/PointStamped",
