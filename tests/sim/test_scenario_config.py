@@ -11,7 +11,8 @@ import yaml
 
 from teamsearch.errors import InputError
 from teamsearch.sim import load_scenario, scenario_from_dict, scenario_from_map
-from teamsearch.sim.config import AGENT_DEFAULTS, DATA_ENV
+from teamsearch.sim.loading import DATA_ENV
+from teamsearch.sim.specs import AGENT_DEFAULTS
 
 REPO = Path(__file__).resolve().parents[2]
 DATA = REPO.parent / "shared" / "data"
@@ -82,6 +83,11 @@ def test_agents_sorted_by_rank_and_defaults_apply(tmp_path: Path) -> None:
         ({"world": ROOM, "agents_count": 1, "target": {"start_xy_m": "somewhere"}},
          "target.start_xy_m", "[x, y]"),
         ({"world": ROOM, "agents_count": 1, "mode": "sometimes"}, "mode", "one-time"),
+        ({"world": ROOM, "agents_count": 1, "target": {"motion": "evasive",
+                                                        "view_range_m": 0.0}},
+         "target.view_range_m", "greater than 0"),
+        ({"world": ROOM, "agents_count": 1, "target": {"motion": "sneaky"}},
+         "target.motion", "evasive"),
         ({"world": ROOM, "agents_count": 1, "planner": {"bogus": 1}}, "planner.bogus",
          "unknown key"),
         ({"world": ROOM, "agents_count": 1, "planner": {"horizon_s": -1.0}},

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from teamsearch.control import ControlCommand, UnicycleState
-from teamsearch.control.dwa import ClearanceField
+from teamsearch.control.clearance import ClearanceField
 from teamsearch.planning.types import RobotPlan, TeamPlan
 from teamsearch.sim import EpisodeResult, Simulator, get_scenario, run_episode, scenario_from_dict
-from teamsearch.sim.config import AgentSpec, ScenarioSpec
 from teamsearch.sim.metrics import coverage_lower_bound_s
 from teamsearch.sim.simulator import place_agents
+from teamsearch.sim.specs import AgentSpec, ScenarioSpec
 
 ROOM = {"boundary": {"x_min_m": 0.0, "y_min_m": 0.0, "x_max_m": 6.0, "y_max_m": 4.0}}
 
@@ -385,3 +385,69 @@ def test_replan_plans_the_team_now_and_the_robot_follows_the_new_plan() -> None:
         if h.plans[-1] is not sim.result().history.plans[-1]:  # type: ignore[union-attr]
             break  # the robot arrived (or got stuck) and the simulator replanned
     assert closest <= 0.35, (closest, p.goal_xy)
+
+
+def _goal_events(ahead_s: float) -> tuple[list[tuple[float, float]], int]:
+    """(speed when the next plan was asked for, v/v_max; arrivals) of one robot on the 13 m
+    world with ``control.replan_ahead_s = ahead_s``."""
+    import dataclasses
+
+    spec = get_scenario("paper-13m-1r-v1")
+    spec = dataclasses.replace(spec, control=dataclasses.replace(spec.control,
+                                                                 replan_ahead_s=ahead_s))
+    sim = Simulator(spec, "hierarchical", 2, record_history=True)
+    res = sim.run(max_time_s=30.0)
+    assert res.history is not None
+    h = res.history
+    v = np.hypot(*np.diff(h.poses[:, 0, :2], axis=0).T) / np.diff(h.times_s)
+    asked = []
+    arrivals = 0
+    for event in h.plans:
+        arrivals += "robot1:arrived" in event.reasons
+        if "robot1:approaching" in event.reasons:
+            k = int(np.searchsorted(h.times_s, event.time_s)) - 1
+            asked.append((event.time_s, float(v[k - 1]) / spec.agents[0].max_speed_mps))
+    return asked, arrivals
+
+
+def test_the_next_plan_is_asked_for_before_the_goal_and_the_robot_drives_on() -> None:
+    # With replan_ahead_s the robot asks for its next plan 1.5 s of driving before its goal,
+    # at speed, and the new path replaces the old one before the goal: it never arrives.
+    asked, arrivals = _goal_events(1.5)
+    assert len(asked) >= 3
+    assert all(frac > 0.5 for _, frac in asked)
+    assert arrivals == 0
+    # without it, the same robot reaches its goals and asks only then
+    asked0, arrivals0 = _goal_events(0.0)
+    assert asked0 == [] and arrivals0 >= 3
+
+
+def _longest_still_s(times: np.ndarray, xy: np.ndarray, within_m: float = 0.5) -> float:
+    """The longest stretch of time a robot stayed within ``within_m`` of one spot."""
+    longest, j = 0.0, 0
+    for k in range(len(times)):
+        while np.hypot(*(xy[k] - xy[j])) > within_m:
+            j += 1
+        longest = max(longest, float(times[k] - times[j]))
+    return longest
+
+
+def test_a_weak_detector_keeps_the_robot_sweeping_the_whole_world() -> None:
+    # Issue 14 item 6: with Pd = 0.001 every cell keeps almost all its value however often it
+    # was seen; the planner then dithered between far goals or stood replanning. The sweep
+    # layer counts each look as a Pd-0.5 look for planning (the belief keeps 0.001) and sweeps
+    # again when done, so the robot covers the world and keeps going.
+    import dataclasses
+
+    spec = get_scenario("paper-13m-1r-v1")
+    agents = tuple(dataclasses.replace(a, detection_probability=0.001) for a in spec.agents)
+    spec = dataclasses.replace(spec, agents=agents, max_time_s=150.0)
+    res = run_episode(spec, "hierarchical", 1, record_history=True)
+    assert res.end_reason == "max-time" and not res.found
+    assert res.final_coverage >= 0.95
+    assert res.history is not None
+    h = res.history
+    assert _longest_still_s(h.times_s, h.poses[:, 0, :2]) < 20.0
+    # it drove on after the first sweep: the last third of the time still moved it
+    late = h.times_s > 100.0
+    assert np.hypot(*np.diff(h.poses[late, 0, :2], axis=0).T).sum() > 10.0
