@@ -123,6 +123,7 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
     """
     from teamsearch.sensing.raycast import visible_cells
     from teamsearch.sim.config import reachable_region
+    from teamsearch.sim.specs import agent_footprints
 
     remap = dict(remap or {})
     raw = load_bag(bag)
@@ -141,7 +142,8 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
     if seed_cell is None and len(first.times_s):
         x0, y0 = first.poses[0, :2]
         seed_cell = frame.point_to_cell(float(x0), float(y0))
-    region = reachable_region(ref, agents, None if seed_cell is None else tuple(seed_cell),
+    seed = None if seed_cell is None else tuple(seed_cell)
+    region = reachable_region(ref, *agent_footprints(agents), seed,
                               safety_margin_m=region_cfg.get("safety_margin_m", 0.05),
                               inflation_radius_m=region_cfg.get("inflation_radius_m"),
                               frame_is_wall=region_cfg.get("frame_is_wall", True))

@@ -42,6 +42,7 @@ POSE_TYPES = (
 )
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 DETECTION_TYPE = "geometry_msgs/msg/PointStamped"
+LOOKS_TYPE = "geometry_msgs/msg/PoseArray"  # /<r>/detections: every look, empty = none
 
 
 @dataclass(frozen=True)
@@ -268,7 +269,8 @@ class RawBag:
         return found.get("/teamsearch/params"), None if run is None else json.loads(run)
 
 
-_DECODED = frozenset({rm.OCCUPANCY_GRID, rm.STRING, TF_TYPE, DETECTION_TYPE, *POSE_TYPES})
+_DECODED = frozenset({rm.OCCUPANCY_GRID, rm.STRING, TF_TYPE, DETECTION_TYPE, LOOKS_TYPE,
+                      *POSE_TYPES})
 _LEAVES = ("pose", "odom", "amcl_pose", "detection", "map", "entropy_map", "detections", "tf")
 
 
@@ -306,7 +308,7 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
         robots: robot name → its base frame (``<r>/base_link``).
         global_frame: the frame of the map.
         topics: remappings ``{canonical topic: topic in this bag}`` (``/map``, ``/<r>/pose``,
-            ``/detections``, ``/entropy_map``, ``/tf``).
+            ``/detections``, ``/<r>/detections`` (a non-empty look), ``/entropy_map``, ``/tf``).
 
     Raises:
         InputError: no map, a needed topic of an unexpected type, poses in a frame with no
@@ -324,12 +326,14 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
         r: [name(f"/{r}/pose")] if f"/{r}/pose" in remap
         else [f"/{r}/pose", f"/{r}/amcl_pose", f"/{r}/odom"] for r in robots}
     det_topics = {name("/detections"): ""} | {name(f"/{r}/detection"): r for r in robots}
+    look_topics = {name(f"/{r}/detections"): r for r in robots}
     entropy_topic, tf_topics = name("/entropy_map"), (name("/tf"), "/tf_static")
     expected: dict[str, tuple[str, ...]] = {
         map_topic: (rm.OCCUPANCY_GRID,), "/truth/map": (rm.OCCUPANCY_GRID,),
         entropy_topic: (rm.OCCUPANCY_GRID,),
         **dict.fromkeys(tf_topics, (TF_TYPE,)),
         **dict.fromkeys(det_topics, (DETECTION_TYPE,)),
+        **dict.fromkeys(look_topics, (LOOKS_TYPE,)),
         **dict.fromkeys(("/events", "/teamsearch/params", "/teamsearch/run"), (rm.STRING,)),
     }
     for cands in pose_candidates.values():
@@ -367,6 +371,9 @@ def read_bag(raw_bag: RawBag, robots: Mapping[str, str], *, global_frame: str = 
         elif topic in det_topics:
             robot = det_topics[topic] or _robot_of_frame(msg.header.frame_id, robots)
             detections.append((_stamp_s(msg), robot))
+        elif topic in look_topics:
+            if len(msg.poses):  # a look that saw something (an empty array saw nothing)
+                detections.append((_stamp_s(msg), look_topics[topic]))
         elif topic == "/events":
             events.append(json.loads(msg.data))
         elif topic == "/teamsearch/params":

@@ -55,7 +55,7 @@ def rviz_config(params: RosParams) -> str:
         colour = "; ".join(str(c) for c in _rgb(i))
         displays += [
             {"Class": "rviz_default_plugins/Path", "Name": f"{r.name} plan", "Enabled": True,
-             "Topic": _topic(r.plan_topic, True), "Color": colour, "Line Style": "Lines"},
+             "Topic": _topic(r.resolved_plan_topic, True), "Color": colour, "Line Style": "Lines"},
             {"Class": "rviz_default_plugins/Pose", "Name": f"{r.name} pose", "Enabled": True,
              "Topic": _topic(r.resolved_pose_topic, False), "Color": colour,
              "Shape": "Arrow", "Shaft Length": 0.5, "Head Length": 0.2},
@@ -107,7 +107,8 @@ def foxglove_layout(params: RosParams) -> str:
     for i, r in enumerate(params.ranked()):
         red, green, blue = _rgb(i)
         colour = f"#{red:02x}{green:02x}{blue:02x}"
-        topics[r.plan_topic] = {"visible": True, "lineWidth": 0.05, "gradient": [colour, colour]}
+        topics[r.resolved_plan_topic] = {"visible": True, "lineWidth": 0.05,
+                                         "gradient": [colour, colour]}
         topics[r.resolved_pose_topic] = {"visible": True, "color": colour, "type": "arrow"}
         topics[f"/{r.name}/fov"] = {"visible": True, "color": colour}
         topics[r.goal_topic] = {"visible": True, "color": colour, "type": "axis"}

@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 from typing import Any, TextIO
 
-from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
+from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.context import Context
@@ -67,9 +67,10 @@ def record_topics(params: RosParams) -> dict[str, tuple[Any, bool]]:
         pass
     for r in params.ranked():
         topics[_abs(r.resolved_pose_topic)] = (_POSE_CLASSES[r.pose_type], False)
-        topics[_abs(r.plan_topic)] = (PathMsg, True)
+        topics[_abs(r.resolved_plan_topic)] = (PathMsg, True)
         topics[_abs(r.goal_topic)] = (PoseStamped, True)
         topics[_abs(r.detection_topic)] = (PointStamped, False)
+        topics[_abs(r.looks_topic)] = (PoseArray, False)
     return topics
 
 
