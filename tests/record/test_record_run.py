@@ -145,6 +145,8 @@ def test_evaluate_reproduces_the_run(recorded: tuple[Path, dict[str, Any]],
         assert run[key] is not None and abs(ev[key] - run[key]) <= dt + 1e-9, key
     assert ev["coverage_efficiency"] == pytest.approx(run["coverage_efficiency"], rel=0.05)
     assert ev["t_lb_s"] == pytest.approx(run["t_lb_s"], rel=0.01)
+    for key in ("speed_efficiency", "sweep_efficiency", "order_factor"):  # T / T_lb split
+        assert ev[key] == pytest.approx(run[key], rel=0.02), key
     for r in ROBOTS:
         assert ev["path_length_m"][r] == pytest.approx(run["path_length_m"][r], rel=1e-6)
     run_cov, ev_cov = np.array(run["coverage_curve"]), np.array(ev["coverage_curve"])

@@ -41,6 +41,7 @@ from teamsearch.sim.metrics import (
     coverage_efficiency,
     coverage_lower_bound_s,
     subsample_curve,
+    time_decomposition,
 )
 
 __all__ = ["IDLE_SPEED_MPS", "Evaluation", "evaluate_bag", "parse_remaps"]
@@ -211,6 +212,16 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
                None)
     from teamsearch.sim.metrics import plan_time_stats
 
+    # T / T_lb split as the simulator does: at the first find, else at the end of the bag
+    t_dec = t_find if t_find is not None else end_s
+    bound = t_lb if run.get("mode") == "coverage" else t_lb / (2.0 * COVERAGE_GOAL)
+    driven = [_driven_by(data.tracks[r.name].times_s, data.tracks[r.name].poses, t_dec)
+              for r in ranked]
+    seen_share = next((c for t, c in reversed(curve) if t <= t_dec), 0.0)
+    dec = time_decomposition(t_dec, bound, driven, [r.max_speed_mps for r in ranked],
+                             [r.fov_half_width_m for r in ranked],
+                             seen_share * count * frame.resolution_m ** 2) if bound > 0 else None
+
     summary: dict[str, Any] = {
         "scenario": run.get("scenario"),
         "planner": run.get("planner"),
@@ -233,6 +244,10 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
         "end_reason": "cut" if data.cut else (end or "bag-end"),
         "replans": len(plans) if plans else None,
         "recoveries": None,
+        "speed_efficiency": None if dec is None else dec.speed_efficiency,
+        "sweep_efficiency": None if dec is None else dec.sweep_efficiency,
+        "order_factor": None if dec is None else dec.order_factor,
+        "decomposition": None if dec is None else dec.to_dict(),
         "plan_ms": plan_time_stats([float(e["plan_ms"]) for e in plans if "plan_ms" in e]),
         "wall_s": None,
         "path_length_m": lengths,
@@ -255,6 +270,13 @@ def evaluate_bag(bag: Path, *, params_file: Path | None = None,
                    if e.get("event") == "found" and e.get("target_xy")), None)
     return Evaluation(summary, ref, None if known is None or known.shape != frame.shape
                       else known, {r: data.tracks[r].poses for r in data.tracks}, target)
+
+
+def _driven_by(times_s: NDArray[np.float64], poses: NDArray[np.float64], t_s: float) -> float:
+    """Distance along the poses stamped at or before ``t_s``, m."""
+    n = int(np.searchsorted(times_s, t_s, side="right"))
+    step = np.diff(poses[:n, :2], axis=0)
+    return float(np.hypot(step[:, 0], step[:, 1]).sum())
 
 
 def _detection_events(detections: list[tuple[float, str]], dt_s: float) -> int:
