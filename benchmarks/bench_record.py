@@ -67,7 +67,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="shorter runs, fewer repeats")
     ap.add_argument("--write", action="store_true", help="write benchmarks/results/record.md")
     args = ap.parse_args()
-    lines = ["# Recording (issue 18)", "", *machine_lines(), ""]
+    lines = ["## Recording (issue 18) — `benchmarks/bench_record.py`", "", *machine_lines(), ""]
 
     def say(text: str = "") -> None:
         print(text, flush=True)
@@ -86,7 +86,7 @@ def main() -> None:
         recorded.append((wall, cpu))
         inproc.append(_record("paper-13m-3r-v1", overhead_s, tmp / f"in{k}",
                               in_process=True)[:2])
-    say(f"## (a) overhead: paper-13m-3r-v1, {overhead_s:.0f} s simulated, {repeats} triples")
+    say(f"### (a) overhead: paper-13m-3r-v1, {overhead_s:.0f} s simulated, {repeats} triples")
     say("")
     say("| sink | wall (median) | wall overhead (median of pairs with the plain run) | "
         "CPU (median) | CPU overhead (median of pairs) | messages |")
@@ -107,7 +107,7 @@ def main() -> None:
         "machine hold other jobs' slices)")
     say("")
     size_s = 120.0 if args.quick else 300.0
-    say(f"## (b) bag size, {size_s:.0f} s simulated, 3 robots")
+    say(f"### (b) bag size, {size_s:.0f} s simulated, 3 robots")
     say("")
     say("| scenario | map | wall | bag size | messages |")
     say("|---|---|---|---|---|")
@@ -130,7 +130,7 @@ def main() -> None:
                     str(tmp / "eval-out")], check=True, capture_output=True)
     cli_s, cli_cpu = time.perf_counter() - t0, _children_cpu_s() - child0
     poses = sum(ev.summary["evaluate"]["poses"].values())
-    say(f"## (c) evaluate, paper-13m-3r-v1, {eval_s:.0f} s simulated, 3 robots")
+    say(f"### (c) evaluate, paper-13m-3r-v1, {eval_s:.0f} s simulated, 3 robots")
     say("")
     say("| bag size | poses | evaluate_bag() wall (CPU) | `teamsearch evaluate` (fresh process, "
         "figures) wall (CPU) |")
@@ -140,7 +140,7 @@ def main() -> None:
     say("(wall times on the shared 2-core machine hold other jobs' slices: the CPU time is "
         "this process's own work)")
     say("")
-    say("## (d) evaluate reproduces the run's summary.json (the same 600 s bag)")
+    say("### (d) evaluate reproduces the run's summary.json (the same 600 s bag)")
     say("")
     say("| key | run | evaluate | difference |")
     say("|---|---|---|---|")
