@@ -9,7 +9,8 @@ paths from ROS instead of from its own planner:
   Nav2-style client that sends only goals);
 * publishes ``map`` (the FUSED known map, nav_msgs/OccupancyGrid, transient-local) when it
   changes, each robot's pose (its ``pose_type`` on its pose topic) every step,
-  ``/<r>/detection`` (PointStamped in the global frame) when the robot's detector fires, and
+  ``/<r>/detections`` (PoseArray in the global frame) for every look of the robot's detector
+  (one per simulation step: the detection, or an empty array when it saw nothing), and
   ``/clock`` (rosgraph_msgs/Clock) so the other nodes can run on simulated time;
 * with ``wait_for_plans_s > 0`` holds the clock at 0 until every robot has received a path
   (or that many wall seconds pass), so a slow-starting planner does not cost simulated time;
@@ -38,7 +39,7 @@ from typing import Any, TextIO
 
 import numpy as np
 from geometry_msgs.msg import (
-    PointStamped,
+    PoseArray,
     PoseStamped,
     PoseWithCovariance,
     PoseWithCovarianceStamped,
@@ -57,58 +58,18 @@ from teamsearch.ros.messages import (
     occupancy_grid_from_map,
     odometry_msg,
     path_from_msg,
-    point_stamped_msg,
+    pose_array_msg,
     pose_from_pose_stamped,
     pose_stamped_msg,
     s_to_stamp,
     stamp_to_s,
 )
 from teamsearch.ros.params import SIM_NODE, QosParams, RobotParams, RosParams
+from teamsearch.ros.params import params_from_scenario as params_from_scenario
 from teamsearch.ros.ratelimit import RateLimitedLogger
 from teamsearch.ros.runtime import latched_qos, make_node, run_nodes, stream_qos
-from teamsearch.sim.config import ScenarioSpec
 from teamsearch.sim.simulator import Simulator
-
-
-def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
-    """Parameters for the ROS nodes matching a scenario's team and timing.
-
-    Robots get the scenario agents' names, ranks, speeds, FOVs, ranges, radii and detector
-    probabilities; the planner config and replan period are the scenario's; ``use_sim_time``
-    is on (``ros sim`` publishes ``/clock``). ``overrides`` replace top-level fields.
-    """
-    robots = {
-        a.name: RobotParams(
-            name=a.name,
-            rank=a.rank,
-            max_speed_mps=a.max_speed_mps,
-            fov_half_width_m=a.fov_half_width_m,
-            range_m=a.range_m,
-            radius_m=a.radius_m,
-            detection_probability=max(a.detection_probability, 1e-6),
-            false_alarm_probability=min(a.false_alarm_probability, 1 - 1e-6),
-        )
-        for a in spec.agents
-    }
-    cfg = {k: v for k, v in vars(spec.planner).items() if not k.startswith("_")}
-    m = spec.belief_motion
-    data: dict[str, Any] = {
-        "robots": robots,
-        "use_sim_time": True,
-        "replan_period_s": spec.replan_period_s,
-        "sense_period_s": max(spec.dt_s, 0.2),
-        "planner": {"name": "hierarchical", "config": cfg},
-        "belief": {
-            "motion": m.model,
-            "sigma_m": m.sigma_m,
-            "vx_mps": m.vx_mps,
-            "vy_mps": m.vy_mps,
-            "speed_sigma_mps": m.speed_sigma_mps,
-            "decay_half_life_s": spec.decay_half_life_s if spec.mode == "continuous" else None,
-        },
-    }
-    data.update(overrides)
-    return RosParams.model_validate(data)
+from teamsearch.sim.specs import ScenarioSpec
 
 
 class _RelayPlanner:
@@ -209,14 +170,14 @@ class SimNode:
                 msg_type, rp.resolved_pose_topic, stream_qos(qos.pose_depth)
             )
             self._det_pubs[agent.name] = self.node.create_publisher(
-                PointStamped,
-                rp.detection_topic,
+                PoseArray,
+                rp.looks_topic,
                 stream_qos(qos.detection_depth),
             )
             self.node.create_subscription(
                 Path,
-                rp.plan_topic,
-                self._plan_cb(agent.name, rp.plan_topic),
+                rp.resolved_plan_topic,
+                self._plan_cb(agent.name, rp.resolved_plan_topic),
                 latched_qos(qos.plan_depth),
             )
             self.node.create_subscription(
@@ -237,6 +198,7 @@ class SimNode:
             raise InputError("--rate", f"must be a finite number > 0, got {rate_hz}")
         self.pose_period_s = 0.0 if rate_hz is None else 1.0 / rate_hz
         self._last_pose_pub_s = -math.inf
+        self._looks_published_step = -1
         self._started = self.wait_for_plans_s <= 0
         self.finished = False
         self.result_summary: dict[str, Any] | None = None
@@ -351,11 +313,14 @@ class SimNode:
             self._pose_pubs[robot.name].publish(msg)
 
     def _publish_detections(self, t: float) -> None:
+        # one message per look: once per simulation step, however often the poses go out
+        if self.sim.steps == self._looks_published_step:
+            return
+        self._looks_published_step = self.sim.steps
         frame_id = self.params.global_frame
         for obs in self.sim.last_observations:
-            if obs.detected and obs.detection_xy is not None:
-                x, y = obs.detection_xy
-                self._det_pubs[obs.agent].publish(point_stamped_msg(x, y, frame_id=frame_id, t_s=t))
+            points = [] if obs.detection_xy is None else [obs.detection_xy]
+            self._det_pubs[obs.agent].publish(pose_array_msg(points, frame_id=frame_id, t_s=t))
 
     def _publish_map(self, t: float) -> None:
         frame_id = self.params.global_frame
