@@ -121,6 +121,7 @@ def main() -> None:
     except KeyboardInterrupt:
         print("interrupted: exporting the policy trained so far")
     wall_s, cpu_s = time.perf_counter() - t0, time.process_time() - cpu0
+    model.save(args.out.with_suffix(".zip"))  # the SB3 model too, to re-export or go on
     export(model, args.out)
     print(f"trained {model.num_timesteps} decisions on {args.scenario}: {cpu_s:.0f} s CPU, "
           f"{wall_s:.0f} s wall (one thread); wrote {args.out} "

@@ -23,7 +23,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from teamsearch.control.dwa import ClearanceField, ControlCommand, UnicycleState
+from teamsearch.control.clearance import ClearanceField
+from teamsearch.control.controller import ControlCommand
+from teamsearch.control.unicycle import UnicycleState
 from teamsearch.planning.policy import K_CANDIDATES, observe
 from teamsearch.planning.types import TeamPlan
 from teamsearch.sim.config import AgentSpec, ScenarioSpec
