@@ -25,7 +25,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("session",),
     ("sim",),
     ("experiments",),
-    ("cli", "viz", "ros"),  # the adapters
+    ("envs",),  # Gymnasium / PettingZoo environments over the simulator
+    ("cli", "viz", "ros", "record"),  # the adapters
 )
 """Lowest first, as docs/ARCHITECTURE.md lists them."""
 
