@@ -55,9 +55,9 @@ def test_the_posterior_is_bayes_rule_over_the_hypotheses() -> None:
     tracks.observe(0.0, [(1.0, 1.0, 0.85), (5.0, 5.0, 0.45)], sigma_m=0.3)
     tracks.observe(1.0, [(1.1, 1.0, 0.9)], sigma_m=0.3)
     ratio = [_truncated_pdf(s, TARGET) / _truncated_pdf(s, LOOK_ALIKE) for s in (0.85, 0.45, 0.9)]
-    w1 = (1 / 11) * ratio[0] * ratio[2]          # seen first: 1 of the 11 people
-    w2 = (10 / 11) * (1 / 10) * ratio[1]         # then 1 of the 10 others
-    w0 = (10 / 11) * (9 / 10)                    # one of the 9 unseen
+    w1 = (1 / 11) * ratio[0] * ratio[2]          # each new person: prior 1 / 11 of the mass
+    w2 = (10 / 11) * (1 / 11) * ratio[1]         #   still unseen
+    w0 = (10 / 11) ** 2
     total = w0 + w1 + w2
     got = [t.posterior for t in tracks.tracks]
     assert got == pytest.approx([w1 / total, w2 / total], rel=1e-9)
@@ -127,3 +127,20 @@ def test_a_score_outside_the_unit_interval_is_refused_and_changes_nothing(score:
     with pytest.raises(ValueError, match="score must lie in"):
         tracks.observe(1.0, [(1.0, 1.0, 0.8), (4.0, 4.0, score)], sigma_m=0.3)
     assert tracks.tracks == before
+
+
+def test_no_track_is_confirmed_by_eliminating_the_others() -> None:
+    """Ten people, nine ruled out by many low scores, the unseen mass spent on new tracks: the
+    tenth's posterior nears 1, yet its one middling look is no evidence of its own."""
+    tracks = TrackSet(TARGET, LOOK_ALIKE, new_track_prior=0.5)
+    others = [(3.0 * k, 5.0) for k in range(1, 10)]
+    tracks.observe(0.0, [(0.0, 0.0, 0.6)], sigma_m=0.3)
+    for i in range(20):
+        tracks.observe(float(i), [(x, y, 0.2) for x, y in others], sigma_m=0.3)
+    first = tracks.tracks[0]
+    assert first.posterior > 0.99
+    assert tracks.confirmed(0.99) is None
+    for i in range(20, 30):  # looked at again, scoring like the target: now confirmed
+        tracks.observe(float(i), [(0.0, 0.0, 0.85)], sigma_m=0.3)
+    confirmed = tracks.confirmed(0.99)
+    assert confirmed is not None and confirmed.track_id == first.track_id

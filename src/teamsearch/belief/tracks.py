@@ -12,9 +12,15 @@ the likelihood ratio ``L(s) = p_target(s) / p_look-alike(s)`` (both truncated Ga
 [0, 1], :class:`ScoreModel`), then the weights are renormalised: under every other hypothesis
 the report is a look-alike's, so their common factor cancels. A report without a score is
 uninformative (``L = 1``). A new track takes the share ``ρ`` of the unseen mass, the prior that
-a person seen for the first time is the target: ``ρ = 1 / (people not yet tracked)`` when the
-number of people is known, else ``new_track_prior``. A track whose posterior reaches
-``confirm_probability`` is the confirmed find.
+a person seen for the first time is the target: ``ρ = 1 / people`` when the number of people is
+known, else ``new_track_prior`` (not ``1 / (people not yet tracked)``: a person who walked out
+of view and back may get a second track, so the tracks do not count the people).
+
+**Confirmation** needs the track's own evidence: its posterior has reached
+``confirm_probability`` p AND so has ``ρΛ / (ρΛ + 1 − ρ)``, the posterior its own likelihood
+ratio ``Λ = Π L`` gives from its prior against "not this one". A track is never confirmed
+merely because the others were ruled out (with duplicate tracks, elimination would name
+whoever is left).
 
 Association (one frame at a time): each report goes to the nearest unclaimed track within
 ``gate_sigmas`` standard deviations of its predicted position (the position variance plus the
@@ -25,7 +31,7 @@ motion of ``speed_sigma_mps`` per √s.
 >>> tracks.observe(0.0, [(1.0, 1.0, 0.85), (5.0, 5.0, 0.45)], sigma_m=0.3)
 [0, 1]
 >>> [round(t.posterior, 3) for t in tracks.tracks], round(tracks.unseen_probability, 3)
-([0.635, 0.003], 0.361)
+([0.633, 0.003], 0.364)
 >>> _ = tracks.observe(1.0, [(1.1, 1.0, 0.9)], sigma_m=0.3)   # a second look sharpens it
 >>> round(tracks.best().posterior, 3)
 0.982
@@ -87,6 +93,8 @@ class Track:
         looks: how many reports it has had.
         scored_looks: how many of them carried a score.
         last_seen_s: time of its latest report, seconds.
+        prior: ``ρ``, its prior of being the target when it was created.
+        log_bayes_factor: ``log Λ``, the sum of its reports' log likelihood ratios.
     """
 
     track_id: int
@@ -97,6 +105,15 @@ class Track:
     looks: int
     scored_looks: int
     last_seen_s: float
+    prior: float = 0.5
+    log_bayes_factor: float = 0.0
+
+    def own_posterior(self) -> float:
+        """``ρΛ / (ρΛ + 1 − ρ)``: the posterior from its own evidence alone."""
+        if self.prior >= 1.0:
+            return 1.0
+        log_odds = math.log(self.prior) - math.log1p(-self.prior) + self.log_bayes_factor
+        return 1.0 / (1.0 + math.exp(-log_odds)) if log_odds > -700 else 0.0
 
 
 class TrackSet:
@@ -150,10 +167,12 @@ class TrackSet:
         return max(tracks, key=lambda t: t.posterior) if tracks else None
 
     def confirmed(self, confirm_probability: float) -> Track | None:
-        """The track whose posterior has reached ``confirm_probability`` (> 0.5: at most one),
-        else None."""
+        """The track whose posterior and own posterior have both reached
+        ``confirm_probability`` (> 0.5: at most one; module docstring), else None."""
         best = self.best()
-        return best if best is not None and best.posterior >= confirm_probability else None
+        if best is None or best.posterior < confirm_probability:
+            return None
+        return best if best.own_posterior() >= confirm_probability else None
 
     def _posteriors(self) -> list[float]:
         logs = [self._log_w0, *self._log_w]
@@ -205,7 +224,8 @@ class TrackSet:
                 self._tracks[best] = replace(
                     t, x_m=t.x_m + k * (x - t.x_m), y_m=t.y_m + k * (y - t.y_m),
                     variance_m2=(1.0 - k) * var, looks=t.looks + 1,
-                    scored_looks=t.scored_looks + scored, last_seen_s=t_s)
+                    scored_looks=t.scored_looks + scored, last_seen_s=t_s,
+                    log_bayes_factor=t.log_bayes_factor + llr)
                 self._log_w[best] += llr
             claimed.add(best)
             out.append(self._tracks[best].track_id)
@@ -213,12 +233,10 @@ class TrackSet:
 
     def _new_track(self, t_s: float, x: float, y: float, variance_m2: float, llr: float,
                    scored: int) -> None:
-        if self.people is None:
-            rho = self.new_track_prior
-        else:
-            rho = 1.0 / max(1, self.people - len(self._tracks))
-        # w_new = ρ·w_0, w_0 ← (1 − ρ)·w_0, in logs (ρ = 1: the last untracked person)
+        rho = self.new_track_prior if self.people is None else 1.0 / self.people
+        # w_new = ρ·w_0, w_0 ← (1 − ρ)·w_0, in logs (ρ = 1: nobody else to be)
         log_new = self._log_w0 + math.log(rho)
         self._log_w0 = -math.inf if rho >= 1.0 else self._log_w0 + math.log1p(-rho)
-        self._tracks.append(Track(len(self._tracks), x, y, variance_m2, 0.0, 1, scored, t_s))
+        self._tracks.append(Track(len(self._tracks), x, y, variance_m2, 0.0, 1, scored, t_s,
+                                  rho, llr))
         self._log_w.append(log_new + llr)

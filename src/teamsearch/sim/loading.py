@@ -29,6 +29,7 @@ from teamsearch.sim.specs import (
     AGENT_DEFAULTS,
     AgentSpec,
     ControlSpec,
+    CrowdSpec,
     MotionSpec,
     ScenarioSpec,
     SearchSpec,
@@ -265,6 +266,8 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         None if t.heading_rad == "random" else float(t.heading_rad),
         t.min_start_distance_m,
         float(t.view_range_m),
+        None if t.score is None else float(t.score.mean),
+        0.15 if t.score is None else float(t.score.sigma),
     )
     st = model.start
     start = StartSpec(
@@ -313,6 +316,9 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         resolved=resolved,
         search=SearchSpec(**model.search.model_dump()),
         start=start,
+        crowd=CrowdSpec(model.crowd.count, model.crowd.motion, float(model.crowd.speed_mps),
+                        float(model.crowd.look_alike.mean_score),
+                        float(model.crowd.look_alike.sigma)),
     )
     _check_geometry(source, spec, order)
     if not math.isfinite(spec.max_time_s / spec.dt_s) or spec.max_time_s / spec.dt_s > 1e7:

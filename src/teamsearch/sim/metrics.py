@@ -339,7 +339,7 @@ class EpisodeResult:
         planner: planner name.
         seed: the run's seed.
         mode: ``one-time``, ``continuous`` or ``coverage``.
-        found: a true detection happened.
+        found: a true detection happened (with identity scores: a track was confirmed).
         time_to_find_s: simulated time of the first true detection (None if none).
         time_to_95_coverage_s: time when 95 % of the reachable free area had been seen.
         coverage_efficiency: ``T_lb / T_95`` (None if 95 % was not reached).
@@ -364,6 +364,9 @@ class EpisodeResult:
         coverage_curve: ``(N, 2)`` [time, covered fraction of the reachable free area].
         config: the resolved configuration.
         history: per-step record, if asked for (not part of the summary).
+        wrong_confirmation: with identity scores (a crowd): the confirmed track was a
+            look-alike's (None: no identity scores, or nothing confirmed).
+        verification_looks: with identity scores: scored reports on tracks after their first.
         decomposition: :class:`TimeDecomposition` of the time to find (or, unfound, of the
             whole episode) over the find bound; in ``mode: coverage`` of ``T_95`` (or the
             whole episode) over ``T_lb``.
@@ -398,6 +401,8 @@ class EpisodeResult:
     config: Mapping[str, Any] = field(repr=False)
     history: History | None = field(default=None, repr=False, compare=False)
     decomposition: TimeDecomposition | None = None
+    wrong_confirmation: bool | None = None
+    verification_looks: int = 0
 
     WALL_CLOCK_FIELDS = ("plan_ms", "wall_s")
     """Summary keys that depend on the machine, not on the seed."""
@@ -438,6 +443,8 @@ class EpisodeResult:
             "sweep_efficiency": num(d.sweep_efficiency) if d else None,
             "order_factor": num(d.order_factor) if d else None,
             "decomposition": d.to_dict() if d else None,
+            "wrong_confirmation": self.wrong_confirmation,
+            "verification_looks": int(self.verification_looks),
             "entropy_curve": subsample_curve(self.entropy_curve, max_curve_points).tolist(),
             "coverage_curve": subsample_curve(self.coverage_curve, max_curve_points).tolist(),
             "config": dict(self.config),

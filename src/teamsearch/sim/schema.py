@@ -43,7 +43,11 @@ reachable free cells)::
          max_speed_mps: 1.0, max_yaw_rate_rps: 1.5, max_accel_mps2: 1.0,
          max_yaw_accel_rps2: 3.0, radius_m: 0.2, fov_half_width_m: 2.0, range_m: 3.0,
          detection_probability: 0.95, false_alarm_probability: 0.0}
+    crowd: {count: 0, motion: static, speed_mps: 0.3,   # look-alikes (sim/crowd.py): motion
+            look_alike: {mean_score: 0.5, sigma: 0.15}}  #   static | random-waypoints |
+                                 #   constant-velocity; their identity scores
     target: {motion: static, start_xy_m: random, speed_mps: 0.3, heading_rad: random,
+             score: null,                  # {mean, sigma}: the sought person's scores
              min_start_distance_m: null,   # motion: static | constant-velocity |
              view_range_m: 5.0}            #   random-waypoints | evasive (flees the nearest
                                            #   robot it sees within view_range_m, else
@@ -85,6 +89,9 @@ __all__ = [
     "AgentModel",
     "BeliefMotionModel",
     "ControlModel",
+    "CrowdModel",
+    "IdentityScoreModel",
+    "LookAlikeModel",
     "ScenarioModel",
     "SearchModel",
     "StartModel",
@@ -158,6 +165,29 @@ class AgentModel(AgentDefaultsModel):
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
 
+class IdentityScoreModel(_Strict):
+    """The identity scores a detector gives a person: a Gaussian truncated to [0, 1]."""
+
+    mean: float = Field(ge=0, le=1)
+    sigma: float = Field(gt=0, le=1)
+
+
+class LookAlikeModel(_Strict):
+    """The identity scores of the crowd's look-alikes."""
+
+    mean_score: float = Field(default=0.5, ge=0, le=1)
+    sigma: float = Field(default=0.15, gt=0, le=1)
+
+
+class CrowdModel(_Strict):
+    """Look-alikes walking the world (they occlude nothing, collide with nothing)."""
+
+    count: int = Field(default=0, ge=0, le=1000)
+    motion: Literal["static", "random-waypoints", "constant-velocity"] = "static"
+    speed_mps: float = Field(default=0.3, ge=0, le=20)
+    look_alike: LookAlikeModel = Field(default_factory=LookAlikeModel)
+
+
 class TargetModel(_Strict):
     """The true target."""
 
@@ -167,6 +197,7 @@ class TargetModel(_Strict):
     heading_rad: float | Literal["random"] = "random"
     min_start_distance_m: float | None = Field(default=None, ge=0)
     view_range_m: float = Field(default=5.0, gt=0, le=1e3)
+    score: IdentityScoreModel | None = None
 
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
@@ -220,6 +251,7 @@ class SearchModel(_Strict):
     min_replan_interval_s: float = Field(default=0.5, ge=0, le=1e4)
     found_radius_m: float = Field(default=1.0, gt=0, le=1e4)
     found_probability: float = Field(default=0.9, gt=0, le=1)
+    confirm_probability: float = Field(default=0.99, gt=0.5, le=1)
 
 
 class ScenarioModel(_Strict):
@@ -244,9 +276,13 @@ class ScenarioModel(_Strict):
     planner: dict[str, Any] = Field(default_factory=dict)
     control: ControlModel = Field(default_factory=ControlModel)
     search: SearchModel = Field(default_factory=SearchModel)
+    crowd: CrowdModel = Field(default_factory=CrowdModel)
 
     @model_validator(mode="after")
     def _agents(self) -> ScenarioModel:
+        if self.crowd.count and self.target.score is None:
+            raise ValueError("a crowd needs target.score: {mean, sigma}, the identity scores "
+                             "of the person sought")
         if (self.agents is None) == (self.agents_count is None):
             raise ValueError("give exactly one of agents (a list) and agents_count (a number)")
         if self.mode != "continuous" and self.decay_half_life_s is not None:

@@ -53,6 +53,7 @@ from teamsearch.planning.region import fits_mask, planning_footprint_m, reachabl
 from teamsearch.planning.types import PlanningView, RobotSpec, RobotState, TeamPlan
 from teamsearch.sensing import Observation, RaySensor, SensorSpec
 from teamsearch.session import SearchSession, SessionConfig
+from teamsearch.sim.crowd import IdentitySearch
 from teamsearch.sim.metrics import (
     COVERAGE_GOAL,
     EpisodeResult,
@@ -475,6 +476,11 @@ class Simulator:
                                      self._controller_factory(agent, spec),
                                      np.random.default_rng(s), pspec))
         self._target = _TrueTarget(spec, placement.target_xy, np.random.default_rng(s_target))
+        # a crowd of look-alikes and the tracks (sim/crowd.py); its generator is a child of the
+        # target's, so the other streams stay as they were
+        self._identity = (IdentitySearch(spec, spec.true_map.passable(), self._region,
+                                         np.random.default_rng(s_target.spawn(1)[0]))
+                          if spec.identity_search else None)
         search = spec.search
         self.session = SearchSession(
             frame, [r.planning_spec for r in self.robots], self.planner, self._planner_rng,
@@ -605,6 +611,8 @@ class Simulator:
             lim = radii[:, None] + radii[None, :]
             self.robot_contacts += int(np.triu(d < lim, 1).sum())
         self._target.step(dt, xy)
+        if self._identity is not None:
+            self._identity.step(dt, xy)
         self.time_s = round(self.time_s + dt, 9)
         self.steps += 1
         self._sense_and_fuse()
@@ -666,7 +674,9 @@ class Simulator:
                 else:
                     detected = True
         self.last_observations = tuple(obs)
-        fused = self.session.integrate(obs, spec.dt_s if self.steps > 0 else 0.0)
+        looks = None if self._identity is None else self._identity.sense(
+            self.time_s, obs, [o.detected and not o.false_alarm for o in obs])
+        fused = self.session.integrate(obs, spec.dt_s if self.steps > 0 else 0.0, looks=looks)
         cells = np.concatenate([o.cells for o in obs])
         rows, cols = cells[:, 0], cells[:, 1]
         fresh = ~self._seen[rows, cols]
@@ -694,9 +704,12 @@ class Simulator:
             if not self._detect_prev:
                 self.detections += 1
                 self._detection_times.append(self.time_s)
-            if not self.found:
+            if not self.found and self._identity is None:
                 self.found = True
                 self.time_to_find_s = self.time_s
+        if self._identity is not None and self._identity.confirmed is not None and not self.found:
+            self.found = True  # with identity scores, found means confirmed
+            self.time_to_find_s = self.time_s
         self._detect_prev = detected
         self._in_view_prev = in_view
         if self.time_to_95_s is None and self.coverage >= 0.95:
@@ -866,6 +879,10 @@ class Simulator:
             config=dict(self.spec.resolved),
             history=history,
             decomposition=self.decomposition(),
+            wrong_confirmation=None if self._identity is None
+            else self._identity.wrong_confirmation,
+            verification_looks=0 if self._identity is None
+            else self._identity.verification_looks,
         )
 
 

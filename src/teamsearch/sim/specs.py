@@ -93,12 +93,15 @@ class SearchSpec:
             so only the searched layer tells it where to look; False: it maps as it goes.
         min_replan_interval_s: the team is replanned at most this often, s.
         found_radius_m, found_probability: the belief's ``found`` event.
+        confirm_probability: with identity scores (a crowd), the find is the first track
+            whose posterior of being the target reaches this (:mod:`teamsearch.sim.crowd`).
     """
 
     known_map: bool = False
     min_replan_interval_s: float = 0.5
     found_radius_m: float = 1.0
     found_probability: float = 0.9
+    confirm_probability: float = 0.99
 
 
 @dataclass(frozen=True)
@@ -112,6 +115,19 @@ class TargetSpec:
     heading_rad: float | None
     min_start_distance_m: float | None
     view_range_m: float = 5.0
+    score_mean: float | None = None
+    score_sigma: float = 0.15
+
+
+@dataclass(frozen=True)
+class CrowdSpec:
+    """Look-alikes (:mod:`teamsearch.sim.crowd`): how many, how they move, their scores."""
+
+    count: int = 0
+    motion: Literal["static", "random-waypoints", "constant-velocity"] = "static"
+    speed_mps: float = 0.3
+    look_alike_mean: float = 0.5
+    look_alike_sigma: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -213,6 +229,12 @@ class ScenarioSpec:
     resolved: Mapping[str, Any] = field(repr=False, compare=False)
     search: SearchSpec = SearchSpec()
     start: StartSpec = StartSpec()
+    crowd: CrowdSpec = CrowdSpec()
+
+    @property
+    def identity_search(self) -> bool:
+        """People are told apart by identity scores (a crowd, or a target score model)."""
+        return self.crowd.count > 0 or self.target.score_mean is not None
 
     @property
     def reachable_free_area_m2(self) -> float:
