@@ -330,6 +330,25 @@ def _group_key(row: Mapping[str, Any]) -> tuple[str, str, int]:
     return (scenario, planner, agents)
 
 
+def _identity_stats(rs: list[Mapping[str, Any]], confidence: float) -> dict[str, Any]:
+    """With identity scores: ``confirmed`` finds, ``wrong_confirmations`` (a look-alike
+    confirmed; also as a rate of the episodes) and ``verification_looks``; empty without."""
+    marks = [r.get("wrong_confirmation") for r in rs]
+    if all(m is None for m in marks) and not any(r.get("time_to_confirmed_find_s") is not None
+                                                 for r in rs):
+        return {}
+    wrong = sum(m is True for m in marks)
+    looks = [None if r.get("verification_looks") is None else float(r["verification_looks"])
+             for r in rs]
+    return {
+        "confirmed": sum(m is not None for m in marks),
+        "wrong_confirmations": wrong,
+        "wrong_confirmation_rate": wrong / len(rs),
+        "verification_looks": summarize(looks, confidence=confidence,
+                                        bounds=(0.0, None)).to_dict(),
+    }
+
+
 def summarize_rows(
     rows: Iterable[Mapping[str, Any]], *, confidence: float = 0.95
 ) -> list[dict[str, Any]]:
@@ -343,7 +362,7 @@ def summarize_rows(
     and max); ``collisions`` (total); ``final_coverage`` (share of the reachable free area seen
     by the end); ``fraction_in_view`` and ``detections`` (for a continuous
     search: the share of the time the target was in some robot's view, and the detection
-    events). Groups come in first-seen order.
+    events); with identity scores, :func:`_identity_stats`. Groups come in first-seen order.
 
     >>> rows = [{"scenario": "s", "planner": "p", "agents": 1, "episode": k, "found": f,
     ...          "time_to_find_s": t} for k, (f, t) in enumerate([(True, 2.0), (False, None)])]
@@ -408,6 +427,7 @@ def summarize_rows(
                 "detections": summarize(
                     col("detections"), confidence=confidence, bounds=(0.0, None)
                 ).to_dict(),
+                **_identity_stats(rs, confidence),
                 "exhausted": sum(r.get("end_reason") == "exhausted" for r in rs),
                 "covered": sum(r.get("end_reason") == "covered" for r in rs),
                 "find_efficiency": _find_efficiency(times, col("find_bound_s")),

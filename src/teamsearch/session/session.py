@@ -63,6 +63,7 @@ from teamsearch.session.layers import (
     mark_new_obstacles,
     resample_to_frame,
 )
+from teamsearch.session.tracking import IdentityTracker
 
 __all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses",
            "split_reason"]
@@ -263,6 +264,8 @@ class SearchSession:
             self._set_prebuilt(known_map)
         prior = np.ones(frame.shape, dtype=bool) if prior_mask is None else prior_mask
         self.belief = TargetBelief.uniform(frame, prior & ~self.obstacles)
+        # the people seen, with identity scores (session/tracking.py); set by the driver
+        self.identity: IdentityTracker | None = None
         self._sensed = False
         self._pending: list[str] = []
         self._joined_served: set[str] = set()
@@ -466,9 +469,13 @@ class SearchSession:
             entropy = known.unknown_mask.astype(np.float64)
         value = np.maximum(entropy, 1.0 - (self.searched if sweep is None else sweep).probability)
         value[~unsearched] = 0.0
-        return PlanningView(self._frame, known, value,
+        view = PlanningView(self._frame, known, value,
                             np.asarray(self.belief.probabilities, dtype=np.float64),
                             unsearched=unsearched)
+        if self.identity is None:
+            return view
+        side = 2.0 * max(t.spec.fov_half_width_m for t in self._tracks.values())
+        return self.identity.augment(view, (side / self._frame.resolution_m) ** 2)
 
     def request_replan(self, reason: str) -> None:
         """Report an event (``"<robot>:arrived"``, ``"<robot>:stuck"``, ``"team-changed"``…);

@@ -4,10 +4,12 @@ The simulated detector reports every person in a robot's view — each look-alik
 (:class:`~teamsearch.sim.people.Walkers`) at its position plus the detector's Gaussian noise,
 the target where the robot's detector saw it — with an identity score drawn from that person's
 model (a Gaussian truncated to [0, 1]): a look-alike sometimes scores high, the target sometimes
-low. The team keeps a :class:`~teamsearch.belief.tracks.TrackSet` of the people it has seen; the
-episode's find is the first track whose posterior reaches ``search.confirm_probability``, and a
-*wrong confirmation* when that track is a look-alike's (the simulator knows whose reports each
-track got first).
+low. The session keeps the tracks of the people seen
+(:class:`~teamsearch.session.tracking.IdentityTracker`, on ``session.identity``, which also
+gives the planner their verification value); the episode's find is the confirmed track (at
+``search.confirm_probability``, or the first report scoring ``search.confirm_score`` for the
+detector-triggered baseline), and a *wrong confirmation* when that track is a look-alike's (the
+simulator knows whose reports each track got).
 
 The grid belief over a target not yet seen is corrected only by looks in which nobody was
 reported (a view with a person in it says nothing about whether the target is elsewhere in it
@@ -19,8 +21,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from teamsearch.belief.tracks import ScoreModel, Track, TrackSet
+from teamsearch.belief.tracks import ScoreModel, Track
 from teamsearch.sensing import Observation
+from teamsearch.session.tracking import IdentityTracker
 from teamsearch.sim.people import Walkers
 from teamsearch.sim.specs import ScenarioSpec
 
@@ -66,13 +69,24 @@ class IdentitySearch:
         self.target_model = (ScoreModel(target.score_mean, target.score_sigma)
                              if target.score_mean is not None else look_alike)
         self.look_alike_model = look_alike
-        self.tracks = TrackSet(self.target_model, look_alike, people=crowd.count + 1,
-                               speed_sigma_mps=max(crowd.speed_mps, target.speed_mps, 0.05))
+        self.tracker = IdentityTracker(
+            self.target_model, look_alike, people=crowd.count + 1,
+            confirm_probability=spec.search.confirm_probability,
+            confirm_score=spec.search.confirm_score,
+            speed_sigma_mps=max(crowd.speed_mps, target.speed_mps, 0.05))
+        self.tracks = self.tracker.tracks
         self._reports_of: dict[int, dict[int, int]] = {}  # track → person → reports
-        self.confirm_probability = spec.search.confirm_probability
-        self.confirmed: Track | None = None
-        self.confirmed_s: float | None = None
         self._rng = rng
+
+    @property
+    def confirmed(self) -> Track | None:
+        """The confirmed track (None before the find)."""
+        return self.tracker.confirmed
+
+    @property
+    def confirmed_s(self) -> float | None:
+        """When it was confirmed, s."""
+        return self.tracker.confirmed_s
 
     def person_of(self, track_id: int) -> int:
         """Whose reports most of the track's are (:data:`TARGET`, a look-alike's index, or
@@ -124,14 +138,10 @@ class IdentitySearch:
                 reports.append((*obs.detection_xy, draw_score(model, self._rng)))
                 who.append(TARGET if target_seen else NOBODY)
             if reports:
-                for track_id, person in zip(self.tracks.observe(t_s, reports, sigma_m=sigma),
+                for track_id, person in zip(self.tracker.observe(t_s, reports, sigma_m=sigma),
                                             who):
                     counts = self._reports_of.setdefault(track_id, {})
                     counts[person] = counts.get(person, 0) + 1
             else:
                 looks.append(obs)
-        if self.confirmed is None:
-            confirmed = self.tracks.confirmed(self.confirm_probability)
-            if confirmed is not None:
-                self.confirmed, self.confirmed_s = confirmed, t_s
         return looks

@@ -367,6 +367,8 @@ class EpisodeResult:
         wrong_confirmation: with identity scores (a crowd): the confirmed track was a
             look-alike's (None: no identity scores, or nothing confirmed).
         verification_looks: with identity scores: scored reports on tracks after their first.
+            (The summary's ``time_to_confirmed_find_s`` is ``time_to_find_s`` when a track
+            was confirmed, else None.)
         decomposition: :class:`TimeDecomposition` of the time to find (or, unfound, of the
             whole episode) over the find bound; in ``mode: coverage`` of ``T_95`` (or the
             whole episode) over ``T_lb``.
@@ -443,6 +445,8 @@ class EpisodeResult:
             "sweep_efficiency": num(d.sweep_efficiency) if d else None,
             "order_factor": num(d.order_factor) if d else None,
             "decomposition": d.to_dict() if d else None,
+            "time_to_confirmed_find_s": (None if self.wrong_confirmation is None
+                                         else num(self.time_to_find_s)),
             "wrong_confirmation": self.wrong_confirmation,
             "verification_looks": int(self.verification_looks),
             "entropy_curve": subsample_curve(self.entropy_curve, max_curve_points).tolist(),

@@ -499,6 +499,8 @@ class Simulator:
                 found_probability=search.found_probability),
             prior_mask=np.asarray(spec.search_mask),
             known_map=spec.true_map if search.known_map else None)
+        if self._identity is not None:
+            self.session.identity = self._identity.tracker
         self._seen = np.zeros(frame.shape, dtype=bool)
         self._covered = 0
         self._driven_at_find: tuple[tuple[float, ...], int] | None = None

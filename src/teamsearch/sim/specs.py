@@ -95,6 +95,8 @@ class SearchSpec:
         found_radius_m, found_probability: the belief's ``found`` event.
         confirm_probability: with identity scores (a crowd), the find is the first track
             whose posterior of being the target reaches this (:mod:`teamsearch.sim.crowd`).
+        confirm_score: None, or the detector-triggered baseline: the find is the first
+            report whose identity score reaches this (no tracks weighed).
     """
 
     known_map: bool = False
@@ -102,6 +104,7 @@ class SearchSpec:
     found_radius_m: float = 1.0
     found_probability: float = 0.9
     confirm_probability: float = 0.99
+    confirm_score: float | None = None
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,79 @@
+"""A specific person among look-alikes (issue 16, item 1): confirmed finds, wrong confirmations
+and the time to a confirmed find, against the crowd's size and the detector-triggered baseline.
+
+Runs ``crowd-25m-3r-v1`` (the paper's 25 m world, 3 robots, the target's identity scores
+~ N(0.8, 0.15) among look-alikes ~ N(0.5, 0.15) walking at 0.3 m/s, one-time, 400 s) with the
+crowd's size replaced (``--sizes``), and ``crowd-25m-3r-triggered-v1`` (the same, but the find
+is the first report scoring >= 0.8) with 10 look-alikes; ``--no-verify`` leaves the tracks out
+of the planner's view (verification value off) to show what weighing them buys. Per row:
+confirmed finds within the limit, wrong confirmations, the mean time to a confirmed find
+(correct or not), the mean verification looks, and the CPU time per simulator step.
+
+Usage: ``python benchmarks/bench_crowd.py [--episodes N] [--workers W] [--sizes 0,5,10,20]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from _machine import machine_lines
+from teamsearch.sim import get_scenario
+from teamsearch.sim.simulator import Simulator
+
+SCENARIO = "crowd-25m-3r-v1"
+BASELINE = "crowd-25m-3r-triggered-v1"
+
+
+def episode(args: tuple[str, int, bool, int]) -> tuple[bool, float | None, bool | None, int,
+                                                      float]:
+    """``(confirmed, time to it, wrong, verification looks, CPU s per step)``."""
+    scenario, size, verify, seed = args
+    spec = get_scenario(scenario)
+    spec = dataclasses.replace(spec, crowd=dataclasses.replace(spec.crowd, count=size))
+    t0 = time.process_time()
+    sim = Simulator(spec, "hierarchical", seed)
+    if not verify and sim.session.identity is not None:
+        sim.session.identity.worth_verifying = list  # type: ignore[method-assign]
+    res = sim.run()
+    cpu = (time.process_time() - t0) / max(1, sim.steps)
+    return (res.found, res.time_to_find_s, res.wrong_confirmation, res.verification_looks, cpu)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--sizes", default="0,5,10,20")
+    parser.add_argument("--baseline-episodes", type=int, default=None)
+    parser.add_argument("--no-verify", action="store_true")
+    args = parser.parse_args(argv)
+    print("\n".join(machine_lines()))
+    rows = [(SCENARIO, int(n), not args.no_verify, args.episodes) for n in args.sizes.split(",")]
+    rows.append((BASELINE, 10, not args.no_verify, args.baseline_episodes or args.episodes))
+    print(f"{SCENARIO} (400 s limit), verification value {'off' if args.no_verify else 'on'}")
+    print("| rule | look-alikes | confirmed | wrong confirmations | mean time to confirmed find "
+          "| verification looks | CPU ms/step | wall |")
+    print("|---|---|---|---|---|---|---|---|")
+    with ProcessPoolExecutor(args.workers) as pool:
+        for scenario, size, verify, n in rows:
+            t0 = time.perf_counter()
+            res = list(pool.map(episode, [(scenario, size, verify, s) for s in range(n)]))
+            found = [r for r in res if r[0]]
+            times = [r[1] for r in found if r[1] is not None]
+            wrong = sum(bool(r[2]) for r in res)
+            rule = "triggered (score >= 0.8)" if scenario == BASELINE else "confirmed (p >= 0.99)"
+            print(f"| {rule} | {size} | {len(found)}/{n} | {wrong}/{n} ({wrong / n:.1%}) | "
+                  f"{statistics.mean(times) if times else float('nan'):.1f} s | "
+                  f"{statistics.mean(r[3] for r in res):.0f} | "
+                  f"{1000 * statistics.mean(r[4] for r in res):.2f} | "
+                  f"{time.perf_counter() - t0:.0f} s |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
