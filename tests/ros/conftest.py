@@ -11,6 +11,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from ros_support import missing_ros_module
 
 NEEDS_ROS_AT_IMPORT = ["test_ros_core.py", "test_ros_messages.py", "test_ros_cli.py",
+                       "test_ros_scored.py",
                        "test_ros_discovery.py"]
 
 # hide_ros.py hides the ROS packages as soon as it is imported: --doctest-modules must not

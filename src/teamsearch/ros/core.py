@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 
 from teamsearch.belief import ConstantVelocityMotion, RandomWalkMotion, StaticMotion, TargetBelief
 from teamsearch.belief.motion import MotionModel
+from teamsearch.belief.tracks import ScoreModel, Track
 from teamsearch.errors import InputError, OutOfBoundsError, PlanningError
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
@@ -63,6 +64,7 @@ from teamsearch.planning.types import (
 )
 from teamsearch.ros.messages import Detection, DetectorLook, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
+from teamsearch.ros.scored import ScoredLook
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session import (
     DetectorLooks,
@@ -72,6 +74,7 @@ from teamsearch.session import (
     TargetEstimate,
     split_reason,
 )
+from teamsearch.session.tracking import IdentityTracker
 
 POSE_HISTORY_S = 3.0
 """How far back a robot's poses are kept to place a detector's look at its frame's stamp."""
@@ -113,6 +116,17 @@ def session_config(params: RosParams) -> SessionConfig:
         found_radius_m=params.found_radius_m,
         found_probability=params.found_probability,
     )
+
+
+def identity_tracker(params: RosParams) -> IdentityTracker | None:
+    """The session's tracks of scored people (``params.identity``; None: not configured)."""
+    ident = params.identity
+    if ident is None:
+        return None
+    return IdentityTracker(ScoreModel(ident.target.mean, ident.target.sigma),
+                           ScoreModel(ident.look_alike.mean, ident.look_alike.sigma),
+                           people=ident.people, confirm_probability=ident.confirm_probability,
+                           speed_sigma_mps=max(params.belief.speed_sigma_mps, 0.05))
 
 
 def motion_model(belief: BeliefParams) -> MotionModel:
@@ -243,6 +257,7 @@ class SearchCore:
                 occupancy_map.frame, [robot_spec(r) for r in self.params.ranked()],
                 self.planner, self.rng, motion=self._motion, config=session_config(self.params),
                 known_map=occupancy_map)
+            self._session.identity = identity_tracker(self.params)
             return True
         reframed = self._session.set_map(occupancy_map)
         return reframed and old is not None
@@ -277,6 +292,21 @@ class SearchCore:
         """Record an explicit look of a robot's detector (received at node time ``now_s``;
         no points: it saw nothing); it enters the belief at the next :meth:`sense`."""
         self.looks.explicit(look.robot, look.stamp_s, look.points_xy, received_s=now_s)
+
+    def on_scored_look(self, look: ScoredLook, now_s: float) -> None:
+        """Record a look of a robot's person detector (``identity`` set): the people reported
+        go to the tracks at once; a look that saw nobody is negative information for the
+        target belief (at the next :meth:`sense`), like an empty ``/<r>/detections``."""
+        if not look.reports:
+            self.looks.explicit(look.robot, look.stamp_s, (), received_s=now_s)
+        elif self._session is not None and self._session.identity is not None:
+            sigma = self.params.robots[look.robot].detection_sigma_m
+            self._session.identity.observe(look.stamp_s, list(look.reports), sigma_m=sigma)
+
+    def confirmed(self) -> Track | None:
+        """With ``identity``: the track confirmed as the person sought (None: not yet)."""
+        identity = None if self._session is None else self._session.identity
+        return None if identity is None else identity.confirmed
 
     def set_goal(self, robot: str, waypoints_xy: NDArray[np.float64]) -> None:
         """Record the path a robot now follows (for goal-reached / path-blocked events)."""

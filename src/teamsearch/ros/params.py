@@ -148,6 +148,12 @@ class RobotParams(_Strict):
         return self._topic("detections")
 
     @property
+    def scored_looks_topic(self) -> str:
+        """``/<name>/scored_detections`` (sensor_msgs/PointCloud2: x, y, score per person
+        reported; :mod:`teamsearch.ros.scored`), read when ``identity`` is set."""
+        return self._topic("scored_detections")
+
+    @property
     def resolved_base_frame(self) -> str:
         """``base_frame`` or ``<name>/base_link``."""
         return self.base_frame or f"{self.name}/base_link"
@@ -177,6 +183,26 @@ class BeliefParams(_Strict):
     vy_mps: float = Field(default=0.0, allow_inf_nan=False)
     speed_sigma_mps: float = Field(default=0.1, ge=0, allow_inf_nan=False)
     decay_half_life_s: float | None = Field(default=None, gt=0)
+
+
+class ScoreParams(_Strict):
+    """Identity scores of one kind of person: a Gaussian truncated to [0, 1]."""
+
+    mean: float = Field(ge=0, le=1)
+    sigma: float = Field(gt=0, le=1)
+
+
+class IdentityParams(_Strict):
+    """A specific person among look-alikes (issue 16): the detector reports every person in
+    view with a score on ``/<robot>/scored_detections``; the server keeps tracks of them and
+    ``found`` is the track confirmed at ``confirm_probability``
+    (:mod:`teamsearch.session.tracking`); ``people``: how many there are, the one sought
+    included (None: unknown, a new track's prior is 0.5)."""
+
+    target: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.8, sigma=0.15))
+    look_alike: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.5, sigma=0.15))
+    people: int | None = Field(default=None, ge=1)
+    confirm_probability: float = Field(default=0.99, gt=0.5, le=1)
 
 
 class QosParams(_Strict):
@@ -227,8 +253,8 @@ class RosParams(_Strict):
         unknown_is_seen: if true, FOV cells the received map does not know become seen free in
             the sensed ``entropy_map`` layer (a map built by another sensor); if false they
             only count as searched. Either way every looked-at cell is searched.
-        planner, belief, qos: see :class:`PlannerParams`, :class:`BeliefParams`,
-            :class:`QosParams`.
+        planner, belief, qos, identity: see :class:`PlannerParams`, :class:`BeliefParams`,
+            :class:`QosParams`, :class:`IdentityParams` (None: a detection is the target).
         seed: seed of the planner's random generator.
         publish_viz: publish ``entropy_map``, ``target_belief`` and ``candidates`` for RViz.
         agent_goal_pose: decentralised agents also publish ``/<name>/goal_pose`` (for an
@@ -271,6 +297,7 @@ class RosParams(_Strict):
     planner: PlannerParams = Field(default_factory=PlannerParams)
     belief: BeliefParams = Field(default_factory=BeliefParams)
     qos: QosParams = Field(default_factory=QosParams)
+    identity: IdentityParams | None = None
     seed: int = Field(default=0, ge=0)
     publish_viz: bool = True
     agent_goal_pose: bool = False

@@ -11,6 +11,8 @@ topic                       type                                  QoS
 ``/<r>/detection``          geometry_msgs/PointStamped            ``qos.sensor_reliability``
 ``/<r>/detections``         geometry_msgs/PoseArray (every look)  ``qos.sensor_reliability``
 ``detections``              geometry_msgs/PointStamped            (frame ``<r>/base_link``)
+``/<r>/scored_detections``  sensor_msgs/PointCloud2 (x, y, score  ``qos.sensor_reliability``
+                            per person; with ``identity`` only)
 ==========================  ====================================  ==========================
 
 Publishes ``/<r>/plan`` (nav_msgs/Path) and ``/<r>/goal_pose`` (geometry_msgs/PoseStamped, the
@@ -19,7 +21,8 @@ latched; ``target_estimate`` (geometry_msgs/PoseWithCovarianceStamped: the belie
 covariance) every sensing cycle; and for RViz ``entropy_map``, ``target_belief`` and
 ``searched`` (OccupancyGrid, 0..100 scaled; ``searched`` is the searched layer, the chance a
 target there would have been seen) and ``candidates`` (visualization_msgs/MarkerArray). JSON
-events on stdout: ``plan``, ``found`` (once the belief concentrates, see ``found_radius_m``),
+events on stdout: ``plan``, ``found`` (once the belief concentrates, see ``found_radius_m``;
+with ``identity``: once a track is confirmed, which ``found`` and ``target_estimate`` name),
 ``progress`` (plans per robot per minute, every ``progress_period_s``), ``lost``.
 
 Every bad message is dropped with one rate-limited warning (topic + reason), the node carries
@@ -42,6 +45,7 @@ from geometry_msgs.msg import PointStamped, PoseArray, PoseStamped, PoseWithCova
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rclpy.context import Context
 from rclpy.node import Node
+from sensor_msgs.msg import PointCloud2
 from visualization_msgs.msg import MarkerArray
 
 from teamsearch.errors import InputError, TeamsearchError
@@ -75,6 +79,7 @@ from teamsearch.ros.runtime import (
     stream_qos,
     wall_timer,
 )
+from teamsearch.ros.scored import scored_look_from_cloud
 
 TICK_WALL_S = 0.02
 """Wall period of the nodes' event loop; the logic itself runs on ROS time."""
@@ -140,6 +145,13 @@ class MessageIntake:
                 PoseArray, robot.looks_topic, self._look_cb(robot.name, robot.looks_topic),
                 detection,
             )
+            if params.identity is not None:
+                node.create_subscription(
+                    PointCloud2, robot.scored_looks_topic,
+                    self._sighting_cb(robot.name, robot.scored_looks_topic,
+                                      scored_look_from_cloud, self.core.on_scored_look),
+                    detection,
+                )
         node.create_subscription(
             PointStamped,
             params.detections_topic,
@@ -310,6 +322,9 @@ class SearchServer:
         est = self.core.estimate()
         if est is None:
             return
+        if self.params.identity is not None:
+            self._publish_confirmed(t_s)
+            return
         self._estimate_pub.publish(pose_with_covariance_msg(
             *est.mean_xy, est.covariance, frame_id=self.params.global_frame, t_s=t_s))
         if est.found and not self.found_emitted:
@@ -320,6 +335,23 @@ class SearchServer:
                 f"{self.params.found_radius_m:g} m)")
             self._emit(event="found", t_s=t_s, xy=[round(v, 3) for v in est.mean_xy],
                        probability=round(est.probability_within_radius, 4))
+
+    def _publish_confirmed(self, t_s: float) -> None:
+        """With ``identity``: ``target_estimate`` is the confirmed track (nothing before), and
+        ``found`` names it once."""
+        track = self.core.confirmed()
+        if track is None:
+            return
+        cov = np.diag([track.variance_m2, track.variance_m2])
+        self._estimate_pub.publish(pose_with_covariance_msg(
+            track.x_m, track.y_m, cov, frame_id=self.params.global_frame, t_s=t_s))
+        if not self.found_emitted:
+            self.found_emitted = True
+            self.node.get_logger().info(
+                f"person sought confirmed: track {track.track_id} at ({track.x_m:.2f}, "
+                f"{track.y_m:.2f}) m (p = {track.posterior:.3f})")
+            self._emit(event="found", t_s=t_s, xy=[round(track.x_m, 3), round(track.y_m, 3)],
+                       probability=round(track.posterior, 4), track=track.track_id)
 
     def _progress(self, t_s: float) -> None:
         """The periodic ``progress`` event: plans per robot per minute since the last one."""
