@@ -21,6 +21,8 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+import numpy as np
+
 from _machine import machine_lines
 from teamsearch.sim import get_scenario
 from teamsearch.sim.simulator import Simulator
@@ -30,8 +32,9 @@ BASELINE = "crowd-25m-3r-triggered-v1"
 
 
 def episode(args: tuple[str, int, bool, int]) -> tuple[bool, float | None, bool | None, int,
-                                                      float]:
-    """``(confirmed, time to it, wrong, verification looks, CPU s per step)``."""
+                                                      float, float | None]:
+    """``(confirmed, time to it, wrong, verification looks, CPU s per step, distance of the
+    confirmed track from the target)``."""
     scenario, size, verify, seed = args
     spec = get_scenario(scenario)
     spec = dataclasses.replace(spec, crowd=dataclasses.replace(spec.crowd, count=size))
@@ -41,7 +44,16 @@ def episode(args: tuple[str, int, bool, int]) -> tuple[bool, float | None, bool 
         sim.session.identity.worth_verifying = list  # type: ignore[method-assign]
     res = sim.run()
     cpu = (time.process_time() - t0) / max(1, sim.steps)
-    return (res.found, res.time_to_find_s, res.wrong_confirmation, res.verification_looks, cpu)
+    track = sim.session.identity.confirmed if sim.session.identity is not None else None
+    off = None if track is None else float(np.hypot(track.x_m - sim.target_xy[0],
+                                                    track.y_m - sim.target_xy[1]))
+    return (res.found, res.time_to_find_s, res.wrong_confirmation, res.verification_looks, cpu,
+            off)
+
+
+def spec_p(scenario: str) -> float:
+    """The scenario's confirm_probability."""
+    return get_scenario(scenario).search.confirm_probability
 
 
 def main(argv: list[str]) -> int:
@@ -54,7 +66,9 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     print("\n".join(machine_lines()))
     rows = [(SCENARIO, int(n), not args.no_verify, args.episodes) for n in args.sizes.split(",")]
-    rows.append((BASELINE, 10, not args.no_verify, args.baseline_episodes or args.episodes))
+    base_n = args.episodes if args.baseline_episodes is None else args.baseline_episodes
+    if base_n:
+        rows.append((BASELINE, 10, not args.no_verify, base_n))
     print(f"{SCENARIO} (400 s limit), verification value {'off' if args.no_verify else 'on'}")
     print("| rule | look-alikes | confirmed | wrong confirmations | mean time to confirmed find "
           "| verification looks | CPU ms/step | wall |")
@@ -66,12 +80,16 @@ def main(argv: list[str]) -> int:
             found = [r for r in res if r[0]]
             times = [r[1] for r in found if r[1] is not None]
             wrong = sum(bool(r[2]) for r in res)
-            rule = "triggered (score >= 0.8)" if scenario == BASELINE else "confirmed (p >= 0.99)"
+            rule = ("triggered (score >= 0.8)" if scenario == BASELINE
+                    else f"confirmed (p >= {spec_p(scenario)})")
             print(f"| {rule} | {size} | {len(found)}/{n} | {wrong}/{n} ({wrong / n:.1%}) | "
                   f"{statistics.mean(times) if times else float('nan'):.1f} s | "
                   f"{statistics.mean(r[3] for r in res):.0f} | "
                   f"{1000 * statistics.mean(r[4] for r in res):.2f} | "
                   f"{time.perf_counter() - t0:.0f} s |", flush=True)
+            if wrong:
+                print("  wrong (seed: confirmed track's distance from the target): " + ", ".join(
+                    f"{k}: {r[5]:.1f} m" for k, r in enumerate(res) if r[2]), flush=True)
     return 0
 
 

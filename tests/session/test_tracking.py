@@ -72,10 +72,13 @@ def test_confirmation_needs_the_probability_and_the_baseline_only_a_score() -> N
     assert tr.confirmed is None
     assert trig.confirmed is not None and trig.confirmed.track_id == 1
     assert trig.confirmed_s == 0.0
-    tr.observe(1.0, [(4.0, 4.0, 0.85)], sigma_m=0.3)
-    assert tr.confirmed is None  # two good looks: posterior < 0.99
-    tr.observe(2.0, [(4.0, 4.0, 0.85)], sigma_m=0.3)
-    assert tr.confirmed is not None and tr.confirmed.track_id == 1 and tr.confirmed_s == 2.0
+    t = 1.0
+    while tr.confirmed is None:  # good looks until the posterior reaches 0.998
+        assert tr.tracks.tracks[1].posterior < 0.998
+        tr.observe(t, [(4.0, 4.0, 0.85)], sigma_m=0.3)
+        t += 1.0
+    assert tr.confirmed.track_id == 1 and tr.confirmed_s == t - 1.0 >= 2.0
+    assert tr.confirmed.posterior >= 0.998
 
 
 @pytest.mark.parametrize("score", [-0.1, 1.2, float("nan")])

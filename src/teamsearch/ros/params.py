@@ -202,7 +202,7 @@ class IdentityParams(_Strict):
     target: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.8, sigma=0.15))
     look_alike: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.5, sigma=0.15))
     people: int | None = Field(default=None, ge=1)
-    confirm_probability: float = Field(default=0.99, gt=0.5, le=1)
+    confirm_probability: float = Field(default=0.998, gt=0.5, le=1)
 
 
 class QosParams(_Strict):

@@ -72,7 +72,7 @@ class IdentityTracker:
     """
 
     def __init__(self, target: ScoreModel, look_alike: ScoreModel, *,
-                 people: int | None = None, confirm_probability: float = 0.99,
+                 people: int | None = None, confirm_probability: float = 0.998,
                  confirm_score: float | None = None, speed_sigma_mps: float = 0.0,
                  verify_radius_m: float = 1.0, forget_after_s: float = 60.0) -> None:
         if not 0.5 < confirm_probability <= 1.0:

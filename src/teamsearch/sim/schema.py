@@ -253,7 +253,7 @@ class SearchModel(_Strict):
     min_replan_interval_s: float = Field(default=0.5, ge=0, le=1e4)
     found_radius_m: float = Field(default=1.0, gt=0, le=1e4)
     found_probability: float = Field(default=0.9, gt=0, le=1)
-    confirm_probability: float = Field(default=0.99, gt=0.5, le=1)
+    confirm_probability: float = Field(default=0.998, gt=0.5, le=1)
     confirm_score: float | None = Field(default=None, ge=0, le=1)
 
 

@@ -103,7 +103,7 @@ class SearchSpec:
     min_replan_interval_s: float = 0.5
     found_radius_m: float = 1.0
     found_probability: float = 0.9
-    confirm_probability: float = 0.99
+    confirm_probability: float = 0.998
     confirm_score: float | None = None
 
 

@@ -10,7 +10,7 @@ agent_defaults: {max_speed_mps: 1.0, fov_half_width_m: 2.0, range_m: 3.0}
 target: {motion: static, score: {mean: 0.8, sigma: 0.15}}
 crowd: {count: 10, motion: random-waypoints, speed_mps: 0.3,
         look_alike: {mean_score: 0.5, sigma: 0.15}}
-search: {confirm_probability: 0.99}
+search: {confirm_probability: 0.998}
 mode: one-time
 max_time_s: 400
 dt_s: 0.2
