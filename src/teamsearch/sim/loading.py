@@ -24,7 +24,7 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.world import Rect
 from teamsearch.planning.region import fits_mask
 from teamsearch.planning.types import PlannerConfig
-from teamsearch.sim.schema import AgentModel, ScenarioModel, WorldModel
+from teamsearch.sim.schema import AgentModel, ScenarioModel, TargetModel, WorldModel
 from teamsearch.sim.specs import (
     AGENT_DEFAULTS,
     AgentSpec,
@@ -200,9 +200,12 @@ def _check_geometry(source: str, spec: ScenarioSpec, order: list[int]) -> None:
         if not region[cell]:
             raise InputError(source, f"{list(a.start_xy_m)} is not reachable from the other "
                              "robots' region", key=key)
-    t = spec.target
-    if t.start_xy_m is not None:
-        key = "target.start_xy_m"
+    keys = (["target"] if spec.resolved.get("targets") is None else
+            [f"targets[{i}]" for i in range(1 + len(spec.extra_targets))])
+    for t, name in zip((spec.target, *spec.extra_targets), keys):
+        if t.start_xy_m is None:
+            continue
+        key = f"{name}.start_xy_m"
         if not bool(frame.contains_world([t.start_xy_m])[0]):
             raise InputError(source, f"{list(t.start_xy_m)} is outside the map", key=key)
         cell = frame.point_to_cell(*t.start_xy_m)
@@ -212,9 +215,22 @@ def _check_geometry(source: str, spec: ScenarioSpec, order: list[int]) -> None:
             raise InputError(source, f"{list(t.start_xy_m)} is not reachable by the robots",
                              key=key)
     free = int((region & m.passable()).sum())
-    if free < len(spec.agents) + 1:
+    if free < len(spec.agents) + 1 + len(spec.extra_targets):
         raise InputError(source, "too little free space for the robots and the target",
                          key="world")
+
+
+def _target_spec(t: TargetModel) -> TargetSpec:
+    return TargetSpec(
+        t.motion,
+        None if t.start_xy_m == "random" else (float(t.start_xy_m[0]), float(t.start_xy_m[1])),
+        float(t.speed_mps),
+        None if t.heading_rad == "random" else float(t.heading_rad),
+        t.min_start_distance_m,
+        float(t.view_range_m),
+        None if t.score is None else float(t.score.mean),
+        0.15 if t.score is None else float(t.score.sigma),
+    )
 
 
 def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | None = None,
@@ -258,17 +274,7 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         motion = MotionSpec("static", 0.0)
     else:
         motion = MotionSpec("random-walk", speed_sigma_mps=max(model.target.speed_mps, 0.05))
-    t = model.target
-    target = TargetSpec(
-        t.motion,
-        None if t.start_xy_m == "random" else (float(t.start_xy_m[0]), float(t.start_xy_m[1])),
-        float(t.speed_mps),
-        None if t.heading_rad == "random" else float(t.heading_rad),
-        t.min_start_distance_m,
-        float(t.view_range_m),
-        None if t.score is None else float(t.score.mean),
-        0.15 if t.score is None else float(t.score.sigma),
-    )
+    target = _target_spec(model.target)
     st = model.start
     start = StartSpec(
         st.mode,
@@ -316,6 +322,8 @@ def scenario_from_dict(data: Any, *, source: str = "<memory>", base_dir: Path | 
         resolved=resolved,
         search=SearchSpec(**model.search.model_dump()),
         start=start,
+        extra_targets=tuple(_target_spec(t) for t in (model.targets or [])[1:]),
+        goal=model.goal,
         crowd=CrowdSpec(model.crowd.count, model.crowd.motion, float(model.crowd.speed_mps),
                         float(model.crowd.look_alike.mean_score),
                         float(model.crowd.look_alike.sigma)),

@@ -367,6 +367,8 @@ class EpisodeResult:
         wrong_confirmation: with identity scores (a crowd): the confirmed track was a
             look-alike's (None: no identity scores, or nothing confirmed).
         verification_looks: with identity scores: scored reports on tracks after their first.
+        time_to_find_each_s: with several targets (``targets:``), when each was found (None:
+            not found); the summary has it as ``{"target<i>": s}`` and ``targets_found``.
             (The summary's ``time_to_confirmed_find_s`` is ``time_to_find_s`` when a track
             was confirmed, else None.)
         decomposition: :class:`TimeDecomposition` of the time to find (or, unfound, of the
@@ -405,6 +407,7 @@ class EpisodeResult:
     decomposition: TimeDecomposition | None = None
     wrong_confirmation: bool | None = None
     verification_looks: int = 0
+    time_to_find_each_s: tuple[float | None, ...] | None = None
 
     WALL_CLOCK_FIELDS = ("plan_ms", "wall_s")
     """Summary keys that depend on the machine, not on the seed."""
@@ -447,6 +450,10 @@ class EpisodeResult:
             "decomposition": d.to_dict() if d else None,
             "time_to_confirmed_find_s": (None if self.wrong_confirmation is None
                                          else num(self.time_to_find_s)),
+            "time_to_find_each_s": None if self.time_to_find_each_s is None else {
+                f"target{i}": num(t) for i, t in enumerate(self.time_to_find_each_s)},
+            "targets_found": None if self.time_to_find_each_s is None else sum(
+                t is not None for t in self.time_to_find_each_s),
             "wrong_confirmation": self.wrong_confirmation,
             "verification_looks": int(self.verification_looks),
             "entropy_curve": subsample_curve(self.entropy_curve, max_curve_points).tolist(),

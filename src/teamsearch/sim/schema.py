@@ -53,6 +53,9 @@ reachable free cells)::
                                            #   robot it sees within view_range_m, else
                                            #   wanders: teamsearch.sim.people); random
                                            #   starts out of view
+    targets: null                # or a list of target entries (several targets, each with
+    goal: all                    #   its own motion and score): the episode ends when all
+                                 #   (or any) of them were found (sim/targets.py)
     start: {mode: random, entry_xy_m: random, gap_m: 0.1, min_target_distance_m: 5.0}
                                  # mode random: each robot at its own random start (or its
                                  #   start_xy_m); mode entry: the whole team together at one
@@ -280,9 +283,15 @@ class ScenarioModel(_Strict):
     control: ControlModel = Field(default_factory=ControlModel)
     search: SearchModel = Field(default_factory=SearchModel)
     crowd: CrowdModel = Field(default_factory=CrowdModel)
+    targets: list[TargetModel] | None = Field(default=None, min_length=1, max_length=64)
+    goal: Literal["all", "any"] = "all"
 
     @model_validator(mode="after")
     def _agents(self) -> ScenarioModel:
+        if self.targets is not None:
+            if "target" in self.model_fields_set:
+                raise ValueError("give target (one) or targets (a list), not both")
+            object.__setattr__(self, "target", self.targets[0])  # the first is `target`
         if self.crowd.count and self.target.score is None:
             raise ValueError("a crowd needs target.score: {mean, sigma}, the identity scores "
                              "of the person sought")

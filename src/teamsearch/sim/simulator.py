@@ -69,6 +69,7 @@ from teamsearch.sim.metrics import (
 )
 from teamsearch.sim.people import Walkers
 from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
+from teamsearch.sim.targets import ExtraTargets
 
 __all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
 
@@ -486,6 +487,11 @@ class Simulator:
         self._identity = (IdentitySearch(spec, spec.true_map.passable(), self._region,
                                          np.random.default_rng(s_target.spawn(1)[0]))
                           if spec.identity_search else None)
+        # the targets of `targets:` after the first (sim/targets.py), on their own child stream
+        self._extra = (ExtraTargets(spec, spec.true_map.passable(), self._region,
+                                    np.random.default_rng(s_target.spawn(2)[1]),
+                                    placement.poses[:, :2])
+                       if spec.extra_targets else None)
         search = spec.search
         self.session = SearchSession(
             frame, [r.planning_spec for r in self.robots], self.planner, self._planner_rng,
@@ -620,6 +626,8 @@ class Simulator:
         self._target.step(dt, xy)
         if self._identity is not None:
             self._identity.step(dt, xy)
+        if self._extra is not None:
+            self._extra.step(dt, xy)
         self.time_s = round(self.time_s + dt, 9)
         self.steps += 1
         self._sense_and_fuse()
@@ -699,8 +707,13 @@ class Simulator:
             if not self._detect_prev:
                 self.detections += 1
                 self._detection_times.append(self.time_s)
-            if not self.found and self._identity is None:
+            if not self.found and self._identity is None and self._extra is None:
                 self.found = True
+                self.time_to_find_s = self.time_s
+        if self._extra is not None and not self.found:
+            self._extra.sense(self.time_s, obs)
+            if self._extra.goal_met(self._detection_times[0] if self._detection_times else None):
+                self.found = True  # several targets: the goal (all | any) is met
                 self.time_to_find_s = self.time_s
         if self._identity is not None and self._identity.confirmed is not None and not self.found:
             self.found = True  # with identity scores, found means confirmed
@@ -879,6 +892,9 @@ class Simulator:
             else self._identity.wrong_confirmation,
             verification_looks=0 if self._identity is None
             else self._identity.verification_looks,
+            time_to_find_each_s=None if self._extra is None else (
+                self._detection_times[0] if self._detection_times else None,
+                *self._extra.found_s),
         )
 
 

@@ -205,7 +205,9 @@ class ScenarioSpec:
         true_map: the TRUE world (unknown cells turned into walls unless told otherwise).
         search_mask: cells where the target may be (the prior's support), bool ``[row, col]``.
         agents: robots in rank order.
-        target: the true target.
+        target: the true target (with ``targets:``, the first of them).
+        extra_targets: the other targets of ``targets:`` (:mod:`teamsearch.sim.targets`).
+        goal: with several targets, the episode's find is ``all`` of them or ``any``.
         belief_motion: the robots' assumed target motion.
         prior: ``unknown`` (uniform over the whole frame) or ``free-and-unknown`` (uniform
             over the cells the given map does not mark occupied).
@@ -239,6 +241,8 @@ class ScenarioSpec:
     search: SearchSpec = SearchSpec()
     start: StartSpec = StartSpec()
     crowd: CrowdSpec = CrowdSpec()
+    extra_targets: tuple[TargetSpec, ...] = ()
+    goal: Literal["all", "any"] = "all"
 
     @property
     def identity_search(self) -> bool:
