@@ -9,7 +9,12 @@ of the planner's view (verification value off) to show what weighing them buys. 
 confirmed finds within the limit, wrong confirmations, the mean time to a confirmed find
 (correct or not), the mean verification looks, and the CPU time per simulator step.
 
+``--plan-speed`` instead times one team plan with 20 uncertain tracks in the planner's view
+against the same plan without them (CPU medians of ``--repeats`` plans, the issue's target
+<= 1.5x).
+
 Usage: ``python benchmarks/bench_crowd.py [--episodes N] [--workers W] [--sizes 0,5,10,20]``
+``[--plan-speed]``
 """
 
 from __future__ import annotations
@@ -51,6 +56,34 @@ def episode(args: tuple[str, int, bool, int]) -> tuple[bool, float | None, bool 
             off)
 
 
+def plan_speed(repeats: int) -> None:
+    """CPU time of a team plan with 20 uncertain tracks vs none (module docstring)."""
+    sim = Simulator(get_scenario(SCENARIO), "hierarchical", 0)
+    for _ in range(50):
+        sim.step()
+    tracker = sim.session.identity
+    assert tracker is not None
+    rng = np.random.default_rng(0)
+    free = np.argwhere(sim.spec.true_map.free_mask)
+    xy = sim.spec.true_map.frame.cell_to_world(free[rng.choice(len(free), 20, replace=False)])
+    for k, (x, y) in enumerate(xy):
+        tracker.observe(sim.time_s + 0.001 * k, [(float(x), float(y), 0.68)], sigma_m=0.3)
+    poses = {r.name: (r.state.x_m, r.state.y_m, r.state.theta_rad) for r in sim.robots}
+    out = {}
+    for label, identity in (("no tracks", None), ("20 tracks", tracker)):
+        sim.session.identity = identity
+        times = []
+        for _ in range(repeats):
+            t0 = time.process_time()
+            sim.session.plan(sim.time_s, poses, ("external",))
+            times.append(time.process_time() - t0)
+        out[label] = statistics.median(times)
+    print(f"tracks worth verifying: {len(tracker.worth_verifying())}")
+    print(f"team plan, CPU median of {repeats}: no tracks {1000 * out['no tracks']:.1f} ms, "
+          f"20 tracks {1000 * out['20 tracks']:.1f} ms "
+          f"({out['20 tracks'] / out['no tracks']:.2f}x; target <= 1.5x)")
+
+
 def spec_p(scenario: str) -> float:
     """The scenario's confirm_probability."""
     return get_scenario(scenario).search.confirm_probability
@@ -63,8 +96,13 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--sizes", default="0,5,10,20")
     parser.add_argument("--baseline-episodes", type=int, default=None)
     parser.add_argument("--no-verify", action="store_true")
+    parser.add_argument("--plan-speed", action="store_true")
+    parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args(argv)
     print("\n".join(machine_lines()))
+    if args.plan_speed:
+        plan_speed(args.repeats)
+        return 0
     rows = [(SCENARIO, int(n), not args.no_verify, args.episodes) for n in args.sizes.split(",")]
     base_n = args.episodes if args.baseline_episodes is None else args.baseline_episodes
     if base_n:
