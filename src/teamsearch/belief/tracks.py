@@ -163,8 +163,11 @@ class TrackSet:
 
     def best(self) -> Track | None:
         """The track most likely to be the target (None before the first report)."""
-        tracks = self.tracks
-        return max(tracks, key=lambda t: t.posterior) if tracks else None
+        if not self._tracks:
+            return None
+        post = self._posteriors()  # one Track built, not all of them (the first on a tie)
+        i = max(range(len(self._tracks)), key=lambda k: post[k + 1])
+        return replace(self._tracks[i], posterior=post[i + 1])
 
     def confirmed(self, confirm_probability: float) -> Track | None:
         """The track whose posterior and own posterior have both reached

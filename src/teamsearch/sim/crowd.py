@@ -77,6 +77,7 @@ class IdentitySearch:
         self.tracks = self.tracker.tracks
         self._reports_of: dict[int, dict[int, int]] = {}  # track → person → reports
         self._rng = rng
+        self._scratch = np.zeros(self._frame.size, dtype=np.bool_)
 
     @property
     def confirmed(self) -> Track | None:
@@ -127,7 +128,10 @@ class IdentitySearch:
             sigma = obs.spec.detection_sigma_m or DEFAULT_SIGMA_M
             if flat_people is not None and len(obs.cells):
                 view = obs.cells[:, 0] * cols + obs.cells[:, 1]
-                for k in np.flatnonzero(np.isin(flat_people, view)):
+                self._scratch[view] = True  # a lookup grid, not np.isin's sort
+                hits = np.flatnonzero(self._scratch[flat_people] & (flat_people >= 0))
+                self._scratch[view] = False
+                for k in hits:
                     noise = self._rng.standard_normal(2) * sigma
                     reports.append((float(xy[k, 0] + noise[0]), float(xy[k, 1] + noise[1]),
                                     draw_score(self.look_alike_model, self._rng)))
