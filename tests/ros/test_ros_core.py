@@ -13,6 +13,7 @@ from teamsearch.planning.hierarchical import HierarchicalPlanner
 from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotState
 from teamsearch.ros.core import (
+    AGENT_REPLAN_AT_ONCE,
     ClaimedPath,
     SearchCore,
     own_reasons,
@@ -241,6 +242,30 @@ def test_an_agent_acts_on_its_own_events_and_the_team_wide_ones_only() -> None:
     assert own_reasons(reasons, "robot2") == []
     assert own_reasons(("period", "robot2:stuck", "team-changed"), "robot2") == [
         "period", "robot2:stuck", "team-changed"]
+
+
+def test_an_agents_position_change_passes_the_shared_rate_limit_at_once() -> None:
+    """The agent's core takes the agent's reasons served at once: a ``position-changed``
+    reported before the first map waits for it, and inside ``min_replan_interval_s`` it is
+    served at once where the server's core (the session's default set) makes it wait."""
+    frame = Frame(0.0, 0.0, 1.0, 1, 6)
+    for at_once, served in ((None, False), (AGENT_REPLAN_AT_ONCE, True)):
+        core = (_core() if at_once is None
+                else SearchCore(_params(), make_planner("hierarchical"),
+                                np.random.default_rng(0), replan_at_once=at_once))
+        core.request_replan("position-changed")  # before the map: kept for the session
+        assert not core.admits(0.0, ["position-changed"]) and core.last_plan_s is None
+        core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+        core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+        core.sense(0.0)
+        assert core.replan_reasons(0.0) == ("start", "position-changed")
+        core.mark_planned(0.0)
+        assert core.last_plan_s == 0.0
+        core.request_replan("position-changed")
+        assert core.admits(0.2, ["position-changed"]) == served
+        assert core.replan_reasons(0.2) == (("position-changed",) if served else ())
+        assert not core.admits(0.2, ["higher-plan:robot0"])
+        assert core.admits(0.5, ["higher-plan:robot0"])
 
 
 def test_growing_map_keeps_what_was_seen() -> None:

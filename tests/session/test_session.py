@@ -378,3 +378,24 @@ def test_a_look_with_a_cell_off_the_grid_is_refused_and_changes_nothing() -> Non
     with pytest.raises(OutOfBoundsError, match="off the grid"):
         layer.integrate([bad])
     assert not layer.probability.any() and not layer.missed_looks.any()
+
+
+def test_the_reasons_served_at_once_are_a_parameter() -> None:
+    """A decentralised agent's ``position-changed`` passes the interval where the session's
+    default set (``joined`` only) makes it wait."""
+    frame, known = _corridor()
+    for at_once, served in ((SessionConfig.replan_at_once, ()),
+                            (frozenset({"joined", "position-changed"}),
+                             ("r1:arrived", "position-changed"))):
+        config = SessionConfig(min_replan_interval_s=0.5, replan_period_s=100.0,
+                               replan_at_once=at_once)
+        session = SearchSession(frame, [SPEC], make_planner("hierarchical"),
+                                np.random.default_rng(0), motion=StaticMotion(0.0),
+                                config=config, known_map=known)
+        session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+        session.plan(0.0, {"r1": (0.5, 0.5, 0.0)}, ("start",))
+        session.request_replan("r1:arrived")
+        session.request_replan("position-changed")
+        assert session.replan_reasons(0.2, {"r1": (0.5, 0.5)}) == served
+        assert session.admits(0.2, ["position-changed"]) == bool(served)
+        assert session.admits(0.5, ["r1:arrived"])

@@ -42,6 +42,7 @@ from std_msgs.msg import Header
 from teamsearch.errors import InputError, TeamsearchError
 from teamsearch.planning.registry import make_planner
 from teamsearch.ros.core import (
+    AGENT_REPLAN_AT_ONCE,
     ClaimedPath,
     SearchCore,
     own_reasons,
@@ -124,15 +125,15 @@ class SearchAgent:
         planner = make_planner(params.planner.name, planner_config(params))
         warm_up(planner, params.ranked())
         seed_seq = np.random.SeedSequence([params.seed, self.rank])
-        self.core = SearchCore(params, planner, np.random.default_rng(seed_seq))
+        self.core = SearchCore(
+            params, planner, np.random.default_rng(seed_seq), replan_at_once=AGENT_REPLAN_AT_ONCE
+        )
         self.intake = MessageIntake(self.node, params, self.core)
         self.peers = {r.name: _Peer(r.name, r.rank) for r in params.ranked() if r.name != name}
         self.position = 1
         self.cycle_s = -1.0
-        self._last_plan_s: float | None = None
         self._higher_seen: dict[str, int] = {}
         self._wait_started_s: float | None = None
-        self._pending: list[str] = []
         self.plan_count = 0
         self.bytes_sent = 0
         self.bytes_plans = 0
@@ -277,30 +278,25 @@ class SearchAgent:
                 + (" (acting leader)" if position == 1 else "")
             )
             self.position = position
-            self._pending.append("position-changed")
+            self.core.request_replan("position-changed")
         if self.core.status(self.name).pose is None or not self.core.has_map:
             return
         reasons = own_reasons(self.core.replan_reasons(t), self.name)
         if self.position > 1:
             # Followers follow the leaders' cycles; the period is only a fallback.
             reasons = [r for r in reasons if r != "period"]
-            if self._last_plan_s is not None and (
-                t - self._last_plan_s
-                >= self.params.replan_period_s + self.params.plan_wait_timeout_s
+            last = self.core.last_plan_s
+            if last is not None and (
+                t - last >= self.params.replan_period_s + self.params.plan_wait_timeout_s
             ):
                 reasons.append("period-fallback")
             for p in higher:
                 if p.plan_seq > self._higher_seen.get(p.name, 0):
                     reasons.append(f"higher-plan:{p.name}")
-        reasons = self._pending + reasons
-        if not reasons:
-            return
-        if self._last_plan_s is not None and (
-            t - self._last_plan_s < self.params.min_replan_interval_s
-        ) and "position-changed" not in reasons:
-            # at most one plan per min_replan_interval_s, whatever the events; a new place in
-            # the hierarchy (a peer declared dead after heartbeat_timeout_s, or back) is
-            # served at once: it is rare, and a new leader must not wait
+        if not self.core.admits(t, reasons):
+            # at most one plan per min_replan_interval_s, whatever the events (the session's
+            # limiter, shared with the server); a new place in the hierarchy (a peer declared
+            # dead after heartbeat_timeout_s, or back) is served at once: AGENT_REPLAN_AT_ONCE
             return
         if self.position > 1:
             newest = max((p.plan_cycle_s for p in higher), default=-1.0)
@@ -320,7 +316,6 @@ class SearchAgent:
             cycle = t
         self._wait_started_s = None
         self._wait_started_wall = None
-        self._pending = []
         self.replan(t, cycle, higher, reasons)
 
     def _estimate(self, t_s: float) -> None:
@@ -356,7 +351,6 @@ class SearchAgent:
             )
         except TeamsearchError as err:  # e.g. its pose inside a known obstacle: retry later
             self.core.mark_planned(t_s)
-            self._last_plan_s = t_s
             self.intake.drops.drop("planner", f"no plan this cycle: {err}")
             self._emit(event="plan-failed", t_s=t_s, reasons=reasons, error=str(err))
             return
@@ -364,7 +358,6 @@ class SearchAgent:
         plan_ms = 1e3 * (time.perf_counter() - wall0)
         self.core.set_goal(self.name, plan.waypoints_xy)
         self.core.mark_planned(t_s)
-        self._last_plan_s = t_s
         self.cycle_s = cycle_s
         msg = path_msg(plan.waypoints_xy, frame_id=self.params.global_frame, t_s=max(0.0, cycle_s))
         self._plan_pub.publish(msg)

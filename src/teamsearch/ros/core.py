@@ -80,6 +80,11 @@ LOOK_POSE_TOLERANCE_S = 1.0
 (a detector on another clock, or an unset stamp)."""
 
 
+AGENT_REPLAN_AT_ONCE = frozenset({"joined", "position-changed"})
+"""The replanning reasons an agent serves within ``min_replan_interval_s``: a new place in the
+hierarchy (rare, and a new leader must not wait) besides the session's ``joined``."""
+
+
 def robot_spec(robot: RobotParams) -> RobotSpec:
     """The planner's :class:`RobotSpec` of a configured robot."""
     return RobotSpec(
@@ -104,11 +109,15 @@ def sensor_spec(robot: RobotParams) -> SensorSpec:
     )
 
 
-def session_config(params: RosParams) -> SessionConfig:
-    """The :class:`SessionConfig` of the node parameters."""
+def session_config(
+    params: RosParams, replan_at_once: frozenset[str] = SessionConfig.replan_at_once
+) -> SessionConfig:
+    """The :class:`SessionConfig` of the node parameters (``replan_at_once``: the kinds of
+    reason its rate limiter serves at once)."""
     return SessionConfig(
         replan_period_s=params.replan_period_s,
         min_replan_interval_s=params.min_replan_interval_s,
+        replan_at_once=replan_at_once,
         decay_half_life_s=params.belief.decay_half_life_s,
         found_radius_m=params.found_radius_m,
         found_probability=params.found_probability,
@@ -182,10 +191,19 @@ class SearchCore:
         rng: the planner's random generator.
     """
 
-    def __init__(self, params: RosParams, planner: Planner, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        params: RosParams,
+        planner: Planner,
+        rng: np.random.Generator,
+        *,
+        replan_at_once: frozenset[str] = SessionConfig.replan_at_once,
+    ) -> None:
         self.params = params
         self.planner = planner
         self.rng = rng
+        self._replan_at_once = replan_at_once
+        self._requested: list[str] = []  # events reported before the first map
         self._motion = motion_model(params.belief)
         self._tracks = {r.name: _Track(r) for r in params.ranked()}
         self._map: OccupancyMap | None = None
@@ -241,8 +259,12 @@ class SearchCore:
         if self._session is None:
             self._session = SearchSession(
                 occupancy_map.frame, [robot_spec(r) for r in self.params.ranked()],
-                self.planner, self.rng, motion=self._motion, config=session_config(self.params),
+                self.planner, self.rng, motion=self._motion,
+                config=session_config(self.params, self._replan_at_once),
                 known_map=occupancy_map)
+            for reason in self._requested:
+                self._session.request_replan(reason)
+            self._requested.clear()
             return True
         reframed = self._session.set_map(occupancy_map)
         return reframed and old is not None
@@ -442,6 +464,25 @@ class SearchCore:
                 session.request_replan(f"{name}:stuck")
         xy = {n: (x, y) for n, (x, y, _) in self._poses().items()}
         return session.replan_reasons(now_s, xy)
+
+    def request_replan(self, reason: str) -> None:
+        """Report a driver's event (``"position-changed"``); it waits in the session's rate
+        limiter (from the first map on) and is served by the next plan it admits."""
+        if self._session is None:
+            if reason not in self._requested:
+                self._requested.append(reason)
+        else:
+            self._session.request_replan(reason)
+
+    def admits(self, now_s: float, reasons: Sequence[str]) -> bool:
+        """Whether the rate limiter lets a plan for ``reasons`` through at ``now_s``
+        (:meth:`SearchSession.admits`); no map yet: no."""
+        return self._session is not None and self._session.admits(now_s, reasons)
+
+    @property
+    def last_plan_s(self) -> float | None:
+        """When the last planning cycle was counted, s; None: never (or no map yet)."""
+        return None if self._session is None else self._session.last_plan_s
 
     def mark_planned(self, now_s: float) -> None:
         """Record a planning cycle at ``now_s`` (also a failed one: its events are spent)."""

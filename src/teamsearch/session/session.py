@@ -63,6 +63,7 @@ from teamsearch.session.layers import (
     mark_new_obstacles,
     resample_to_frame,
 )
+from teamsearch.session.replanlimit import ReplanLimiter
 
 __all__ = ["FuseResult", "SearchSession", "SessionConfig", "TargetEstimate", "dense_path_crosses",
            "split_reason"]
@@ -109,6 +110,10 @@ class SessionConfig:
             had this Pd (:class:`~teamsearch.session.layers.SweepLayer`), and sweeps again when
             the sweep is done but the target not found, in (0, 1]; the belief keeps the true
             Pd. With every Pd ≥ it (the default Pd = 1) nothing changes.
+        replan_at_once: the kinds of replanning reason (the event after the last ``:``) that
+            are served at once, whatever ``min_replan_interval_s``: ``joined`` (a robot with no
+            path yet); a decentralised agent adds ``position-changed``
+            (:class:`~teamsearch.session.replanlimit.ReplanLimiter`).
     """
 
     replan_period_s: float = 2.0
@@ -120,6 +125,7 @@ class SessionConfig:
     exhausted_rounds: int = 3
     unobservable_looks: int = 10
     sweep_floor: float = 0.5
+    replan_at_once: frozenset[str] = frozenset({"joined"})
 
     def __post_init__(self) -> None:
         checks = {
@@ -264,10 +270,11 @@ class SearchSession:
         prior = np.ones(frame.shape, dtype=bool) if prior_mask is None else prior_mask
         self.belief = TargetBelief.uniform(frame, prior & ~self.obstacles)
         self._sensed = False
-        self._pending: list[str] = []
+        # a robot that joins is planned at once; every other reason waits min_replan_interval_s
+        self._limiter = ReplanLimiter(self.config.min_replan_interval_s,
+                                      immediate=self.config.replan_at_once)
         self._joined_served: set[str] = set()
         self.last_plan: TeamPlan | None = None
-        self.last_plan_s: float | None = None
         self.plan_ms: list[float] = []
         self._no_plan_rounds = 0
         self.found_s: float | None = None
@@ -473,8 +480,18 @@ class SearchSession:
     def request_replan(self, reason: str) -> None:
         """Report an event (``"<robot>:arrived"``, ``"<robot>:stuck"``, ``"team-changed"``…);
         it is served by the next team plan :meth:`replan_reasons` allows."""
-        if reason not in self._pending:
-            self._pending.append(reason)
+        self._limiter.request(reason)
+
+    @property
+    def last_plan_s(self) -> float | None:
+        """When the team was last planned (or a planning cycle counted), s; None: never."""
+        return self._limiter.last_plan_s
+
+    def admits(self, now_s: float, reasons: Sequence[str]) -> bool:
+        """Whether a plan for ``reasons`` (also a driver's own, such as a decentralised
+        agent's) may be made at ``now_s``: there is one, and ``min_replan_interval_s`` has
+        passed since the last plan or one of them is served at once (``replan_at_once``)."""
+        return self._limiter.admits(now_s, reasons)
 
     def blocked(self, name: str, xy: tuple[float, float]) -> bool:
         """Whether the rest of the robot's path, from its nearest waypoint on, passes within
@@ -519,11 +536,12 @@ class SearchSession:
         reported with :meth:`request_replan`, and ``<robot>:blocked`` for the robots in
         ``robots_xy`` whose path is blocked (:meth:`blocked`). Reasons that arrive within
         ``min_replan_interval_s`` of the last plan wait (they are reported again later),
-        except ``joined``, which is served at once.
+        unless one of them is of a kind in ``replan_at_once`` (``joined``): then they are all
+        served at once.
         """
         if not self._sensed or not robots_xy:
             return ()
-        reasons = list(self._pending)
+        reasons = list(self._limiter.pending)
         if self.last_plan_s is None:
             return ("start", *reasons)
         # A robot no team plan has included yet (it joined after the first) gets one at
@@ -536,8 +554,9 @@ class SearchSession:
         self._joined_served.update(new)
         joined = [f"{n}:joined" for n in new]
         since = now_s - self.last_plan_s
-        if since < self.config.min_replan_interval_s - 1e-9:
-            return (*joined, *reasons) if joined else ()
+        if not self._limiter.ready(now_s):
+            waiting = (*joined, *reasons)
+            return waiting if self._limiter.serves_at_once(waiting) else ()
         reasons[:0] = joined
         if since >= self.config.replan_period_s - 1e-9:
             reasons.append("period")
@@ -628,15 +647,13 @@ class SearchSession:
             self._sweep_restarted = not any_ok and self._sweep_restarted
             self._no_plan_rounds = 0 if any_ok else self._no_plan_rounds + 1
         self.last_plan = plan
-        self.last_plan_s = now_s
-        self._pending.clear()
+        self._limiter.planned(now_s)
         return plan
 
     def mark_planned(self, now_s: float) -> None:
         """Count a planning cycle at ``now_s`` that produced no plan to apply (a failed plan,
         or a decentralised agent's own): its events are spent and the rate limit restarts."""
-        self.last_plan_s = now_s
-        self._pending.clear()
+        self._limiter.planned(now_s)
 
     @property
     def exhausted(self) -> bool:
