@@ -247,7 +247,7 @@ def test_occlusion_aware_planning_keeps_the_corridor_split() -> None:
 @given(arrays(np.int64, st.tuples(st.integers(1, 13), st.integers(1, 13)),
               elements=st.integers(0, 4)), st.integers(1, 4))
 def test_coarse_search_grid_is_the_blockwise_all_and_max(levels: np.ndarray, f: int) -> None:
-    from teamsearch.planning.candidates import _coarsen
+    from teamsearch.planning.pathbatch import _coarsen
 
     passable = levels > 0
     cost = np.array([1.0, 1.0, 2.0, 3.5, np.inf])[levels]

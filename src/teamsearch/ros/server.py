@@ -48,11 +48,10 @@ from teamsearch.errors import InputError, TeamsearchError
 from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import TeamPlan
 from teamsearch.ros.core import SearchCore, planner_config, plans_summary, warm_up
+from teamsearch.ros.markers import CandidateMarker, candidate_markers
 from teamsearch.ros.messages import (
-    CandidateMarker,
     MapLimits,
     Pose2D,
-    candidate_markers,
     detection_from_point,
     look_from_pose_array,
     occupancy_grid_from_values,
