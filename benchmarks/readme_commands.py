@@ -15,8 +15,9 @@ in the background, as a user does in another terminal, and stopped when it ends;
 line beside a ``serve`` line is the "or instead" alternative and is not run.
 
 Not run, and listed as such: installing (``source``, ``python3 -m venv``, ``pip install``: a
-fresh clone's ``make demo`` does that), and ``make test`` (the whole suite). ``make demo`` runs
-as ``teamsearch demo`` (what it runs once the venv exists).
+fresh clone's ``make demo`` does that), ``make test`` (the whole suite), ``ros record`` (it
+records a live search until stopped) and ``evaluate robot-log/`` (a user's own bag).
+``make demo`` runs as ``teamsearch demo`` (what it runs once the venv exists).
 
 Two environment variables shrink the work so that it fits CI, and nothing else changes:
 
@@ -24,10 +25,11 @@ Two environment variables shrink the work so that it fits CI, and nothing else c
 * ``TEAMSEARCH_README_MAX_TIME=S``: every ``run``, ``bench``, ``ros sim`` and ``ros demo`` gets
   ``--max-time S``; a ``ros sim`` / ``ros demo`` that then ends unfound (exit 1) counts as run.
 
-``--fast`` is the subset the default test run takes (well under a minute of CPU): every
-``bench`` with ``--dry-run`` (its flags, scenarios, size and estimate are checked, no episode
-runs), ``demo`` with ``--no-animation``, and the ROS nodes and the Dask cluster left out
-(listed as such; ``ros --help`` and ``ros params`` still run). Everything else runs as above.
+``--fast`` is the subset the default test run takes (about a minute of CPU): the ROS nodes,
+the Dask cluster and every ``bench`` but the one the README runs with ``--dry-run`` are left
+out (listed as such: a bench resolves every scenario it names, about 14 CPU s for the quality
+suite, before it starts), and ``demo`` and ``run`` make no animation (``--no-animation``).
+Everything else runs as above (``ros --help`` and ``ros params`` too).
 
 As root the script first re-runs itself in a private network namespace (``unshare -n``, loopback
 up), so the ROS nodes and the Dask scheduler reach nothing but loopback. Exit status 0 when
@@ -107,6 +109,10 @@ def plan(readme: Path) -> list[Command]:
                 action = "skip: installs teamsearch (a fresh clone's `make demo` does that)"
             elif ln == "make test":
                 action = "skip: the whole test suite (CI runs it)"
+            elif ln.startswith("teamsearch ros record"):
+                action = "skip: records a live ROS search until stopped (tests/ros runs it)"
+            elif ln.startswith("teamsearch evaluate robot-log/"):
+                action = "skip: evaluates a bag logged on your own robots"
             elif ln.startswith("teamsearch ros agent") and has_serve:
                 action = "skip: the alternative to `ros serve` (`ros demo --agents` runs agents)"
             elif ln.endswith("&"):
@@ -131,6 +137,8 @@ def fast(commands: list[Command]) -> list[Command]:
             out.append(c)
         elif c.text.startswith(FAST_SKIPPED) or "--scheduler tcp://" in c.text:
             out.append(Command(c.text, c.block, "skip: --fast leaves out ROS nodes and Dask"))
+        elif c.text.startswith("teamsearch bench ") and "--dry-run" not in c.text.split():
+            out.append(Command(c.text, c.block, "skip: --fast runs only the --dry-run bench"))
         else:
             out.append(Command(c.text, c.block, "run"))
     return out
@@ -139,11 +147,9 @@ def fast(commands: list[Command]) -> list[Command]:
 def shrink(text: str, episodes: str | None, max_time: str | None, *,
            quick: bool = False) -> str:
     """The command with the CI sizes of the environment applied (module docstring); with
-    ``quick`` (``--fast``) a bench only prints its size and the demo makes no animation."""
+    ``quick`` (``--fast``) ``demo`` and ``run`` make no animation."""
     text = "teamsearch demo" if text == "make demo" else text
-    if quick and text.startswith("teamsearch bench ") and "--dry-run" not in text.split():
-        text += " --dry-run"
-    if quick and text == "teamsearch demo":
+    if quick and (text == "teamsearch demo" or text.startswith("teamsearch run ")):
         text += " --no-animation"
     if episodes and text.startswith("teamsearch bench "):
         text = re.sub(r"\s--episodes\s+\d+", "", text) + f" --episodes {episodes}"
@@ -181,7 +187,7 @@ def main() -> int:
                         help="folder to run in, beside ../shared/data (default: this clone)")
     parser.add_argument("--list", action="store_true", help="print the plan, run nothing")
     parser.add_argument("--fast", action="store_true",
-                        help="the CI subset: benches --dry-run, no ROS nodes, no animation")
+                        help="the CI subset: no ROS nodes, Dask or benches but the --dry-run one")
     args = parser.parse_args()
     commands = fast(plan(args.readme)) if args.fast else plan(args.readme)
     episodes = os.environ.get(EPISODES_ENV) or None

@@ -39,7 +39,8 @@ def test_every_teamsearch_command_of_the_readme_is_run() -> None:
         assert expected in run, run
     # only installs, the whole suite and the "or instead" agent are left out
     skipped = {c.text: c.action for c in commands if c.action.startswith("skip")}
-    assert all(a.startswith(("skip: installs", "skip: the whole", "skip: the alternative"))
+    assert all(a.startswith(("skip: installs", "skip: the whole", "skip: the alternative",
+                             "skip: records a live", "skip: evaluates a bag logged"))
                for a in skipped.values()), skipped
     assert "make test" in skipped and "teamsearch demo" not in skipped
     assert any(c.text.startswith("dask scheduler") and c.action == "background"
@@ -52,7 +53,7 @@ def test_every_teamsearch_command_of_the_readme_is_run() -> None:
     assert rc.shrink("teamsearch suites", "1", "3") == "teamsearch suites"
 
 
-def test_the_fast_subset_dry_runs_the_benches_and_leaves_out_only_ros_and_dask() -> None:
+def test_the_fast_subset_leaves_out_only_ros_dask_and_the_benches_that_run() -> None:
     rc = _runner()
     full = rc.plan(REPO / "README.md")
     quick = rc.fast(full)
@@ -60,9 +61,14 @@ def test_the_fast_subset_dry_runs_the_benches_and_leaves_out_only_ros_and_dask()
     left_out = {c.text for c in quick if c.action.startswith("skip: --fast")}
     assert left_out and all(t.startswith(("teamsearch ros demo", "teamsearch ros sim",
                                           "teamsearch ros serve", "dask "))
-                            or "--scheduler tcp://" in t for t in left_out), left_out
-    assert rc.shrink("teamsearch bench x --episodes 9", None, "3", quick=True) == (
-        "teamsearch bench x --episodes 9 --dry-run --max-time 3")
+                            or "--scheduler tcp://" in t
+                            or (t.startswith("teamsearch bench ") and "--dry-run" not in t)
+                            for t in left_out), left_out
+    ran = [c.text for c in quick if c.action == "run"]
+    assert any(t.startswith("teamsearch bench ") and "--dry-run" in t for t in ran), ran
+    assert any(t.startswith("teamsearch run ") for t in ran), ran
+    assert rc.shrink("teamsearch run x --agents 2", None, "3", quick=True) == (
+        "teamsearch run x --agents 2 --no-animation --max-time 3")
     assert rc.shrink("make demo", "1", "3", quick=True) == "teamsearch demo --no-animation"
 
 
@@ -81,13 +87,13 @@ def _run_readme(tmp_path: Path, *flags: str, episodes: str = "1") -> tuple[Path,
 
 @pytest.mark.timeout(300)
 def test_the_readme_fast_subset_runs_top_to_bottom_in_one_folder(tmp_path: Path) -> None:
-    work, out = _run_readme(tmp_path, "--fast")
+    work, out = _run_readme(tmp_path, "--fast", episodes="")  # the report half as written
     assert (work / "runs" / "demo" / "summary.json").exists()
     assert not (work / "runs" / "demo" / "animation.gif").exists()
     assert (work / "runs" / "one" / "summary.json").exists()
     assert (work / "team.yaml").exists()
-    assert "12,180 episodes" not in out  # every bench printed the size of its shrunk run
-    assert "episodes" in out and not list((work / "runs").glob("bench-*/results.csv"))
+    assert "12,180 episodes" in out  # the report half's size, printed by its --dry-run
+    assert not list((work / "runs").glob("bench-*/results.csv"))
 
 
 @pytest.mark.slow
