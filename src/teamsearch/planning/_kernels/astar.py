@@ -167,13 +167,17 @@ def escape_region(
     order = np.empty(n, dtype=np.int32)
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
+    # Runtime False and -1, not literals: literals would make numba compile a second
+    # specialisation of `search` (about 7 s on a fresh install) instead of reusing the planners'.
+    no_cost = rows < 0
+    no_goal = -1 + 0 * rows
     # Widen the band search geometrically until an exit is found or the band is exhausted.
     bound = 8.0
     gen = 0
     while True:
         gen += 1
-        search(band, np.empty(0), False, rows, cols, start, -1, empty, bound, g, parent, mark,
-               empty.astype(np.int32), gen, order)
+        search(band, np.empty(0), no_cost, rows, cols, start, no_goal, empty, bound, g, parent,
+               mark, empty.astype(np.int32), gen, order)
         settled = np.flatnonzero(mark == 2 * gen + 1)
         d_exit = np.inf
         for i in range(settled.size):
