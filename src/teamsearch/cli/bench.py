@@ -119,8 +119,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
 def _episode_estimate(settings: Any) -> Callable[[Any], float]:
     """A bench task's rough wall time (:func:`estimate_episode_wall_s`), one scenario
     resolved per (scenario, team)."""
-    from teamsearch.experiments.bench import estimate_episode_wall_s
     from teamsearch.experiments.episode import resolve_scenario
+    from teamsearch.experiments.estimate import estimate_episode_wall_s
 
     wall: dict[tuple[str, int, bool], float] = {}
 
@@ -139,8 +139,9 @@ def _episode_estimate(settings: Any) -> Callable[[Any], float]:
 def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
     """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
     episode runs (and all that ``--dry-run`` prints)."""
-    from teamsearch.experiments.bench import bench_tasks, format_duration
+    from teamsearch.experiments.bench import bench_tasks
     from teamsearch.experiments.episode import team_size
+    from teamsearch.experiments.estimate import format_duration
 
     tasks = bench_tasks(settings, team_size)
     estimate = _episode_estimate(settings)

@@ -130,7 +130,7 @@ def size_notes(ref: str, spec: Any, *, limit_given: bool = False) -> list[str]:
     see only a sliver of it."""
     import numpy as np
 
-    from teamsearch.experiments.bench import estimate_episode_wall_s, format_duration
+    from teamsearch.experiments.estimate import estimate_episode_wall_s, format_duration
 
     frame = spec.true_map.frame
     rows, cols = frame.shape

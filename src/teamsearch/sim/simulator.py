@@ -38,16 +38,9 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from teamsearch.belief import (
-    ConstantVelocityMotion,
-    MotionModel,
-    RandomWalkMotion,
-    StaticMotion,
-    TargetBelief,
-)
+from teamsearch.belief import TargetBelief
 from teamsearch.control.clearance import ClearanceField
-from teamsearch.control.controller import Controller, DWAController
-from teamsearch.control.dwa import DWAConfig
+from teamsearch.control.controller import Controller
 from teamsearch.control.unicycle import UnicycleState, unicycle_step
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.region import planning_footprint_m, reachable_region
@@ -68,11 +61,13 @@ from teamsearch.sim.metrics import (
     time_decomposition,
 )
 from teamsearch.sim.placement import Placement, place_agents
+from teamsearch.sim.setup import default_controller, motion_model
 from teamsearch.sim.specs import AgentSpec, ScenarioSpec, agent_footprints
 from teamsearch.sim.targets import ExtraTargets
 from teamsearch.sim.truetarget import _TrueTarget
 
-__all__ = ["Placement", "Robot", "Simulator", "StepInfo", "place_agents", "run_episode"]
+__all__ = ["Placement", "Robot", "Simulator", "StepInfo", "default_controller", "place_agents",
+           "run_episode"]
 
 ControllerFactory = Callable[[AgentSpec, ScenarioSpec], Controller]
 
@@ -120,51 +115,6 @@ class StepInfo:
     collisions: int
     replanned: bool
     done: bool
-
-
-def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
-    """A :class:`DWAController` from the agent's limits and the scenario's control tuning."""
-    c = spec.control
-    cfg = DWAConfig(
-        max_speed_mps=agent.max_speed_mps,
-        max_yaw_rate_rps=agent.max_yaw_rate_rps,
-        max_accel_mps2=agent.max_accel_mps2,
-        max_yaw_accel_rps2=agent.max_yaw_accel_rps2,
-        dt_s=spec.dt_s,
-        predict_time_s=c.predict_time_s,
-        v_samples=c.v_samples,
-        omega_samples=c.omega_samples,
-        heading_weight=c.heading_weight,
-        clearance_weight=c.clearance_weight,
-        speed_weight=c.speed_weight,
-        progress_weight=c.progress_weight,
-        robot_radius_m=agent.radius_m,
-        safety_margin_m=c.safety_margin_m,
-        # Rollout points at most (r + margin) apart keep a thin wall from slipping between
-        # two of them.
-        rollout_step_s=max(spec.dt_s, min(0.25, (agent.radius_m + c.safety_margin_m)
-                                          / agent.max_speed_mps)),
-    )
-    res = spec.true_map.frame.resolution_m
-    # The others are rolled out as still discs: grow them by how far they can move in a step.
-    others_r = max(a.radius_m + a.max_speed_mps * spec.dt_s for a in spec.agents)
-    return DWAController(cfg, lookahead_m=max(c.lookahead_m, 2 * res),
-                         others_radius_m=others_r,
-                         goal_tolerance_m=max(c.goal_tolerance_m, res),
-                         stuck_steps=max(3, round(1.0 / spec.dt_s)),
-                         rotate_steps=max(5, round(3.0 / spec.dt_s)),
-                         escape_steps=max(3, round(1.5 / spec.dt_s)),
-                         backup_steps=max(3, round(1.0 / spec.dt_s)),
-                         progress_window_steps=max(10, round(8.0 / spec.dt_s)))
-
-
-def _motion_model(spec: ScenarioSpec) -> MotionModel:
-    m = spec.belief_motion
-    if m.model == "static":
-        return StaticMotion(m.sigma_m)
-    if m.model == "constant-velocity":
-        return ConstantVelocityMotion(m.vx_mps, m.vy_mps, m.sigma_m)
-    return RandomWalkMotion(m.speed_sigma_mps)
 
 
 @njit(cache=True)
@@ -239,7 +189,7 @@ class Simulator:
         self.t_lb_s = coverage_lower_bound_s(
             self._region_count * frame.resolution_m**2,
             [a.fov_half_width_m for a in spec.agents], [a.max_speed_mps for a in spec.agents])
-        self._motion = _motion_model(spec)
+        self._motion = motion_model(spec)
         self.reset()
 
     # ------------------------------------------------------------------ reset
