@@ -44,5 +44,10 @@ class OutOfBoundsError(TeamsearchError, ValueError):
     """A world point or a cell lies outside a :class:`~teamsearch.geometry.Frame`."""
 
 
+class WorkerLostError(TeamsearchError):
+    """A bench worker process died in the middle of an episode (killed, or out of memory): the
+    episodes finished before are kept, and the same command resumes the bench."""
+
+
 class PlanningError(TeamsearchError):
     """A planning request is impossible, e.g. a robot starts inside an obstacle."""

@@ -74,6 +74,17 @@ def sleeping_runner(task: BenchTask) -> Mapping[str, Any]:
     return fake_runner(task)
 
 
+def dying_runner(task: BenchTask) -> Mapping[str, Any]:
+    """Episode 2 kills its own worker process (as the kernel's OOM killer or a `kill -9`
+    would); the others are the fake episodes."""
+    import os
+    import signal
+
+    if task.episode == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return fake_runner(task)
+
+
 def keyless_runner(task: BenchTask) -> Mapping[str, Any]:
     """A broken runner: its row lacks the seed column."""
     row = dict(fake_runner(task))
@@ -495,3 +506,22 @@ def test_clipped_interval_stays_in_range_and_keeps_the_mean(values: list[float])
     assert free.ci_low is not None and free.ci_high is not None
     assert 0.0 <= s.ci_low <= s.mean + 1e-12 and s.mean - 1e-12 <= s.ci_high <= 1.0
     assert s.ci_low == max(0.0, free.ci_low) and s.ci_high == min(1.0, free.ci_high)
+
+
+def test_a_worker_that_dies_stops_the_bench_with_one_clear_error_and_the_rest_resumes(
+        tmp_path: Path) -> None:
+    from teamsearch.errors import WorkerLostError
+
+    settings = BenchSettings(("s1",), ("p",), (1,), episodes=4, seed=11)
+    pool = ProcessBackend(1)
+    try:
+        with pytest.raises(WorkerLostError, match="run the same command to resume"):
+            run_bench(settings, tmp_path, runner=dying_runner, backend=pool)
+    finally:
+        pool.close()
+    kept = _rows(tmp_path)[1:]
+    assert 1 <= len(kept) < 4  # what finished before the death is on disk, not the rest
+    out = run_bench(settings, tmp_path, runner=fake_runner)  # the same bench resumes
+    assert out.skipped == len(kept) and out.ran == 4 - len(kept)
+    ref = run_bench(settings, tmp_path / "ref", runner=fake_runner)
+    assert _rows(tmp_path) == _rows(tmp_path / "ref") and ref.ran == 4

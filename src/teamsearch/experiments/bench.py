@@ -27,7 +27,7 @@ from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
-from teamsearch.errors import InputError
+from teamsearch.errors import InputError, WorkerLostError
 from teamsearch.experiments.quality import FACTORS, aggregate, compare, time_quantiles
 from teamsearch.experiments.results import (
     KEY_COLUMNS,
@@ -306,12 +306,24 @@ class ProcessBackend:
         )
 
     def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
-        """Submit every item, yield results as they complete."""
+        """Submit every item, yield results as they complete.
+
+        Raises:
+            WorkerLostError: a worker process died (killed, out of memory) before its item
+                finished; the results yielded before stand.
+        """
         from concurrent.futures import as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
         futures = [self._pool.submit(fn, item) for item in items]
-        for fut in as_completed(futures):
-            yield fut.result()
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        except BrokenProcessPool:
+            raise WorkerLostError(
+                "a bench worker process died in the middle of an episode (killed, or out of "
+                "memory); the finished episodes are kept: run the same command to resume"
+            ) from None
 
     def close(self) -> None:
         """Cancel pending items and stop the workers without waiting for running ones."""
