@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.teamsearch-installed
 PYTEST_WORKERS ?= 2
 
-.PHONY: demo test lint typecheck unit bench clean
+.PHONY: demo test test-fast lint typecheck unit bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,13 +23,18 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-# One file per xdist worker (--dist loadfile): a file's module fixtures are built once, and the
-# ROS node tests (one file) never run beside each other. Coverage: a summary, no threshold.
+# One xdist group per test file (conftest.py; --dist loadgroup): a file's module fixtures are
+# built once, and every ROS netns test is in the one group "ros", so two never run beside each
+# other. Coverage: a summary, no threshold.
 unit: $(STAMP)
-	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadfile \
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadgroup \
 		--cov=teamsearch --cov-report=term:skip-covered
 
 test: lint typecheck unit
+
+# The inner loop: every test but the slow and the ROS ones, no coverage, no lint.
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadgroup -m "not slow and not ros" -q
 
 # Every benchmarks/bench_*.py (tens of minutes); BENCH_ARGS=--quick for their short variants,
 # --write to also rebuild the tracked BENCHMARKS.md from their sections.

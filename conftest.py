@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import faulthandler
+import hashlib
 import os
 import sys
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, str(Path(__file__).parent / "tests" / "ros"))
@@ -27,3 +32,81 @@ settings.register_profile(
     "ci", deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True
 )
 settings.load_profile("ci" if os.environ.get("CI") == "true" else "default")
+
+
+# A hang that holds the GIL (a numba kernel looping for ever) escapes pytest-timeout: end the
+# process from faulthandler's watchdog thread, which needs no GIL, this long after the test's
+# own timeout; its dump names the test. Under xdist the worker dies, the test is reported as the
+# one it crashed in, and xdist hands the rest of its file to a new worker: a test found started
+# but never finished by an earlier worker of the same run then fails at once instead of hanging
+# (and killing) worker after worker.
+HARD_TIMEOUT_GRACE_S = float(os.environ.get("TEAMSEARCH_TEST_HANG_GRACE_S", "30"))
+_terminal_fd: int | None = None
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    global _terminal_fd
+    _terminal_fd = os.dup(sys.__stderr__.fileno()) if sys.__stderr__ is not None else None
+
+
+def _started_file(item: pytest.Item) -> Path | None:
+    """Where a worker notes that ``item`` started (None outside xdist: a hang ends the run)."""
+    run = getattr(item.config, "workerinput", {}).get("testrunuid")
+    if run is None:
+        return None
+    name = hashlib.sha1(item.nodeid.encode()).hexdigest()
+    return Path(tempfile.gettempdir()) / f"teamsearch-pytest-{run}" / name
+
+
+def _timeout_s(item: pytest.Item) -> float:
+    marker = item.get_closest_marker("timeout")
+    if marker is not None:
+        value = marker.args[0] if marker.args else marker.kwargs.get("timeout", 0)
+        return float(value or 0)
+    try:
+        return float(item.config.getini("timeout") or 0)
+    except ValueError:  # pytest-timeout missing: the watchdog still ends a hang
+        value = item.config.inicfg.get("timeout", 0)
+        return float(getattr(value, "value", value) or 0)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """One xdist group per test file (``--dist loadgroup`` then runs a file on one worker, so
+    its module fixtures are built once, as ``--dist loadfile`` did), except that every test
+    marked ``ros`` (real nodes in a private network namespace, whatever its file) goes to the
+    one group ``ros``: two ROS tests never run beside each other."""
+    for item in items:
+        if item.get_closest_marker("xdist_group") is not None:
+            continue
+        group = "ros" if item.get_closest_marker("ros") else item.nodeid.split("::")[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+
+
+_HUNG_BEFORE = pytest.StashKey[bool]()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
+    limit = _timeout_s(item)
+    started = _started_file(item)
+    item.stash[_HUNG_BEFORE] = started is not None and started.exists()
+    if started is not None and not item.stash[_HUNG_BEFORE]:
+        started.parent.mkdir(exist_ok=True)
+        started.touch()
+    if limit > 0 and _terminal_fd is not None:
+        faulthandler.dump_traceback_later(
+            limit + HARD_TIMEOUT_GRACE_S, exit=True, file=_terminal_fd)
+    try:
+        yield
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+        if started is not None and not item.stash[_HUNG_BEFORE]:
+            started.unlink(missing_ok=True)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item: pytest.Item) -> None:
+    if item.stash.get(_HUNG_BEFORE, False):
+        pytest.fail(f"an earlier worker started this test and was ended by the watchdog "
+                    f"after {_timeout_s(item) + HARD_TIMEOUT_GRACE_S:g} s (a hang)",
+                    pytrace=False)
