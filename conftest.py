@@ -70,12 +70,27 @@ def _timeout_s(item: pytest.Item) -> float:
         return float(getattr(value, "value", value) or 0)
 
 
+def load_factor() -> float:
+    """How many times slower than idle this machine runs now: the 1-minute load per core,
+    between 1 and 10 (a machine shared with benchmarks must not turn slow tests into hangs)."""
+    try:
+        load = os.getloadavg()[0] / (os.cpu_count() or 1)
+    except OSError:  # pragma: no cover - no load average on this platform
+        return 1.0
+    return min(10.0, max(1.0, load))
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """One xdist group per test file (``--dist loadgroup`` then runs a file on one worker, so
+    """Every test's time limit (its ``timeout`` mark, else the ini's) times :func:`load_factor`;
+    and one xdist group per test file (``--dist loadgroup`` then runs a file on one worker, so
     its module fixtures are built once, as ``--dist loadfile`` did), except that every test
     marked ``ros`` (real nodes in a private network namespace, whatever its file) goes to the
     one group ``ros``: two ROS tests never run beside each other."""
+    factor = load_factor()
     for item in items:
+        limit = _timeout_s(item)
+        if limit > 0 and factor > 1.0:
+            item.add_marker(pytest.mark.timeout(round(limit * factor)), append=False)
         if item.get_closest_marker("xdist_group") is not None:
             continue
         group = "ros" if item.get_closest_marker("ros") else item.nodeid.split("::")[0]
