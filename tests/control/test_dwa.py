@@ -359,6 +359,75 @@ def test_incremental_clearance_equals_a_full_rebuild(
     assert not np.shares_memory(grown.lower_bound_m, base.lower_bound_m)
 
 
+walls = st.lists(st.tuples(st.integers(0, 39), st.integers(0, 59), st.integers(1, 12),
+                           st.booleans()), min_size=1, max_size=6)
+
+
+@settings(deadline=None)
+@given(first=walls, second=walls)
+def test_new_wall_cells_update_only_their_normal_lines_with_the_same_bits(
+    first: list[tuple[int, int, int, bool]], second: list[tuple[int, int, int, bool]]
+) -> None:
+    """Along a wall the incremental update skips the window cells a neighbour of the new cell
+    is nearer to: the field is bit-identical to the update over every window cell."""
+    from teamsearch.control.clearance import _lower_near
+
+    def cells(runs: list[tuple[int, int, int, bool]]) -> np.ndarray:
+        out = [(min(r + i, 39), c) if down else (r, min(c + i, 59))
+               for r, c, n, down in runs for i in range(n)]
+        return np.array(out, dtype=np.int64).reshape(-1, 2)
+
+    occ = np.zeros(FRAME.shape, bool)
+    old = cells(first)
+    occ[old[:, 0], old[:, 1]] = True
+    base = ClearanceField.from_occupied(FRAME, occ, max_distance_m=0.8)
+    grown = base.with_obstacles(cells(second))
+    new = cells(second)
+    new = new[~occ[new[:, 0], new[:, 1]]]
+    every = base.lower_bound_m.copy()
+    k = math.ceil(0.8 / FRAME.resolution_m + math.sqrt(2.0)) + 1
+    _lower_near(every, np.zeros_like(occ), new, k, FRAME.resolution_m)  # no neighbour skipped
+    assert np.array_equal(grown.lower_bound_m, every)
+
+
+def _farthest_in_sight_loop(field: ClearanceField, wp: np.ndarray, lo: int, hi: int,
+                            x: float, y: float, need: float) -> int:
+    """The controller's former loop: a linspace and a clearance query per candidate."""
+    res = field.frame.resolution_m
+    while hi > lo + 1:
+        tx, ty = wp[hi]
+        n = max(2, math.ceil(math.hypot(tx - x, ty - y) / (0.5 * res)))
+        f = np.linspace(0.0, 1.0, n + 1)[1:]
+        if float(field.at(np.c_[x + f * (tx - x), y + f * (ty - y)]).min()) >= need:
+            break
+        hi -= 1
+    return hi
+
+
+@settings(deadline=None)
+@given(first=obstacle_grids,
+       path=st.lists(st.tuples(st.floats(0.05, 5.95), st.floats(0.05, 3.95)), min_size=1,
+                     max_size=12),
+       start=st.tuples(st.floats(0.05, 5.95), st.floats(0.05, 3.95)),
+       need=st.floats(0.0, 0.3), on_grid=st.booleans())
+def test_farthest_point_in_sight_is_the_former_loop_s(
+    first: list[tuple[int, int]], path: list[tuple[float, float]], start: tuple[float, float],
+    need: float, on_grid: bool,
+) -> None:
+    occ = np.zeros(FRAME.shape, bool)
+    for r, c in first:
+        occ[r, c] = True
+    field = ClearanceField.from_occupied(FRAME, occ)
+    x, y = start
+    wp = np.array(path, dtype=np.float64)
+    if on_grid:  # distances of whole half-cells: the sample count sits on its ceil's edge
+        wp = np.array([[x + 0.05 * i, y] for i in range(len(path))])
+        wp = wp[wp[:, 0] < 5.99]
+    hi = len(wp) - 1
+    assert (field.farthest_in_sight(wp, 0, hi, x, y, need)
+            == _farthest_in_sight_loop(field, wp, 0, hi, x, y, need))
+
+
 def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> None:
     """The simulator grows the other robots' discs by a step of their motion (0.2 + 0.2 m
     here), so two robots that start 0.1 m apart (the entry formation) are already "too

@@ -72,15 +72,66 @@ def _clear_many(
 
 
 @njit(cache=True)  # type: ignore[misc]
-def _lower_near(lb: NDArray[np.float64], cells: NDArray[np.int64], k: int, res: float) -> None:
+def _farthest_clear(
+    points: NDArray[np.float64], lo: int, hi: int, x: float, y: float, need: float,
+    lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
+    exact_within: float, first_n: int,
+) -> int:
+    """The largest ``i`` in ``(lo, hi]`` whose segment from ``(x, y)`` keeps ``need`` of
+    clearance at its samples, else ``lo + 1`` (or ``hi`` when ``hi <= lo + 1``); ``-(i + 2)``
+    when the sample count of candidate ``i`` is too near an integer to trust this hypot (the
+    caller counts it with Python's and passes it as ``first_n`` from ``hi = i``)."""
+    i = hi
+    while i > lo + 1:
+        tx = points[i, 0]
+        ty = points[i, 1]
+        if i == hi and first_n > 0:
+            n = first_n
+        else:
+            q = math.hypot(tx - x, ty - y) / (0.5 * res)
+            if abs(q - round(q)) <= 1e-9 * max(1.0, q):
+                return -(i + 2)
+            n = max(2, math.ceil(q))
+        step = 1.0 / n
+        clear = True
+        for k in range(1, n + 1):
+            f = 1.0 if k == n else k * step  # np.linspace(0, 1, n + 1)[k], bit for bit
+            if _clear_at(x + f * (tx - x), y + f * (ty - y), lb, occ, ox, oy, res,
+                         exact_within) < need:
+                clear = False
+                break
+        if clear:
+            break
+        i -= 1
+    return i
+
+
+@njit(cache=True)  # type: ignore[misc]
+def _lower_near(lb: NDArray[np.float64], occ: NDArray[np.bool_], cells: NDArray[np.int64],
+                k: int, res: float) -> None:
+    """``lb ← min(lb, (‖c − o‖ − √2)·res)`` for each new obstacle ``o`` and cell ``c`` of its
+    window, except where an occupied 4-neighbour ``n`` of ``o`` lies toward ``c`` (a row or
+    column step toward it): ``‖c − n‖² ≤ ‖c − o‖² − 1``, so ``n`` (old, or new and itself
+    applied, or dominated in turn by one nearer still) already gives a smaller value and the
+    minimum is the same. Along a wall a new cell's window shrinks to its normal line."""
     rows, cols = lb.shape
     s2 = math.sqrt(2.0)
+    m = k + 1
+    table = np.empty((m, m))  # the value at offset (|dr|, |dc|), computed as before
+    for i in range(m):
+        for j in range(m):
+            table[i, j] = (math.hypot(i, j) - s2) * res
     for n in range(cells.shape[0]):
         r0 = cells[n, 0]
         c0 = cells[n, 1]
-        for r in range(max(0, r0 - k), min(rows, r0 + k + 1)):
-            for c in range(max(0, c0 - k), min(cols, c0 + k + 1)):
-                v = (math.hypot(r - r0, c - c0) - s2) * res
+        lo_r = r0 if r0 > 0 and occ[r0 - 1, c0] else r0 - k
+        hi_r = r0 if r0 < rows - 1 and occ[r0 + 1, c0] else r0 + k
+        lo_c = c0 if c0 > 0 and occ[r0, c0 - 1] else c0 - k
+        hi_c = c0 if c0 < cols - 1 and occ[r0, c0 + 1] else c0 + k
+        for r in range(max(0, lo_r), min(rows, hi_r + 1)):
+            dr = abs(r - r0)
+            for c in range(max(0, lo_c), min(cols, hi_c + 1)):
+                v = table[dr, abs(c - c0)]
                 if v < lb[r, c]:
                     lb[r, c] = v
 
@@ -162,10 +213,38 @@ class ClearanceField:
         c = c[~occ[c[:, 0], c[:, 1]]]
         occ[c[:, 0], c[:, 1]] = True
         k = math.ceil(self.max_distance_m / self.frame.resolution_m + math.sqrt(2.0)) + 1
-        _lower_near(lb, c, k, self.frame.resolution_m)
+        _lower_near(lb, occ, c, k, self.frame.resolution_m)
         occ.setflags(write=False)
         lb.setflags(write=False)
         return ClearanceField(self.frame, occ, lb, self.max_distance_m)
+
+    def farthest_in_sight(self, points: NDArray[np.float64], lo: int, hi: int, x_m: float,
+                          y_m: float, need_m: float) -> int:
+        """The largest index ``i`` in ``(lo, hi]`` such that the segment from ``(x_m, y_m)``
+        to ``points[i]`` keeps at least ``need_m`` of clearance (:meth:`at`) at its samples,
+        ``n = max(2, ⌈length / (res / 2)⌉)`` evenly spaced after its start; ``lo + 1`` when
+        none does (``hi`` when ``hi ≤ lo + 1``).
+
+        >>> f = Frame(0.0, 0.0, 1.0, 5, 5)
+        >>> occ = np.zeros((5, 5), bool); occ[2, 2] = True
+        >>> pts = np.array([[0.5, 2.5], [1.5, 2.5], [2.5, 3.5], [4.5, 2.5]])
+        >>> ClearanceField.from_occupied(f, occ).farthest_in_sight(pts, 0, 3, 0.5, 2.5, 0.2)
+        2
+        """
+        f = self.frame
+        pts = np.ascontiguousarray(points, dtype=np.float64)
+        first_n = 0
+        while True:
+            i = int(_farthest_clear(pts, int(lo), int(hi), float(x_m), float(y_m),
+                                    float(need_m), self.lower_bound_m, self.occupied,
+                                    f.origin_x_m, f.origin_y_m, f.resolution_m, 1.0, first_n))
+            if i >= 0:
+                return i
+            # numba's hypot (libm) and Python's may differ in the last bit: at an integer
+            # boundary count this candidate's samples with Python's, as the controller did
+            hi = -i - 2
+            tx, ty = pts[hi]
+            first_n = max(2, math.ceil(math.hypot(tx - x_m, ty - y_m) / (0.5 * f.resolution_m)))
 
     def at(self, xy: ArrayLike, *, exact_within_m: float = 1.0) -> NDArray[np.float64]:
         """Clearance (m) at world points ``(N, 2)``: exact below ``exact_within_m``."""

@@ -48,10 +48,12 @@ from numpy.typing import NDArray
 
 from teamsearch.belief import ConstantVelocityMotion, RandomWalkMotion, StaticMotion, TargetBelief
 from teamsearch.belief.motion import MotionModel
+from teamsearch.belief.tracks import ScoreModel, Track
 from teamsearch.errors import InputError, OutOfBoundsError, PlanningError
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.reparam import path_length_m
 from teamsearch.planning.types import (
     Planner,
     PlannerConfig,
@@ -63,6 +65,7 @@ from teamsearch.planning.types import (
 )
 from teamsearch.ros.messages import Detection, DetectorLook, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
+from teamsearch.ros.scored import ScoredLook
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session import (
     DetectorLooks,
@@ -72,12 +75,18 @@ from teamsearch.session import (
     TargetEstimate,
     split_reason,
 )
+from teamsearch.session.tracking import IdentityTracker
 
 POSE_HISTORY_S = 3.0
 """How far back a robot's poses are kept to place a detector's look at its frame's stamp."""
 LOOK_POSE_TOLERANCE_S = 1.0
 """A look whose stamp is farther than this from every kept pose is placed at the latest one
 (a detector on another clock, or an unset stamp)."""
+
+
+AGENT_REPLAN_AT_ONCE = frozenset({"joined", "position-changed"})
+"""The replanning reasons an agent serves within ``min_replan_interval_s``: a new place in the
+hierarchy (rare, and a new leader must not wait) besides the session's ``joined``."""
 
 
 def robot_spec(robot: RobotParams) -> RobotSpec:
@@ -104,15 +113,30 @@ def sensor_spec(robot: RobotParams) -> SensorSpec:
     )
 
 
-def session_config(params: RosParams) -> SessionConfig:
-    """The :class:`SessionConfig` of the node parameters."""
+def session_config(
+    params: RosParams, replan_at_once: frozenset[str] = SessionConfig.replan_at_once
+) -> SessionConfig:
+    """The :class:`SessionConfig` of the node parameters (``replan_at_once``: the kinds of
+    reason its rate limiter serves at once)."""
     return SessionConfig(
         replan_period_s=params.replan_period_s,
         min_replan_interval_s=params.min_replan_interval_s,
+        replan_at_once=replan_at_once,
         decay_half_life_s=params.belief.decay_half_life_s,
         found_radius_m=params.found_radius_m,
         found_probability=params.found_probability,
     )
+
+
+def identity_tracker(params: RosParams) -> IdentityTracker | None:
+    """The session's tracks of scored people (``params.identity``; None: not configured)."""
+    ident = params.identity
+    if ident is None:
+        return None
+    return IdentityTracker(ScoreModel(ident.target.mean, ident.target.sigma),
+                           ScoreModel(ident.look_alike.mean, ident.look_alike.sigma),
+                           people=ident.people, confirm_probability=ident.confirm_probability,
+                           speed_sigma_mps=max(params.belief.speed_sigma_mps, 0.05))
 
 
 def motion_model(belief: BeliefParams) -> MotionModel:
@@ -130,6 +154,16 @@ def planner_config(params: RosParams, source: str = "<params>") -> PlannerConfig
         return PlannerConfig(**params.planner.config)
     except (TypeError, ValueError) as err:
         raise InputError(source, str(err), key="planner.config") from None
+
+
+def _remaining_m(xy: tuple[float, float], waypoints_xy: NDArray[np.float64]) -> float:
+    """Length of a path still to drive from ``xy``: to the nearest waypoint, then along the
+    rest (infinite for no path)."""
+    if len(waypoints_xy) == 0:
+        return math.inf
+    d = np.hypot(waypoints_xy[:, 0] - xy[0], waypoints_xy[:, 1] - xy[1])
+    k = int(np.argmin(d))
+    return float(d[k]) + path_length_m(waypoints_xy[k:])
 
 
 @dataclass(frozen=True)
@@ -161,6 +195,7 @@ class _Track:
         self.live = False
         self.progress_anchor: tuple[float, float, float] | None = None  # (t, x, y)
         self.arrived_goal: tuple[float, float] | None = None
+        self.approached_goal: tuple[float, float] | None = None
         self.history: deque[Pose2D] = deque()
 
     def pose_at(self, stamp_s: float) -> Pose2D | None:
@@ -182,10 +217,19 @@ class SearchCore:
         rng: the planner's random generator.
     """
 
-    def __init__(self, params: RosParams, planner: Planner, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        params: RosParams,
+        planner: Planner,
+        rng: np.random.Generator,
+        *,
+        replan_at_once: frozenset[str] = SessionConfig.replan_at_once,
+    ) -> None:
         self.params = params
         self.planner = planner
         self.rng = rng
+        self._replan_at_once = replan_at_once
+        self._requested: list[str] = []  # events reported before the first map
         self._motion = motion_model(params.belief)
         self._tracks = {r.name: _Track(r) for r in params.ranked()}
         self._map: OccupancyMap | None = None
@@ -241,8 +285,13 @@ class SearchCore:
         if self._session is None:
             self._session = SearchSession(
                 occupancy_map.frame, [robot_spec(r) for r in self.params.ranked()],
-                self.planner, self.rng, motion=self._motion, config=session_config(self.params),
+                self.planner, self.rng, motion=self._motion,
+                config=session_config(self.params, self._replan_at_once),
                 known_map=occupancy_map)
+            self._session.identity = identity_tracker(self.params)
+            for reason in self._requested:
+                self._session.request_replan(reason)
+            self._requested.clear()
             return True
         reframed = self._session.set_map(occupancy_map)
         return reframed and old is not None
@@ -277,6 +326,21 @@ class SearchCore:
         """Record an explicit look of a robot's detector (received at node time ``now_s``;
         no points: it saw nothing); it enters the belief at the next :meth:`sense`."""
         self.looks.explicit(look.robot, look.stamp_s, look.points_xy, received_s=now_s)
+
+    def on_scored_look(self, look: ScoredLook, now_s: float) -> None:
+        """Record a look of a robot's person detector (``identity`` set): the people reported
+        go to the tracks at once; a look that saw nobody is negative information for the
+        target belief (at the next :meth:`sense`), like an empty ``/<r>/detections``."""
+        if not look.reports:
+            self.looks.explicit(look.robot, look.stamp_s, (), received_s=now_s)
+        elif self._session is not None and self._session.identity is not None:
+            sigma = self.params.robots[look.robot].detection_sigma_m
+            self._session.identity.observe(look.stamp_s, list(look.reports), sigma_m=sigma)
+
+    def confirmed(self) -> Track | None:
+        """With ``identity``: the track confirmed as the person sought (None: not yet)."""
+        identity = None if self._session is None else self._session.identity
+        return None if identity is None else identity.confirmed
 
     def set_goal(self, robot: str, waypoints_xy: NDArray[np.float64]) -> None:
         """Record the path a robot now follows (for goal-reached / path-blocked events)."""
@@ -414,6 +478,8 @@ class SearchCore:
 
         ``start`` (a map, a pose and a sensing step, never planned), ``period``,
         ``<robot>:arrived`` (within ``goal_tolerance_m`` of its goal, once per goal),
+        ``<robot>:approaching`` (its path has ``replan_ahead_s`` left at its top speed, once
+        per goal),
         ``<robot>:blocked`` (the rest of its path passes an obstacle unknown when it was
         planned), ``<robot>:stuck`` (it has a goal but moved less than ``stuck_distance_m`` in
         ``stuck_timeout_s`` since its last plan), ``team-changed`` (a robot joined or was
@@ -436,12 +502,36 @@ class SearchCore:
                     track.arrived_goal = goal
                     session.request_replan(f"{name}:arrived")
                 continue
+            ahead_m = self.params.replan_ahead_s * track.params.max_speed_mps
+            if (track.approached_goal != goal and ahead_m > 0
+                    and _remaining_m((p.x_m, p.y_m), session.waypoints_of(name)) <= ahead_m):
+                track.approached_goal = goal
+                session.request_replan(f"{name}:approaching")
             anchor = track.progress_anchor
             since = max(anchor[0] if anchor else now_s, last)
             if now_s - since >= self.params.stuck_timeout_s:
                 session.request_replan(f"{name}:stuck")
         xy = {n: (x, y) for n, (x, y, _) in self._poses().items()}
         return session.replan_reasons(now_s, xy)
+
+    def request_replan(self, reason: str) -> None:
+        """Report a driver's event (``"position-changed"``); it waits in the session's rate
+        limiter (from the first map on) and is served by the next plan it admits."""
+        if self._session is None:
+            if reason not in self._requested:
+                self._requested.append(reason)
+        else:
+            self._session.request_replan(reason)
+
+    def admits(self, now_s: float, reasons: Sequence[str]) -> bool:
+        """Whether the rate limiter lets a plan for ``reasons`` through at ``now_s``
+        (:meth:`SearchSession.admits`); no map yet: no."""
+        return self._session is not None and self._session.admits(now_s, reasons)
+
+    @property
+    def last_plan_s(self) -> float | None:
+        """When the last planning cycle was counted, s; None: never (or no map yet)."""
+        return None if self._session is None else self._session.last_plan_s
 
     def mark_planned(self, now_s: float) -> None:
         """Record a planning cycle at ``now_s`` (also a failed one: its events are spent)."""

@@ -148,6 +148,12 @@ class RobotParams(_Strict):
         return self._topic("detections")
 
     @property
+    def scored_looks_topic(self) -> str:
+        """``/<name>/scored_detections`` (sensor_msgs/PointCloud2: x, y, score per person
+        reported; :mod:`teamsearch.ros.scored`), read when ``identity`` is set."""
+        return self._topic("scored_detections")
+
+    @property
     def resolved_base_frame(self) -> str:
         """``base_frame`` or ``<name>/base_link``."""
         return self.base_frame or f"{self.name}/base_link"
@@ -177,6 +183,26 @@ class BeliefParams(_Strict):
     vy_mps: float = Field(default=0.0, allow_inf_nan=False)
     speed_sigma_mps: float = Field(default=0.1, ge=0, allow_inf_nan=False)
     decay_half_life_s: float | None = Field(default=None, gt=0)
+
+
+class ScoreParams(_Strict):
+    """Identity scores of one kind of person: a Gaussian truncated to [0, 1]."""
+
+    mean: float = Field(ge=0, le=1)
+    sigma: float = Field(gt=0, le=1)
+
+
+class IdentityParams(_Strict):
+    """A specific person among look-alikes (issue 16): the detector reports every person in
+    view with a score on ``/<robot>/scored_detections``; the server keeps tracks of them and
+    ``found`` is the track confirmed at ``confirm_probability``
+    (:mod:`teamsearch.session.tracking`); ``people``: how many there are, the one sought
+    included (None: unknown, a new track's prior is 0.5)."""
+
+    target: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.8, sigma=0.15))
+    look_alike: ScoreParams = Field(default_factory=lambda: ScoreParams(mean=0.5, sigma=0.15))
+    people: int | None = Field(default=None, ge=1)
+    confirm_probability: float = Field(default=0.998, gt=0.5, le=1)
 
 
 class QosParams(_Strict):
@@ -215,6 +241,10 @@ class RosParams(_Strict):
         progress_period_s: a ``progress`` event (replan rate, found probability) this often (s).
         sense_period_s: fold the robots' fields of view into the maps this often (s).
         goal_tolerance_m: a robot within this distance of its goal has reached it (m).
+        replan_ahead_s: the team is replanned (``<robot>:approaching``, once per goal) when a
+            robot's path has this long left at its top speed, so that its next plan arrives
+            while it still drives (s; 0 = only on arrival). As ``control.replan_ahead_s`` in
+            the simulator.
         pose_timeout_s: a robot with no pose for this long is lost (s).
         stuck_timeout_s / stuck_distance_m: a robot with a goal that moved less than
             ``stuck_distance_m`` (m) in ``stuck_timeout_s`` (s) is stuck: replan.
@@ -227,8 +257,8 @@ class RosParams(_Strict):
         unknown_is_seen: if true, FOV cells the received map does not know become seen free in
             the sensed ``entropy_map`` layer (a map built by another sensor); if false they
             only count as searched. Either way every looked-at cell is searched.
-        planner, belief, qos: see :class:`PlannerParams`, :class:`BeliefParams`,
-            :class:`QosParams`.
+        planner, belief, qos, identity: see :class:`PlannerParams`, :class:`BeliefParams`,
+            :class:`QosParams`, :class:`IdentityParams` (None: a detection is the target).
         seed: seed of the planner's random generator.
         publish_viz: publish ``entropy_map``, ``target_belief`` and ``candidates`` for RViz.
         agent_goal_pose: decentralised agents also publish ``/<name>/goal_pose`` (for an
@@ -257,6 +287,7 @@ class RosParams(_Strict):
     progress_period_s: float = Field(default=10.0, gt=0, allow_inf_nan=False)
     sense_period_s: float = Field(default=0.5, gt=0, allow_inf_nan=False)
     goal_tolerance_m: float = Field(default=0.5, gt=0, allow_inf_nan=False)
+    replan_ahead_s: float = Field(default=1.0, ge=0, le=60, allow_inf_nan=False)
     pose_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
     stuck_timeout_s: float = Field(default=3.0, gt=0, allow_inf_nan=False)
     stuck_distance_m: float = Field(default=0.1, gt=0, allow_inf_nan=False)
@@ -271,6 +302,7 @@ class RosParams(_Strict):
     planner: PlannerParams = Field(default_factory=PlannerParams)
     belief: BeliefParams = Field(default_factory=BeliefParams)
     qos: QosParams = Field(default_factory=QosParams)
+    identity: IdentityParams | None = None
     seed: int = Field(default=0, ge=0)
     publish_viz: bool = True
     agent_goal_pose: bool = False
@@ -424,6 +456,7 @@ def params_from_scenario(spec: ScenarioSpec, **overrides: Any) -> RosParams:
         "robots": robots,
         "use_sim_time": True,
         "replan_period_s": spec.replan_period_s,
+        "replan_ahead_s": spec.control.replan_ahead_s,
         "sense_period_s": max(spec.dt_s, 0.2),
         "planner": {"name": "hierarchical", "config": cfg},
         "belief": {
