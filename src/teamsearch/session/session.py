@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 
 from teamsearch.belief import MotionModel, StaticMotion, TargetBelief
 from teamsearch.geometry.frame import Frame
+from teamsearch.geometry.proximity import any_within
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import OccupancyGridMap
 from teamsearch.planning.reparam import densify
@@ -83,6 +84,7 @@ def split_reason(reason: str) -> tuple[str | None, str]:
     if ":" not in reason:
         return None, reason
     return reason.partition(":")[0], reason.rpartition(":")[2]
+
 
 
 @dataclass(frozen=True)
@@ -526,13 +528,7 @@ class SearchSession:
         pts = densify(rest, 0.5 * res)[1:]
         centres = self._frame.cell_to_world(new)
         reach = max(0.5 * track.spec.radius_m, 0.75 * res)
-        lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
-        near = np.all((centres >= lo) & (centres <= hi), axis=1)
-        if not near.any():
-            return False
-        c = centres[near]
-        d2 = (pts[:, None, 0] - c[None, :, 0]) ** 2 + (pts[:, None, 1] - c[None, :, 1]) ** 2
-        return bool(d2.min() < reach * reach)
+        return any_within(pts, centres, reach)
 
     def replan_reasons(self, now_s: float, robots_xy: Mapping[str, tuple[float, float]]
                        ) -> tuple[str, ...]:
