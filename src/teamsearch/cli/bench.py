@@ -84,6 +84,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         if bar:
             bar[0].close()
         backend.close()
+    elapsed = time.perf_counter() - t0  # the episodes and the summary, before plots and bags
     written = [args.out / "results.csv", args.out / "summary.json"]
     if not args.no_plots and _figures_available(stdout):
         from teamsearch.experiments.results import ResultsTable
@@ -106,9 +107,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         stdout.write(f"{outcome.throughput['episodes_per_cpu_minute']:.1f} episodes per "
                      f"CPU-minute ({outcome.throughput['episode_cpu_s']:.1f} CPU s in "
                      f"{outcome.throughput['episodes']} episodes)\n")
-    if outcome.ran:
-        workers = 1 if args.scheduler is None and args.workers <= 1 else args.workers
-        elapsed = time.perf_counter() - t0
+    if outcome.ran and args.scheduler in (None, "local"):  # a remote cluster's size is unknown
+        workers = max(1, int(args.workers))
         stdout.write(f"{workers} worker{'s' * (workers != 1)} busy "
                      f"{100 * sum(busy_s) / (workers * elapsed):.0f} % of the "
                      f"{elapsed:.1f} s the episodes took\n")
