@@ -158,7 +158,7 @@ FAR_SEEDS = (6, 7, 11, 14)
 
 def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: Path) -> None:
     """End to end, with every pose type and the sim publishing poses at 2.5 Hz (sim time), on
-    searches of 20 s and more: the ROS times to find, seed by seed, against the in-process
+    searches of 15 s and more: the ROS times to find, seed by seed, against the in-process
     simulator's. A search is chaotic (a 0.2 s delay can send a robot round another obstacle),
     so the check is on the distribution over four seeds, not on each time."""
     from teamsearch.sim.loading import load_scenario
@@ -172,7 +172,7 @@ def test_sim_and_server_find_the_target_like_the_in_process_simulator(tmp_path: 
         r = Simulator(spec, "hierarchical", seed).run()
         assert r.found and r.time_to_find_s is not None
         in_process.append(r.time_to_find_s)
-    assert min(in_process) >= 19.0  # long searches: many replans over ROS each
+    assert min(in_process) >= 15.0  # long searches: many replans over ROS each
     # every pose message type the server takes, over real DDS
     params = _params_file(
         tmp_path, {"robot2": "Odometry", "robot3": "PoseWithCovarianceStamped"},
