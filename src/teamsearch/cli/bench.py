@@ -84,6 +84,7 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         if bar:
             bar[0].close()
         backend.close()
+    elapsed = time.perf_counter() - t0  # the episodes and the summary, before plots and bags
     written = [args.out / "results.csv", args.out / "summary.json"]
     if not args.no_plots and _figures_available(stdout):
         from teamsearch.experiments.results import ResultsTable
@@ -106,9 +107,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
         stdout.write(f"{outcome.throughput['episodes_per_cpu_minute']:.1f} episodes per "
                      f"CPU-minute ({outcome.throughput['episode_cpu_s']:.1f} CPU s in "
                      f"{outcome.throughput['episodes']} episodes)\n")
-    if outcome.ran:
-        workers = 1 if args.scheduler is None and args.workers <= 1 else args.workers
-        elapsed = time.perf_counter() - t0
+    if outcome.ran and args.scheduler in (None, "local"):  # a remote cluster's size is unknown
+        workers = max(1, int(args.workers))
         stdout.write(f"{workers} worker{'s' * (workers != 1)} busy "
                      f"{100 * sum(busy_s) / (workers * elapsed):.0f} % of the "
                      f"{elapsed:.1f} s the episodes took\n")
@@ -119,8 +119,8 @@ def _cmd_bench(args: argparse.Namespace, stdout: TextIO) -> int:
 def _episode_estimate(settings: Any) -> Callable[[Any], float]:
     """A bench task's rough wall time (:func:`estimate_episode_wall_s`), one scenario
     resolved per (scenario, team)."""
-    from teamsearch.experiments.bench import estimate_episode_wall_s
     from teamsearch.experiments.episode import resolve_scenario
+    from teamsearch.experiments.estimate import estimate_episode_wall_s
 
     wall: dict[tuple[str, int, bool], float] = {}
 
@@ -139,8 +139,9 @@ def _episode_estimate(settings: Any) -> Callable[[Any], float]:
 def _print_bench_size(settings: Any, args: argparse.Namespace, stdout: TextIO) -> None:
     """``bench: 12,180 episodes (...), about 9.5 h on 2 workers; into runs/...`` before any
     episode runs (and all that ``--dry-run`` prints)."""
-    from teamsearch.experiments.bench import bench_tasks, format_duration
+    from teamsearch.experiments.bench import bench_tasks
     from teamsearch.experiments.episode import team_size
+    from teamsearch.experiments.estimate import format_duration
 
     tasks = bench_tasks(settings, team_size)
     estimate = _episode_estimate(settings)

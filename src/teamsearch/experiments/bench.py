@@ -27,7 +27,7 @@ from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
-from teamsearch.errors import InputError
+from teamsearch.errors import InputError, WorkerLostError
 from teamsearch.experiments.quality import FACTORS, aggregate, compare, time_quantiles
 from teamsearch.experiments.results import (
     KEY_COLUMNS,
@@ -306,12 +306,24 @@ class ProcessBackend:
         )
 
     def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
-        """Submit every item, yield results as they complete."""
+        """Submit every item, yield results as they complete.
+
+        Raises:
+            WorkerLostError: a worker process died (killed, out of memory) before its item
+                finished; the results yielded before stand.
+        """
         from concurrent.futures import as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
         futures = [self._pool.submit(fn, item) for item in items]
-        for fut in as_completed(futures):
-            yield fut.result()
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        except BrokenProcessPool:
+            raise WorkerLostError(
+                "a bench worker process died in the middle of an episode (killed, or out of "
+                "memory); the finished episodes are kept: run the same command to resume"
+            ) from None
 
     def close(self) -> None:
         """Cancel pending items and stop the workers without waiting for running ones."""
@@ -650,63 +662,3 @@ def run_bench(
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
     return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups),
                         speed)
-
-
-# ------------------------------------------------------------------ how long a bench takes
-WALL_S_PER_SIM_S_PER_ROBOT: float = 0.01
-"""The episode cost that grows with the team: sensing, fusion and planning per robot, wall
-seconds per simulated second per robot (2 shared cores, AMD EPYC; see
-:func:`estimate_episode_wall_s`)."""
-WALL_S_PER_SIM_S_PER_CELL: float = 0.8e-6
-"""The episode cost that grows with the map: belief prediction, entropy and coverage over
-every cell, wall seconds per simulated second per cell (same machine)."""
-WALL_S_PER_EPISODE: float = 0.2
-"""Set-up of one episode (placement, reachable region, first plan), wall seconds."""
-_EXPECTED_FIND_BOUNDS: float = 3.0
-"""A one-time search is expected to end near this many find bounds (the bench's measured find
-efficiency is about 0.3–0.5), a coverage run near this many ``T_lb``."""
-
-
-def expected_sim_s(spec: Any) -> float:
-    """The simulated seconds an episode of ``spec`` is expected to last: its time limit for a
-    continuous search; for a one-time (coverage) search, :data:`_EXPECTED_FIND_BOUNDS` times
-    the find bound ½ · A / Σ 2 a_i v_i (``T_lb`` = 0.95 · A / Σ 2 a_i v_i), capped by the limit
-    (A: the map's free area)."""
-    frame = spec.true_map.frame
-    area_m2 = float(np.count_nonzero(spec.true_map.free_mask)) * frame.resolution_m ** 2
-    sweep = sum(2.0 * a.fov_half_width_m * a.max_speed_mps for a in spec.agents)
-    if spec.mode == "continuous" or sweep <= 0:
-        return float(spec.max_time_s)
-    bound = (0.95 if spec.mode == "coverage" else 0.5) * area_m2 / sweep
-    return float(min(spec.max_time_s, _EXPECTED_FIND_BOUNDS * bound))
-
-
-def estimate_episode_wall_s(spec: Any, *, sim_s: float | None = None) -> float:
-    """A rough wall time of one episode of ``spec`` on one core, seconds: set-up plus
-    ``sim_s`` (default :func:`expected_sim_s`) times a cost per simulated second that grows
-    with the team and with the map's cells (the constants above, fitted on the demo, a 512 ×
-    512 Moving AI map and a HouseExpo render at 0.01 m; right within about a factor 2).
-
-    >>> from teamsearch.sim import get_scenario
-    >>> s = get_scenario("demo-3r-v1")
-    >>> 0.2 < estimate_episode_wall_s(s, sim_s=60.0) < 5.0
-    True
-    """
-    sim = expected_sim_s(spec) if sim_s is None else float(sim_s)
-    rows, cols = spec.true_map.frame.shape
-    per_sim_s = (WALL_S_PER_SIM_S_PER_ROBOT * len(spec.agents)
-                 + WALL_S_PER_SIM_S_PER_CELL * rows * cols)
-    return float(WALL_S_PER_EPISODE + sim * per_sim_s)
-
-
-def format_duration(seconds: float) -> str:
-    """``42 s``, ``3.5 min``, ``2.1 h``: a duration for a person.
-
-    >>> format_duration(42.0), format_duration(210.0), format_duration(7600.0)
-    ('42 s', '3.5 min', '2.1 h')
-    """
-    if seconds < 90:
-        return f"{seconds:.0f} s"
-    if seconds < 90 * 60:
-        return f"{seconds / 60:.1f} min"
-    return f"{seconds / 3600:.1f} h"
