@@ -24,10 +24,12 @@ ROS_PGM = DATA / "rosmaps" / "turtlebot3_world" / "map.pgm"
 ROOMS = DATA / "movingai" / "room" / "8room_000.map"
 
 
-def _cli(*args: str, cwd: Path, prelude: str = "", timeout: float = 180
+def _cli(*args: str, cwd: Path, prelude: str = "", timeout: float = 1800
          ) -> subprocess.CompletedProcess[str]:
     """``python -m teamsearch ARGS`` in ``cwd`` (``prelude``: Python run first, e.g. to make a
-    package unimportable as on an install without it)."""
+    package unimportable as on an install without it). A hang is ended by the test's own time
+    limit (pytest-timeout, scaled by the machine's load); ``timeout`` is only the backstop (180 s
+    failed these seconds-long commands at load 20)."""
     code = f"{prelude}\nimport sys\nfrom teamsearch.cli import main\nsys.exit(main(sys.argv[1:]))"
     cmd = [sys.executable, "-c", code, *args] if prelude else [
         sys.executable, "-m", "teamsearch", *args]
