@@ -16,7 +16,8 @@ line beside a ``serve`` line is the "or instead" alternative and is not run.
 
 Not run, and listed as such: installing (``source``, ``python3 -m venv``, ``pip install``: a
 fresh clone's ``make demo`` does that), ``make test`` (the whole suite), ``ros record`` (it
-records a live search until stopped) and ``evaluate robot-log/`` (a user's own bag).
+records a live search until stopped), ``evaluate robot-log/`` (a user's own bag) and
+``examples/train_ppo.py`` (35 minutes of training in a venv of its own).
 ``make demo`` runs as ``teamsearch demo`` (what it runs once the venv exists).
 
 Two environment variables shrink the work so that it fits CI, and nothing else changes:
@@ -109,6 +110,8 @@ def plan(readme: Path) -> list[Command]:
                 action = "skip: installs teamsearch (a fresh clone's `make demo` does that)"
             elif ln == "make test":
                 action = "skip: the whole test suite (CI runs it)"
+            elif "examples/train_ppo.py" in ln:
+                action = "skip: trains a policy (35 min; its own venv with the learn extra)"
             elif ln.startswith("teamsearch ros record"):
                 action = "skip: records a live ROS search until stopped (tests/ros runs it)"
             elif ln.startswith("teamsearch evaluate robot-log/"):

@@ -40,14 +40,17 @@ def test_every_teamsearch_command_of_the_readme_is_run() -> None:
     # only installs, the whole suite and the "or instead" agent are left out
     skipped = {c.text: c.action for c in commands if c.action.startswith("skip")}
     assert all(a.startswith(("skip: installs", "skip: the whole", "skip: the alternative",
-                             "skip: records a live", "skip: evaluates a bag logged"))
+                             "skip: records a live", "skip: evaluates a bag logged",
+                             "skip: trains a policy"))
                for a in skipped.values()), skipped
     assert "make test" in skipped and "teamsearch demo" not in skipped
     assert any(c.text.startswith("dask scheduler") and c.action == "background"
                for c in commands)
     assert any(c.text.startswith("teamsearch ros serve") and c.action == "server"
                for c in commands)
-    assert any(t.startswith("teamsearch bench quality-v1/{house-5c4be7,") for t in run)
+    # the headline command, continuation lines joined
+    assert any(t.startswith("teamsearch bench --suite quality-v1 --split report --agents 3 "
+                            "--start entry ") for t in run), run
     assert rc.shrink("teamsearch bench x --episodes 200 --out o", "1", "3") == (
         "teamsearch bench x --out o --episodes 1 --max-time 3")
     assert rc.shrink("teamsearch suites", "1", "3") == "teamsearch suites"
