@@ -28,7 +28,8 @@ REPO = HERE.parent
 OUT = HERE / "out"
 # Order of the sections in BENCHMARKS.md: the layers from the bottom up.
 SECTIONS = ["maps-io", "world-model", "shortest-path", "planner", "planner-quality",
-            "quality-suite", "sim", "envs", "record", "cli", "ros", "ros-discovery", "tests"]
+            "quality-suite", "sim", "people", "envs", "record", "cli", "ros", "ros-discovery",
+            "tests"]
 NEEDS_INPUT = {
     "bench_knobs.py": "a finished `teamsearch bench --out` folder and PlannerConfig variants",
 }
