@@ -25,7 +25,14 @@ from teamsearch.experiments.bench import (
     run_bench,
     summarize_rows,
 )
-from teamsearch.experiments.results import ResultsTable, flatten_summary, format_cell, parse_cell
+from teamsearch.experiments.results import (
+    ResultsTable,
+    flatten_summary,
+    format_cell,
+    parse_cell,
+    row_key,
+    throughput,
+)
 from teamsearch.experiments.stats import summarize
 
 
@@ -64,6 +71,17 @@ def sleeping_runner(task: BenchTask) -> Mapping[str, Any]:
     (Path(task.scenario) / f"started-{os.getpid()}").write_text("")
     time.sleep(600)
     (Path(task.scenario) / "finished").write_text("")
+    return fake_runner(task)
+
+
+def dying_runner(task: BenchTask) -> Mapping[str, Any]:
+    """Episode 2 kills its own worker process (as the kernel's OOM killer or a `kill -9`
+    would); the others are the fake episodes."""
+    import os
+    import signal
+
+    if task.episode == 2:
+        os.kill(os.getpid(), signal.SIGKILL)
     return fake_runner(task)
 
 
@@ -195,6 +213,28 @@ def test_serial_bench_writes_every_row_and_a_summary(tmp_path: Path) -> None:
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert len(summary["groups"]) == 8
     assert summary["settings"] == SETTINGS.to_dict()
+
+
+def test_longest_expected_episodes_run_first_and_the_rows_do_not_change(
+        tmp_path: Path) -> None:
+    order: list[tuple[str, str, int, int]] = []
+
+    def cost(task: BenchTask) -> float:  # more robots and later episodes: longer
+        return 10.0 * task.agents + task.episode
+
+    ref = run_bench(SETTINGS, tmp_path / "ref", runner=fake_runner)
+    run_bench(SETTINGS, tmp_path / "lpt", runner=fake_runner, cost=cost,
+              on_row=lambda row: order.append(row_key(row)))
+    by_task = {t.key: t for t in ref.tasks}
+    costs = [cost(by_task[k]) for k in order]
+    assert costs == sorted(costs, reverse=True) and costs[0] > costs[-1]
+    assert _rows(tmp_path / "lpt") == _rows(tmp_path / "ref")
+
+
+def test_throughput_counts_the_rows_with_a_cpu_time() -> None:
+    speed = throughput([{"cpu_s": 2.0}, {"cpu_s": 1.0}, {"cpu_s": None}, {}])
+    assert speed == {"episodes": 2, "episode_cpu_s": 3.0, "episodes_per_cpu_minute": 40.0}
+    assert throughput([])["episodes_per_cpu_minute"] is None
 
 
 def test_resume_skips_finished_and_drops_a_torn_line(tmp_path: Path) -> None:
@@ -466,3 +506,22 @@ def test_clipped_interval_stays_in_range_and_keeps_the_mean(values: list[float])
     assert free.ci_low is not None and free.ci_high is not None
     assert 0.0 <= s.ci_low <= s.mean + 1e-12 and s.mean - 1e-12 <= s.ci_high <= 1.0
     assert s.ci_low == max(0.0, free.ci_low) and s.ci_high == min(1.0, free.ci_high)
+
+
+def test_a_worker_that_dies_stops_the_bench_with_one_clear_error_and_the_rest_resumes(
+        tmp_path: Path) -> None:
+    from teamsearch.errors import WorkerLostError
+
+    settings = BenchSettings(("s1",), ("p",), (1,), episodes=4, seed=11)
+    pool = ProcessBackend(1)
+    try:
+        with pytest.raises(WorkerLostError, match="run the same command to resume"):
+            run_bench(settings, tmp_path, runner=dying_runner, backend=pool)
+    finally:
+        pool.close()
+    kept = _rows(tmp_path)[1:]
+    assert 1 <= len(kept) < 4  # what finished before the death is on disk, not the rest
+    out = run_bench(settings, tmp_path, runner=fake_runner)  # the same bench resumes
+    assert out.skipped == len(kept) and out.ran == 4 - len(kept)
+    ref = run_bench(settings, tmp_path / "ref", runner=fake_runner)
+    assert _rows(tmp_path) == _rows(tmp_path / "ref") and ref.ran == 4

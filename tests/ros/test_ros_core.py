@@ -13,6 +13,7 @@ from teamsearch.planning.hierarchical import HierarchicalPlanner
 from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotState
 from teamsearch.ros.core import (
+    AGENT_REPLAN_AT_ONCE,
     ClaimedPath,
     SearchCore,
     own_reasons,
@@ -243,6 +244,30 @@ def test_an_agent_acts_on_its_own_events_and_the_team_wide_ones_only() -> None:
         "period", "robot2:stuck", "team-changed"]
 
 
+def test_an_agents_position_change_passes_the_shared_rate_limit_at_once() -> None:
+    """The agent's core takes the agent's reasons served at once: a ``position-changed``
+    reported before the first map waits for it, and inside ``min_replan_interval_s`` it is
+    served at once where the server's core (the session's default set) makes it wait."""
+    frame = Frame(0.0, 0.0, 1.0, 1, 6)
+    for at_once, served in ((None, False), (AGENT_REPLAN_AT_ONCE, True)):
+        core = (_core() if at_once is None
+                else SearchCore(_params(), make_planner("hierarchical"),
+                                np.random.default_rng(0), replan_at_once=at_once))
+        core.request_replan("position-changed")  # before the map: kept for the session
+        assert not core.admits(0.0, ["position-changed"]) and core.last_plan_s is None
+        core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+        core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+        core.sense(0.0)
+        assert core.replan_reasons(0.0) == ("start", "position-changed")
+        core.mark_planned(0.0)
+        assert core.last_plan_s == 0.0
+        core.request_replan("position-changed")
+        assert core.admits(0.2, ["position-changed"]) == served
+        assert core.replan_reasons(0.2) == (("position-changed",) if served else ())
+        assert not core.admits(0.2, ["higher-plan:robot0"])
+        assert core.admits(0.5, ["higher-plan:robot0"])
+
+
 def test_growing_map_keeps_what_was_seen() -> None:
     small = Frame(0.0, 0.0, 0.5, 8, 8)
     core = _core()
@@ -285,3 +310,24 @@ def test_rate_limited_logger_one_line_per_pair_per_period() -> None:
         ("/r1/pose", "NaN", 101, 2), ("/r2/pose", "NaN", 1, 1), ("/r1/pose", "frame", 1, 1)}
     with pytest.raises(ValueError):
         RateLimitedLogger(sink, period_s=-1.0)
+
+
+def test_a_robot_near_the_end_of_its_path_gets_its_next_plan_before_it_arrives() -> None:
+    """``replan_ahead_s``: with 1 s of driving left (top speed 1 m/s, so 1 m of path) the team
+    is replanned, once per goal, while the robot is still short of its goal; with 0, only on
+    arrival."""
+    frame = Frame(0.0, 0.0, 1.0, 1, 8)
+    for ahead_s, expected in ((1.0, ("robot1:approaching",)), (0.0, ())):
+        core = _core(replan_ahead_s=ahead_s, min_replan_interval_s=0.0)
+        core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+        core.on_pose("robot1", Pose2D(0.5, 0.5, 0.0, 0.0), now_s=0.0)
+        core.sense(0.0)
+        core.mark_planned(0.0)
+        core.set_goal("robot1", np.array([[0.5, 0.5], [3.5, 0.5], [6.5, 0.5]]))
+        core.on_pose("robot1", Pose2D(4.0, 0.5, 0.0, 0.0), now_s=0.2)
+        assert core.replan_reasons(0.2) == ()  # 2.5 m left
+        core.on_pose("robot1", Pose2D(5.7, 0.5, 0.0, 0.0), now_s=0.4)
+        assert core.replan_reasons(0.4) == expected  # 0.8 m left, beyond goal_tolerance_m
+        core.mark_planned(0.4)
+        core.on_pose("robot1", Pose2D(5.8, 0.5, 0.0, 0.0), now_s=0.6)
+        assert core.replan_reasons(0.6) == ()  # once per goal

@@ -247,9 +247,12 @@ def test_the_search_is_exhausted_only_when_nothing_is_left_to_search() -> None:
     spec = RobotSpec("r1", 1.0, 2.0, 3.0, 0.1, 1)
     session = SearchSession(frame, [spec], make_planner("hierarchical"),
                             np.random.default_rng(0), motion=StaticMotion(0.0),
-                            config=SessionConfig(exhausted_rounds=3), known_map=known)
+                            config=SessionConfig(exhausted_rounds=3, sweep_floor=0.3),
+                            known_map=known)
     pose = {"r1": (1.0, 1.0, 0.0)}
-    look = SensorSpec(2.0, 3.0, 0.3)  # one look searches a cell to s = 0.3 < 0.5
+    # one look searches a cell to s = 0.3 < 0.5; Pd = 0.3 is not below the sweep floor, so
+    # the team does not sweep again once everything is searched
+    look = SensorSpec(2.0, 3.0, 0.3)
     cells, occ = visible_cells(known.occupied_mask, frame, 1.0, 1.0, 2.0, 3.0)
     session.integrate([Observation("r1", 1.0, 1.0, look, cells, occ, detected=False)], 0.0)
     assert session.planning_view().unsearched.any()  # type: ignore[union-attr]
@@ -378,3 +381,24 @@ def test_a_look_with_a_cell_off_the_grid_is_refused_and_changes_nothing() -> Non
     with pytest.raises(OutOfBoundsError, match="off the grid"):
         layer.integrate([bad])
     assert not layer.probability.any() and not layer.missed_looks.any()
+
+
+def test_the_reasons_served_at_once_are_a_parameter() -> None:
+    """A decentralised agent's ``position-changed`` passes the interval where the session's
+    default set (``joined`` only) makes it wait."""
+    frame, known = _corridor()
+    for at_once, served in ((SessionConfig.replan_at_once, ()),
+                            (frozenset({"joined", "position-changed"}),
+                             ("r1:arrived", "position-changed"))):
+        config = SessionConfig(min_replan_interval_s=0.5, replan_period_s=100.0,
+                               replan_at_once=at_once)
+        session = SearchSession(frame, [SPEC], make_planner("hierarchical"),
+                                np.random.default_rng(0), motion=StaticMotion(0.0),
+                                config=config, known_map=known)
+        session.integrate([_look(session, known.occupied_mask, 0.5, 0.5)], 0.0)
+        session.plan(0.0, {"r1": (0.5, 0.5, 0.0)}, ("start",))
+        session.request_replan("r1:arrived")
+        session.request_replan("position-changed")
+        assert session.replan_reasons(0.2, {"r1": (0.5, 0.5)}) == served
+        assert session.admits(0.2, ["position-changed"]) == bool(served)
+        assert session.admits(0.5, ["r1:arrived"])

@@ -21,13 +21,13 @@ import dataclasses
 import json
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
-from teamsearch.errors import InputError
+from teamsearch.errors import InputError, WorkerLostError
 from teamsearch.experiments.quality import FACTORS, aggregate, compare, time_quantiles
 from teamsearch.experiments.results import (
     KEY_COLUMNS,
@@ -35,6 +35,7 @@ from teamsearch.experiments.results import (
     Row,
     atomic_write_text,
     row_key,
+    throughput,
 )
 from teamsearch.experiments.stats import success_rate, summarize
 from teamsearch.sim.metrics import TimeDecomposition
@@ -43,9 +44,9 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 WALL_CLOCK_COLUMNS: frozenset[str] = frozenset(
-    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean"}
+    {"wall_s", "plan_ms_median", "plan_ms_p95", "plan_ms_max", "plan_ms_mean", "cpu_s"}
 )
-"""Columns measured on the wall clock: they differ between runs of the same seed."""
+"""Columns measured on a clock (wall or CPU): they differ between runs of the same seed."""
 
 
 def episode_seed(seed: int, episode: int) -> int:
@@ -305,12 +306,24 @@ class ProcessBackend:
         )
 
     def map_unordered(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
-        """Submit every item, yield results as they complete."""
+        """Submit every item, yield results as they complete.
+
+        Raises:
+            WorkerLostError: a worker process died (killed, out of memory) before its item
+                finished; the results yielded before stand.
+        """
         from concurrent.futures import as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
         futures = [self._pool.submit(fn, item) for item in items]
-        for fut in as_completed(futures):
-            yield fut.result()
+        try:
+            for fut in as_completed(futures):
+                yield fut.result()
+        except BrokenProcessPool:
+            raise WorkerLostError(
+                "a bench worker process died in the middle of an episode (killed, or out of "
+                "memory); the finished episodes are kept: run the same command to resume"
+            ) from None
 
     def close(self) -> None:
         """Cancel pending items and stop the workers without waiting for running ones."""
@@ -330,6 +343,25 @@ def _group_key(row: Mapping[str, Any]) -> tuple[str, str, int]:
     return (scenario, planner, agents)
 
 
+def _identity_stats(rs: list[Mapping[str, Any]], confidence: float) -> dict[str, Any]:
+    """With identity scores: ``confirmed`` finds, ``wrong_confirmations`` (a look-alike
+    confirmed; also as a rate of the episodes) and ``verification_looks``; empty without."""
+    marks = [r.get("wrong_confirmation") for r in rs]
+    if all(m is None for m in marks) and not any(r.get("time_to_confirmed_find_s") is not None
+                                                 for r in rs):
+        return {}
+    wrong = sum(m is True for m in marks)
+    looks = [None if r.get("verification_looks") is None else float(r["verification_looks"])
+             for r in rs]
+    return {
+        "confirmed": sum(m is not None for m in marks),
+        "wrong_confirmations": wrong,
+        "wrong_confirmation_rate": wrong / len(rs),
+        "verification_looks": summarize(looks, confidence=confidence,
+                                        bounds=(0.0, None)).to_dict(),
+    }
+
+
 def summarize_rows(
     rows: Iterable[Mapping[str, Any]], *, confidence: float = 0.95
 ) -> list[dict[str, Any]]:
@@ -343,7 +375,7 @@ def summarize_rows(
     and max); ``collisions`` (total); ``final_coverage`` (share of the reachable free area seen
     by the end); ``fraction_in_view`` and ``detections`` (for a continuous
     search: the share of the time the target was in some robot's view, and the detection
-    events). Groups come in first-seen order.
+    events); with identity scores, :func:`_identity_stats`. Groups come in first-seen order.
 
     >>> rows = [{"scenario": "s", "planner": "p", "agents": 1, "episode": k, "found": f,
     ...          "time_to_find_s": t} for k, (f, t) in enumerate([(True, 2.0), (False, None)])]
@@ -408,6 +440,7 @@ def summarize_rows(
                 "detections": summarize(
                     col("detections"), confidence=confidence, bounds=(0.0, None)
                 ).to_dict(),
+                **_identity_stats(rs, confidence),
                 "exhausted": sum(r.get("end_reason") == "exhausted" for r in rs),
                 "covered": sum(r.get("end_reason") == "covered" for r in rs),
                 "find_efficiency": _find_efficiency(times, col("find_bound_s")),
@@ -452,6 +485,8 @@ class BenchOutcome:
         skipped: episodes found finished in ``results.csv`` at start (resumed).
         ran: episodes run by this call.
         groups: the per-group statistics (:func:`summarize_rows`) written to ``summary.json``.
+        throughput: :func:`~teamsearch.experiments.results.throughput` of every row
+            (also in ``summary.json``).
     """
 
     out_dir: Path
@@ -459,6 +494,7 @@ class BenchOutcome:
     skipped: int
     ran: int
     groups: tuple[dict[str, Any], ...]
+    throughput: dict[str, Any] = field(default_factory=dict)
 
 
 FRONTIER_BASELINES: tuple[str, ...] = ("nearest-frontier", "coordinated-frontier")
@@ -542,6 +578,7 @@ def run_bench(
     team_size: Callable[[str], int] | None = None,
     on_start: Callable[[int, int], None] | None = None,
     on_row: Callable[[Row], None] | None = None,
+    cost: Callable[[BenchTask], float] | None = None,
 ) -> BenchOutcome:
     """Run (or resume) a bench into ``out_dir``.
 
@@ -555,6 +592,8 @@ def run_bench(
         team_size: each scenario's own team size (needed when ``settings.agents`` is None).
         on_start: called once with ``(total, already_done)`` before any episode runs.
         on_row: called with each new row after it is on disk (e.g. a progress bar).
+        cost: an episode's expected run time; the longest are handed out first, so that the
+            workers finish together (no lone long episode at the end). Rows do not change.
 
     Returns:
         A :class:`BenchOutcome`.
@@ -578,6 +617,8 @@ def run_bench(
         raise InputError(str(table.path), f"holds {len(stray)} episodes that are not in this bench")
     done = table.done_keys()
     todo = [t for t in tasks if t.key not in done]
+    if cost is not None:  # longest processing time first (a stable sort: ties keep order)
+        todo.sort(key=lambda t: -cost(t))
     if on_start is not None:
         on_start(len(tasks), len(tasks) - len(todo))
     backend = backend or SerialBackend()
@@ -594,6 +635,7 @@ def run_bench(
     table.finalize([t.key for t in tasks])
     groups = summarize_rows(table.rows)
     baselines = reference_baselines(settings)
+    speed = throughput(table.rows)
     summary = {
         "format": "teamsearch-bench-summary-1",
         "settings": settings.to_dict(),
@@ -612,69 +654,11 @@ def run_bench(
             "time to find to the best frontier baseline's",
         },
         "baselines": list(baselines),
+        "throughput": speed,
         "groups": groups,
         "comparisons": compare(table.rows, baselines),
         "aggregate": aggregate(groups, baselines, settings.start),
     }
     atomic_write_text(out_dir / "summary.json", json.dumps(summary, indent=2) + "\n")
-    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups))
-
-
-# ------------------------------------------------------------------ how long a bench takes
-WALL_S_PER_SIM_S_PER_ROBOT: float = 0.01
-"""The episode cost that grows with the team: sensing, fusion and planning per robot, wall
-seconds per simulated second per robot (2 shared cores, AMD EPYC; see
-:func:`estimate_episode_wall_s`)."""
-WALL_S_PER_SIM_S_PER_CELL: float = 0.8e-6
-"""The episode cost that grows with the map: belief prediction, entropy and coverage over
-every cell, wall seconds per simulated second per cell (same machine)."""
-WALL_S_PER_EPISODE: float = 0.2
-"""Set-up of one episode (placement, reachable region, first plan), wall seconds."""
-_EXPECTED_FIND_BOUNDS: float = 3.0
-"""A one-time search is expected to end near this many find bounds (the bench's measured find
-efficiency is about 0.3–0.5), a coverage run near this many ``T_lb``."""
-
-
-def expected_sim_s(spec: Any) -> float:
-    """The simulated seconds an episode of ``spec`` is expected to last: its time limit for a
-    continuous search; for a one-time (coverage) search, :data:`_EXPECTED_FIND_BOUNDS` times
-    the find bound ½ · A / Σ 2 a_i v_i (``T_lb`` = 0.95 · A / Σ 2 a_i v_i), capped by the limit
-    (A: the map's free area)."""
-    frame = spec.true_map.frame
-    area_m2 = float(np.count_nonzero(spec.true_map.free_mask)) * frame.resolution_m ** 2
-    sweep = sum(2.0 * a.fov_half_width_m * a.max_speed_mps for a in spec.agents)
-    if spec.mode == "continuous" or sweep <= 0:
-        return float(spec.max_time_s)
-    bound = (0.95 if spec.mode == "coverage" else 0.5) * area_m2 / sweep
-    return float(min(spec.max_time_s, _EXPECTED_FIND_BOUNDS * bound))
-
-
-def estimate_episode_wall_s(spec: Any, *, sim_s: float | None = None) -> float:
-    """A rough wall time of one episode of ``spec`` on one core, seconds: set-up plus
-    ``sim_s`` (default :func:`expected_sim_s`) times a cost per simulated second that grows
-    with the team and with the map's cells (the constants above, fitted on the demo, a 512 ×
-    512 Moving AI map and a HouseExpo render at 0.01 m; right within about a factor 2).
-
-    >>> from teamsearch.sim import get_scenario
-    >>> s = get_scenario("demo-3r-v1")
-    >>> 0.2 < estimate_episode_wall_s(s, sim_s=60.0) < 5.0
-    True
-    """
-    sim = expected_sim_s(spec) if sim_s is None else float(sim_s)
-    rows, cols = spec.true_map.frame.shape
-    per_sim_s = (WALL_S_PER_SIM_S_PER_ROBOT * len(spec.agents)
-                 + WALL_S_PER_SIM_S_PER_CELL * rows * cols)
-    return float(WALL_S_PER_EPISODE + sim * per_sim_s)
-
-
-def format_duration(seconds: float) -> str:
-    """``42 s``, ``3.5 min``, ``2.1 h``: a duration for a person.
-
-    >>> format_duration(42.0), format_duration(210.0), format_duration(7600.0)
-    ('42 s', '3.5 min', '2.1 h')
-    """
-    if seconds < 90:
-        return f"{seconds:.0f} s"
-    if seconds < 90 * 60:
-        return f"{seconds / 60:.1f} min"
-    return f"{seconds / 3600:.1f} h"
+    return BenchOutcome(out_dir, tasks, len(tasks) - len(todo), ran, tuple(groups),
+                        speed)

@@ -43,12 +43,19 @@ reachable free cells)::
          max_speed_mps: 1.0, max_yaw_rate_rps: 1.5, max_accel_mps2: 1.0,
          max_yaw_accel_rps2: 3.0, radius_m: 0.2, fov_half_width_m: 2.0, range_m: 3.0,
          detection_probability: 0.95, false_alarm_probability: 0.0}
+    crowd: {count: 0, motion: static, speed_mps: 0.3,   # look-alikes (sim/crowd.py): motion
+            look_alike: {mean_score: 0.5, sigma: 0.15}}  #   static | random-waypoints |
+                                 #   constant-velocity; their identity scores
     target: {motion: static, start_xy_m: random, speed_mps: 0.3, heading_rad: random,
+             score: null,                  # {mean, sigma}: the sought person's scores
              min_start_distance_m: null,   # motion: static | constant-velocity |
              view_range_m: 5.0}            #   random-waypoints | evasive (flees the nearest
                                            #   robot it sees within view_range_m, else
                                            #   wanders: teamsearch.sim.people); random
                                            #   starts out of view
+    targets: null                # or a list of target entries (several targets, each with
+    goal: all                    #   its own motion and score): the episode ends when all
+                                 #   (or any) of them were found (sim/targets.py)
     start: {mode: random, entry_xy_m: random, gap_m: 0.1, min_target_distance_m: 5.0}
                                  # mode random: each robot at its own random start (or its
                                  #   start_xy_m); mode entry: the whole team together at one
@@ -69,7 +76,7 @@ reachable free cells)::
     control: {predict_time_s: 1.5, v_samples: 7, omega_samples: 15, heading_weight: 0.4,
               clearance_weight: 0.2, speed_weight: 0.2, progress_weight: 0.6,
               safety_margin_m: 0.05, lookahead_m: 1.0, goal_tolerance_m: 0.3,
-              replan_ahead_s: 0.0}       # ask for the next plan this long before the goal
+              replan_ahead_s: 1.0}       # ask for the next plan this long before the goal
 """
 
 from __future__ import annotations
@@ -86,6 +93,9 @@ __all__ = [
     "AgentModel",
     "BeliefMotionModel",
     "ControlModel",
+    "CrowdModel",
+    "IdentityScoreModel",
+    "LookAlikeModel",
     "ScenarioModel",
     "SearchModel",
     "StartModel",
@@ -159,6 +169,29 @@ class AgentModel(AgentDefaultsModel):
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
 
+class IdentityScoreModel(_Strict):
+    """The identity scores a detector gives a person: a Gaussian truncated to [0, 1]."""
+
+    mean: float = Field(ge=0, le=1)
+    sigma: float = Field(gt=0, le=1)
+
+
+class LookAlikeModel(_Strict):
+    """The identity scores of the crowd's look-alikes."""
+
+    mean_score: float = Field(default=0.5, ge=0, le=1)
+    sigma: float = Field(default=0.15, gt=0, le=1)
+
+
+class CrowdModel(_Strict):
+    """Look-alikes walking the world (they occlude nothing, collide with nothing)."""
+
+    count: int = Field(default=0, ge=0, le=1000)
+    motion: Literal["static", "random-waypoints", "constant-velocity"] = "static"
+    speed_mps: float = Field(default=0.3, ge=0, le=20)
+    look_alike: LookAlikeModel = Field(default_factory=LookAlikeModel)
+
+
 class TargetModel(_Strict):
     """The true target."""
 
@@ -168,6 +201,7 @@ class TargetModel(_Strict):
     heading_rad: float | Literal["random"] = "random"
     min_start_distance_m: float | None = Field(default=None, ge=0)
     view_range_m: float = Field(default=5.0, gt=0, le=1e3)
+    score: IdentityScoreModel | None = None
 
     _xy = field_validator("start_xy_m")(lambda v: _check_xy(v))
 
@@ -212,7 +246,7 @@ class ControlModel(_Strict):
     safety_margin_m: float = Field(default=0.05, ge=0)
     lookahead_m: float = Field(default=1.0, gt=0)
     goal_tolerance_m: float = Field(default=0.3, gt=0)
-    replan_ahead_s: float = Field(default=0.0, ge=0, le=60)
+    replan_ahead_s: float = Field(default=1.0, ge=0, le=60)
 
 
 class SearchModel(_Strict):
@@ -222,6 +256,8 @@ class SearchModel(_Strict):
     min_replan_interval_s: float = Field(default=0.5, ge=0, le=1e4)
     found_radius_m: float = Field(default=1.0, gt=0, le=1e4)
     found_probability: float = Field(default=0.9, gt=0, le=1)
+    confirm_probability: float = Field(default=0.998, gt=0.5, le=1)
+    confirm_score: float | None = Field(default=None, ge=0, le=1)
 
 
 class ScenarioModel(_Strict):
@@ -246,9 +282,19 @@ class ScenarioModel(_Strict):
     planner: dict[str, Any] = Field(default_factory=dict)
     control: ControlModel = Field(default_factory=ControlModel)
     search: SearchModel = Field(default_factory=SearchModel)
+    crowd: CrowdModel = Field(default_factory=CrowdModel)
+    targets: list[TargetModel] | None = Field(default=None, min_length=1, max_length=64)
+    goal: Literal["all", "any"] = "all"
 
     @model_validator(mode="after")
     def _agents(self) -> ScenarioModel:
+        if self.targets is not None:
+            if "target" in self.model_fields_set:
+                raise ValueError("give target (one) or targets (a list), not both")
+            object.__setattr__(self, "target", self.targets[0])  # the first is `target`
+        if self.crowd.count and self.target.score is None:
+            raise ValueError("a crowd needs target.score: {mean, sigma}, the identity scores "
+                             "of the person sought")
         if (self.agents is None) == (self.agents_count is None):
             raise ValueError("give exactly one of agents (a list) and agents_count (a number)")
         if self.mode != "continuous" and self.decay_half_life_s is not None:

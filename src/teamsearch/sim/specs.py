@@ -93,12 +93,18 @@ class SearchSpec:
             so only the searched layer tells it where to look; False: it maps as it goes.
         min_replan_interval_s: the team is replanned at most this often, s.
         found_radius_m, found_probability: the belief's ``found`` event.
+        confirm_probability: with identity scores (a crowd), the find is the first track
+            whose posterior of being the target reaches this (:mod:`teamsearch.sim.crowd`).
+        confirm_score: None, or the detector-triggered baseline: the find is the first
+            report whose identity score reaches this (no tracks weighed).
     """
 
     known_map: bool = False
     min_replan_interval_s: float = 0.5
     found_radius_m: float = 1.0
     found_probability: float = 0.9
+    confirm_probability: float = 0.998
+    confirm_score: float | None = None
 
 
 @dataclass(frozen=True)
@@ -112,6 +118,19 @@ class TargetSpec:
     heading_rad: float | None
     min_start_distance_m: float | None
     view_range_m: float = 5.0
+    score_mean: float | None = None
+    score_sigma: float = 0.15
+
+
+@dataclass(frozen=True)
+class CrowdSpec:
+    """Look-alikes (:mod:`teamsearch.sim.crowd`): how many, how they move, their scores."""
+
+    count: int = 0
+    motion: Literal["static", "random-waypoints", "constant-velocity"] = "static"
+    speed_mps: float = 0.3
+    look_alike_mean: float = 0.5
+    look_alike_sigma: float = 0.15
 
 
 @dataclass(frozen=True)
@@ -151,6 +170,8 @@ class ControlSpec:
     ``replan_ahead_s``: a robot asks for its next plan when the path it follows has this
     long left at its top speed (``<robot>:approaching``), so that the plan comes while it still
     drives; 0 asks only on arrival (the robot brakes at its goal and waits for the plan).
+    1 s by default: with a 20 s horizon it needs 0.95× the time of asking on arrival on the
+    tune half of ``quality-v1`` (BENCHMARKS.md, planner-quality).
     """
 
     predict_time_s: float = DWAConfig.predict_time_s
@@ -163,7 +184,7 @@ class ControlSpec:
     safety_margin_m: float = DWAConfig.safety_margin_m
     lookahead_m: float = 1.0
     goal_tolerance_m: float = 0.3
-    replan_ahead_s: float = 0.0
+    replan_ahead_s: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -186,7 +207,9 @@ class ScenarioSpec:
         true_map: the TRUE world (unknown cells turned into walls unless told otherwise).
         search_mask: cells where the target may be (the prior's support), bool ``[row, col]``.
         agents: robots in rank order.
-        target: the true target.
+        target: the true target (with ``targets:``, the first of them).
+        extra_targets: the other targets of ``targets:`` (:mod:`teamsearch.sim.targets`).
+        goal: with several targets, the episode's find is ``all`` of them or ``any``.
         belief_motion: the robots' assumed target motion.
         prior: ``unknown`` (uniform over the whole frame) or ``free-and-unknown`` (uniform
             over the cells the given map does not mark occupied).
@@ -219,6 +242,14 @@ class ScenarioSpec:
     resolved: Mapping[str, Any] = field(repr=False, compare=False)
     search: SearchSpec = SearchSpec()
     start: StartSpec = StartSpec()
+    crowd: CrowdSpec = CrowdSpec()
+    extra_targets: tuple[TargetSpec, ...] = ()
+    goal: Literal["all", "any"] = "all"
+
+    @property
+    def identity_search(self) -> bool:
+        """People are told apart by identity scores (a crowd, or a target score model)."""
+        return self.crowd.count > 0 or self.target.score_mean is not None
 
     @property
     def reachable_free_area_m2(self) -> float:
