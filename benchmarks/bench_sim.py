@@ -317,10 +317,18 @@ def child_parts(agents: int, sim_s: float) -> dict[str, Any]:
 
     warm_up()
     sim = Simulator(resolve_scenario(str(WAREHOUSE), agents=agents), "hierarchical", 0)
-    for label, modules, cls, name in PARTS:  # "a|b": the first module (of either tree) with it
-        owner = next(getattr(m, cls) for m in map(importlib.import_module, modules.split("|"))
-                     if hasattr(m, cls))
-        wrap(label, owner, name)
+    def owner(modules: str, cls: str) -> Any:  # "a|b": the first module (of either tree) with it
+        for module in modules.split("|"):
+            try:
+                found = importlib.import_module(module)
+            except ImportError:
+                continue
+            if hasattr(found, cls):
+                return getattr(found, cls)
+        raise ImportError(f"no {cls} in {modules}")
+
+    for label, modules, cls, name in PARTS:
+        wrap(label, owner(modules, cls), name)
     steps = 0
     c0 = time.process_time()
     while sim.time_s < sim_s and not sim.done:
