@@ -22,7 +22,8 @@ if missing_ros_module() is not None:
     # without the ros extra these import rclpy or the message packages and cannot load;
     # tests/ros/test_ros_extra.py says why (and fails with CI=true)
     collect_ignore += [f"src/teamsearch/ros/{m}.py"
-                       for m in ("messages", "runtime", "server", "agent", "simnode", "core")]
+                       for m in ("messages", "runtime", "server", "agent", "simnode", "core",
+                                 "markers", "record", "scored")]
 
 # numba compiles on first call, which would trip Hypothesis's per-example deadline.
 settings.register_profile(
