@@ -52,8 +52,11 @@ def _table_value(text: str, label: str) -> str:
 def _notes_before_simulating(args: list[str], cwd: Path) -> list[str]:
     """Start ``teamsearch ARGS``, read its notes up to the first table, then Ctrl-C it (what a
     user told "this takes half an hour" does): the notes, and exit 130 with nothing written."""
+    # a test run started in the background (`cmd &`) ignores SIGINT, and a child inherits
+    # that: the user's Ctrl-C must reach this one
     proc = subprocess.Popen([sys.executable, "-m", "teamsearch", *args], cwd=cwd, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout is not None
     notes, head = [], []
     try:

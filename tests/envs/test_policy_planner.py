@@ -74,7 +74,12 @@ def test_the_policy_chooses_its_argmax_among_the_valid_slots(tmp_path: Path) -> 
     np.testing.assert_array_equal(logits, np.stack([o["candidates"][:, 4] for o in obs]))
 
 
-def test_a_registered_policy_runs_an_episode_in_the_simulator(tmp_path: Path) -> None:
+def test_a_registered_policy_runs_an_episode_in_the_simulator(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from teamsearch.planning import registry
+
+    # the registration lasts for this test only (later tests in the worker list the planners)
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
     path = _feature_policy(tmp_path / "ig.onnx", 4)
     register_planner("ig-greedy-test", lambda c: PolicyPlanner(path, c, name="ig-greedy-test"),
                      replace=True)

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from teamsearch.experiments.warmup import warm_up, warm_up_scenarios
 from teamsearch.planning import available_planners
 
@@ -32,6 +34,7 @@ print("compiled", len(compiled), sorted(set(compiled)))
 """
 
 
+@pytest.mark.timeout(900)  # a whole warm-up on an empty cache: about a minute of CPU, idle
 def test_warm_up_fills_the_cache_so_later_runs_compile_nothing(tmp_path: Path) -> None:
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
     warm = subprocess.run(
