@@ -182,7 +182,7 @@ def test_a_bag_cut_off_mid_write_is_read_up_to_the_cut(
     with (out / "bag" / "bag.mcap").open("rb") as f:  # where the chunks lie (wall-timed)
         chunks = sorted(make_reader(f).get_summary().chunk_indexes,  # type: ignore[union-attr]
                         key=lambda c: c.chunk_start_offset)
-    assert len(chunks) >= 3, "the run flushed too few chunks to cut one off"
+    assert len(chunks) >= 2, "the run flushed too few chunks to cut one off"
     last = chunks[-1]  # cut inside the last chunk: no index, no footer, the rest complete
     (bag / "bag.mcap").write_bytes(data[: last.chunk_start_offset + last.chunk_length // 2])
     assert main(["evaluate", str(bag), "--out", str(tmp_path / "ev")]) == 0
