@@ -225,9 +225,11 @@ def test_kill_9_during_record_leaves_a_readable_bag(tmp_path: Path,
     assert 0 < ev["final_coverage"] <= 1
 
 
+@pytest.mark.timeout(300)  # the hang guard (scaled by the load): the waits below are on events
 def test_the_bag_writer_finishes_the_bag_when_the_run_is_killed(tmp_path: Path) -> None:
     """Only the run is killed: its bag-writer child reads the end of the pipe and closes the
-    bag complete (index, footer, final metadata.yaml)."""
+    bag complete (index, footer, final metadata.yaml). The test waits on what the processes
+    write, not on a wall-clock margin: a loaded machine only makes it slower."""
     out = tmp_path / "run"
     env = {**os.environ, "PYTHONPATH": str(REPO / "src")}
     proc = subprocess.Popen(
@@ -235,16 +237,14 @@ def test_the_bag_writer_finishes_the_bag_when_the_run_is_killed(tmp_path: Path) 
          "--max-time", "600", "--no-animation", "--record", "--out", str(out)],
         cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     mcap_file = out / "bag" / "bag.mcap"
-    deadline = time.monotonic() + 120
     while not (mcap_file.exists() and mcap_file.stat().st_size > 10_000):
-        assert proc.poll() is None and time.monotonic() < deadline
+        assert proc.poll() is None, "the run ended before its bag held any messages"
         time.sleep(0.2)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     meta = out / "bag" / "metadata.yaml"
     while yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]["message_count"] == 0:
-        assert time.monotonic() < deadline, "the writer never closed the bag"
-        time.sleep(0.2)
+        time.sleep(0.2)  # the writer closes the bag on its own (or the test's time limit ends)
     msgs = _read(out / "bag")  # the mcap reader needs the index and footer
     assert len(msgs["/clock"]) > 1 and len(msgs["/robot1/pose"]) == len(msgs["/clock"])
 
