@@ -86,8 +86,16 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     and one xdist group per test file (``--dist loadgroup`` then runs a file on one worker, so
     its module fixtures are built once, as ``--dist loadfile`` did), except that every test
     marked ``ros`` (real nodes in a private network namespace, whatever its file) goes to the
-    one group ``ros``: two ROS tests never run beside each other."""
+    one group ``ros``: two ROS tests never run beside each other (a test with its own
+    ``xdist_group`` keeps it). A test marked ``subset_of(name)`` is deselected when the test
+    ``name`` it is a part of is selected too."""
     factor = load_factor()
+    chosen = {item.nodeid.rpartition("::")[2] for item in items}
+    covered = [item for item in items
+               if (m := item.get_closest_marker("subset_of")) is not None and m.args[0] in chosen]
+    if covered:  # the whole run is selected: running its subset too proves nothing more
+        config.hook.pytest_deselected(items=covered)
+        items[:] = [item for item in items if item not in covered]
     for item in items:
         limit = _timeout_s(item)
         if limit > 0 and factor > 1.0:

@@ -88,6 +88,7 @@ def _run_readme(tmp_path: Path, *flags: str, episodes: str = "1") -> tuple[Path,
     return work, proc.stdout
 
 
+@pytest.mark.subset_of("test_the_readme_runs_top_to_bottom_in_one_folder")
 @pytest.mark.timeout(300)
 def test_the_readme_fast_subset_runs_top_to_bottom_in_one_folder(tmp_path: Path) -> None:
     work, out = _run_readme(tmp_path, "--fast", episodes="")  # the report half as written
@@ -101,6 +102,7 @@ def test_the_readme_fast_subset_runs_top_to_bottom_in_one_folder(tmp_path: Path)
 
 @pytest.mark.slow
 @pytest.mark.ros
+@pytest.mark.xdist_group("readme")  # in its own network namespace: beside the other ROS tests
 @pytest.mark.timeout(3600)
 def test_the_readme_runs_top_to_bottom_in_one_folder(tmp_path: Path) -> None:
     work, _ = _run_readme(tmp_path)

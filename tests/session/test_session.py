@@ -18,6 +18,7 @@ from teamsearch.planning.registry import make_planner
 from teamsearch.planning.types import RobotPlan, RobotSpec, TeamPlan
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session import SearchSession, SessionConfig, dense_path_crosses
+from teamsearch.session.hidden import BACKSTOP_LOOKS_FACTOR
 from teamsearch.session.layers import FAR_LOOKS_FACTOR
 
 DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data"
@@ -299,32 +300,73 @@ def test_a_cell_looked_at_is_searched_even_when_the_map_still_calls_it_unknown()
 
 
 def test_cells_no_look_resolves_next_to_a_wall_stop_counting_as_unsearched() -> None:
-    """A cell inside a thick wall is in the field of view of a robot standing beside it and
-    is never observed; after ``unobservable_looks`` such looks it is no longer a place to
+    """A cell walled in on every side is in the field of view of a robot standing beside it
+    and is never observed; after ``unobservable_looks`` such looks it is no longer a place to
     search. A cell missed as often that touches no known obstacle stays to search."""
     frame = Frame(0.0, 0.0, 0.25, 8, 8)
     session = _session(frame, unobservable_looks=3)
-    wall = np.array([[2, 3]])  # seen as a wall; (2, 4) behind it and (6, 6) are never seen
-    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), wall, [True],
-                       detected=False)
+    # seen as walls: the ring around (2, 5); (2, 5) inside it and (6, 6) are never seen
+    ring = np.array([[r, c] for r in (1, 2, 3) for c in (4, 5, 6) if (r, c) != (2, 5)])
+    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), ring,
+                       np.ones(len(ring), bool), detected=False)
     for k in range(3):
-        assert session.planning_view().unsearched_mask[2, 4], k
+        assert session.planning_view().unsearched_mask[2, 5], k
         session.integrate([look], 0.0)
     view = session.planning_view()
-    assert not view.unsearched_mask[2, 4] and view.entropy_bits[2, 4] == 0.0
+    assert not view.unsearched_mask[2, 5] and view.entropy_bits[2, 5] == 0.0
     assert view.unsearched_mask[6, 6]  # as often missed, but no wall next to it
-    assert not view.unsearched_mask[2, 3]  # the wall itself is known
+    assert not view.unsearched_mask[2, 4]  # the wall itself is known
     # the count goes with the layer when the map grows
     grown = session.searched.reframed(Frame(0.0, 0.0, 0.25, 8, 10))
     walls = np.pad(session.known_map().occupied_mask, ((0, 0), (0, 2)))
-    assert grown.unobservable(walls, 3)[2, 4] and not grown.unobservable(walls, 3)[6, 6]
-    # a cell missed FAR_LOOKS_FACTOR times as often is given up with no wall beside it (hidden
-    # by walls the map does not know yet, from where a robot keeps standing)
-    for _ in range(3 * (FAR_LOOKS_FACTOR - 1) - 1):
+    assert grown.unobservable(walls, 3)[2, 5] and not grown.unobservable(walls, 3)[6, 6]
+
+
+def test_a_cell_robots_keep_missing_stays_to_search_while_a_robot_could_see_it() -> None:
+    """Looks are counted per sensing step: a cell in the square of a robot that stands (or
+    keeps passing) where a wall hides it gathers FAR_LOOKS_FACTOR·unobservable_looks misses
+    in seconds. While a cell the team can reach sees it, it stays to search (the corridor
+    behind a wall that willow_garage's robots drove past for 600 s); given up on only once
+    no reachable cell sees it, or after BACKSTOP_LOOKS_FACTOR·unobservable_looks misses."""
+    frame = Frame(0.0, 0.0, 0.25, 8, 8)
+    session = _session(frame, unobservable_looks=3)
+    wall = np.array([[r, 3] for r in range(0, 6)])  # a wall the robot stands beside
+    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), wall,
+                       np.ones(len(wall), bool), detected=False)
+    for _ in range(3 * FAR_LOOKS_FACTOR):
+        session.integrate([look], 0.0)
+    # (2, 4) touches the wall and (6, 6) does not: both missed 15 times, both visible from
+    # the unknown cells past the wall's end, which the robot can reach
+    assert session.searched.missed_looks[2, 4] == session.searched.missed_looks[6, 6] == 15
+    view = session.planning_view()
+    assert view.unsearched_mask[2, 4] and view.unsearched_mask[6, 6]
+    for _ in range(3 * (BACKSTOP_LOOKS_FACTOR - FAR_LOOKS_FACTOR)):
+        session.integrate([look], 0.0)
+    view = session.planning_view()
+    assert not view.unsearched_mask[2, 4] and not view.unsearched_mask[6, 6]
+
+
+def test_a_cell_the_team_can_no_longer_reach_a_view_of_is_given_up() -> None:
+    """The same missed cell, once the wall is known to close its side of the map off (the
+    robot is walled in), has no view left: it is given up at FAR_LOOKS_FACTOR times the
+    looks, and a wall that disappears from the map again brings it back."""
+    frame = Frame(0.0, 0.0, 0.25, 8, 8)
+    session = _session(frame, unobservable_looks=3)
+    wall = np.array([[r, 3] for r in range(8)])  # wall to wall: the right side is closed
+    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), wall,
+                       np.ones(len(wall), bool), detected=False)
+    for _ in range(3 * FAR_LOOKS_FACTOR - 1):
         session.integrate([look], 0.0)
     assert session.planning_view().unsearched_mask[6, 6]
     session.integrate([look], 0.0)
     assert not session.planning_view().unsearched_mask[6, 6]
+    # the wall's middle turns out free (say, a door that opened): the cell is back
+    door = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), np.array([[4, 3]]),
+                       np.zeros(1, bool), detected=False)
+    for _ in range(6):
+        session.integrate([door], 0.0)
+    assert not session.known_map().occupied_mask[4, 3]
+    assert session.planning_view().unsearched_mask[6, 6]
 
 
 def _missed_reference(frame: Frame, looks: list[Observation]) -> np.ndarray:

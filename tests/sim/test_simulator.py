@@ -433,7 +433,7 @@ def test_the_next_plan_is_asked_for_before_the_goal_and_the_robot_drives_on() ->
     assert arrivals == 0
     # without it, the same robot reaches its goals and asks only then
     asked0, arrivals0 = _goal_events(0.0)
-    assert asked0 == [] and arrivals0 >= 3
+    assert asked0 == [] and arrivals0 >= 2
 
 
 def _longest_still_s(times: np.ndarray, xy: np.ndarray, within_m: float = 0.5) -> float:

@@ -69,6 +69,7 @@ from teamsearch.planning.types import (
     RobotPlan,
     RobotState,
 )
+from teamsearch.planning.views import SQUEEZE
 from teamsearch.sensing.raycast import visible_cells
 
 __all__ = [
@@ -87,6 +88,23 @@ cost plus this many times the view's distance (cells) to the unsearched cell it 
 _FALLBACK_VIEWS_TRIED = 64
 """How many of those views (best first) are ray-cast on the known walls to find one that sees
 an unsearched cell."""
+
+
+GOAL_VIEW = False
+
+
+def with_goal_views(cells: NDArray[np.int64], offsets: NDArray[np.int64],
+                    goals: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Each path's view cells (``cells[offsets[k]:offsets[k+1]]``) followed by its goal's
+    cell, so the view at the goal counts even when the horizon ends before it.
+
+    >>> c, o = with_goal_views(np.array([[0, 0], [0, 1], [5, 5]]), np.array([0, 2, 3]),
+    ...                        np.array([[0, 9], [7, 7]]))
+    >>> c.tolist(), o.tolist()
+    ([[0, 0], [0, 1], [0, 9], [5, 5], [7, 7]], [0, 3, 5])
+    """
+    out = np.insert(cells, offsets[1:], goals.astype(np.int64), axis=0)
+    return out, offsets + np.arange(len(offsets), dtype=offsets.dtype)
 
 
 TURN_PROBE_M = 0.5
@@ -483,20 +501,24 @@ class PlanContext:
         if goals.shape[0] == 0:
             return ()
         b = self.geometry(robot, goals) if batch is None else batch
-        ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
+        view_cells, view_offsets = b.sample_cells, b.sample_offsets
+        if GOAL_VIEW:
+            view_cells, view_offsets = with_goal_views(view_cells, view_offsets, goals)
+        ig, cost = self._price(robot, ledger.gains(view_cells, view_offsets,
                                                    self.half_width(robot)), b.length_m,
                                self.turn_s(robot, b.waypoints_xy, b.waypoint_offsets))
         util = self.utilities(robot, ig, cost, b.length_m)
         keep = np.flatnonzero(b.reached)
         ks = keep.tolist()
         po, wo, so = b.path_offsets.tolist(), b.waypoint_offsets.tolist(), b.sample_offsets.tolist()
-        pc, wp, sp, scs = b.path_cells, b.waypoints_xy, b.samples_xy, b.sample_cells
+        vo = view_offsets.tolist()
+        pc, wp, sp = b.path_cells, b.waypoints_xy, b.samples_xy
         return Candidate.trusted_many(
             [kinds[k] for k in ks], [tuple(g) for g in goals[keep].tolist()],
             [pc[po[k] : po[k + 1]] for k in ks], [wp[wo[k] : wo[k + 1]] for k in ks],
             [sp[so[k] : so[k + 1]] for k in ks], ig[keep].tolist(), cost[keep].tolist(),
-            util[keep].tolist(), b.length_m[keep].tolist(), [scs[so[k] : so[k + 1]] for k in ks],
-            b.search_cost[keep].tolist(),
+            util[keep].tolist(), b.length_m[keep].tolist(),
+            [view_cells[vo[k] : vo[k + 1]] for k in ks], b.search_cost[keep].tolist(),
         )
 
     def claim(self, robot: RobotState, candidate: Candidate, ledger: ClaimLedger) -> None:
@@ -561,8 +583,9 @@ class PlanContext:
         inflation = self.inflation_m(robot)
         # an inflation of the radius keeps every cell centre at least the radius from the
         # nearest obstacle's edge: where the robot fits (the simulator's placement rule)
+        least = min(inflation, robot.spec.radius_m)
         grids = [self.grid(infl, f)
-                 for infl in dict.fromkeys((inflation, min(inflation, robot.spec.radius_m)))
+                 for infl in dict.fromkeys((inflation, least, SQUEEZE * least))
                  for f in dict.fromkeys((self.factor, 1))
                  if (infl, f) != (inflation, self.factor)]
         if goals.shape[0]:

@@ -58,6 +58,7 @@ from teamsearch.planning.types import (
     TeamPlan,
 )
 from teamsearch.sensing import Observation
+from teamsearch.session.hidden import BACKSTOP_LOOKS_FACTOR, HiddenCells
 from teamsearch.session.layers import (
     SearchedLayer,
     SweepLayer,
@@ -108,7 +109,9 @@ class SessionConfig:
             field of view without observing it (the inside of a wall, a cell behind a wall
             corner), or any cell missed five times as often, no longer counts as still to
             search (≥ 1; see
-            :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`).
+            :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`) — unless a cell
+            the team can reach sees it (:class:`~teamsearch.session.hidden.HiddenCells`;
+            ``BACKSTOP_LOOKS_FACTOR`` times as many misses give it up all the same).
         sweep_floor: planning with a detector weaker than this Pd counts each look as if it
             had this Pd (:class:`~teamsearch.session.layers.SweepLayer`), and sweeps again when
             the sweep is done but the target not found, in (0, 1]; the belief keeps the true
@@ -256,6 +259,7 @@ class SearchSession:
         self._frame = frame
         self.grid_map = OccupancyGridMap(frame)
         self.searched = SearchedLayer(frame)
+        self._hidden = self._new_hidden(frame)
         self._sweep: SweepLayer | None = None  # made at the first look weaker than the floor
         self._sweep_restarted = False  # since the last plan that gave some robot a path
         self._prebuilt: OccupancyMap | None = None
@@ -339,6 +343,7 @@ class SearchSession:
         grid.update(cells, occ[cells[:, 0], cells[:, 1]])
         self.grid_map = grid
         self.searched = self.searched.reframed(frame)
+        self._hidden = self._new_hidden(frame)
         if self._sweep is not None:
             self._sweep = self._sweep.reframed(frame)
         self._sensed_obstacles = resample_to_frame(self._sensed_obstacles, old, frame, False)
@@ -393,6 +398,7 @@ class SearchSession:
                     new_cells = fresh
         if observations:
             self._sensed = True
+            self._hidden.note(observations)
         half_life = self.config.decay_half_life_s
         if half_life is not None and dt_s > 0:
             self.grid_map.decay(dt_s, half_life)
@@ -449,8 +455,13 @@ class SearchSession:
         known = self.known_map() if known is None else known
         return self._unsearched(known, self._unobservable(known))
 
+    def _new_hidden(self, frame: Frame) -> HiddenCells:
+        return HiddenCells(frame, BACKSTOP_LOOKS_FACTOR * self.config.unobservable_looks)
+
     def _unobservable(self, known: OccupancyMap) -> NDArray[np.bool_]:
-        return self.searched.unobservable(known.occupied_mask, self.config.unobservable_looks)
+        flagged = self.searched.unobservable(known.occupied_mask, self.config.unobservable_looks)
+        return self._hidden.hidden(flagged, self.searched.missed_looks, known,
+                                   [t.spec for t in self._tracks.values()])
 
     def _unsearched(self, known: OccupancyMap, hidden: NDArray[np.bool_]) -> NDArray[np.bool_]:
         layer = self.searched if self._sweep is None else self._sweep
