@@ -1,45 +1,73 @@
-"""An evasive target (issue 16, item 2): found rate, time to find, and how well the team keeps
-it in view afterwards, against evaders of 0.25 / 0.5 / 1.0 x the robots' speed.
+"""An evasive target (issue 16, item 2): found rate, time to find, how well the team keeps it
+in view afterwards, escape-route blocking against converging, and survival curves against
+evaders of 0.25 / 0.5 / 1.0 x the robots' speed.
 
 Runs ``evasive-25m-3r-v1`` (the paper's 25 m world, 3 robots at 1 m/s, continuous search,
 300 s) with the evader's speed replaced, ``--episodes`` seeds each, on ``--workers`` processes,
-and prints per speed: episodes with a true detection within the limit, the mean time to the
-first one, and the mean fraction of the steps after it with the evader in some robot's view.
-``--assume static`` replaces the team's assumed motion (random walk at the evader's speed) by
-a static target, to show what that assumption costs.
+and prints per speed and tracking behaviour: episodes with a true detection within the limit,
+the mean time to the first one, and the fraction of the steps after it with the evader in
+some robot's view (mean and worst episode). ``--compare 0.5`` runs every seed at that speed twice,
+blocking escape routes (``search.block_escapes``, the default) and converging every robot on
+the belief's mean, and prints the paired difference of the in-view fractions with a 95 % paired
+bootstrap interval. ``--assume static`` replaces the team's assumed motion (random walk at the
+evader's speed) by a static target, to show what that assumption costs. ``--out FILE`` appends every
+episode to a JSON-lines file; ``--figure PATH`` draws the survival curves ``P(not yet detected
+by t)`` per speed (blocking on) to a PNG, from the run and the episodes already in ``--out``.
 
-Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--workers W] [--speeds 0.25,0.5,1]``
+Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--workers W] [--speeds 0.25,0.5,1]
+[--compare 0.5] [--out runs/evasive.jsonl] [--figure docs/images/evasive-survival.png]``
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import math
 import statistics
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
 from _machine import machine_lines
+from teamsearch.experiments.quality import paired_bootstrap, survival_curve
 from teamsearch.sim import get_scenario
 from teamsearch.sim.simulator import Simulator
 from teamsearch.sim.specs import MotionSpec
 
 SCENARIO = "evasive-25m-3r-v1"
 
+Result = tuple[float | None, float | None, float, float]
 
-def episode(args: tuple[float, str, int]) -> tuple[float | None, float | None]:
-    """``(time to the first true detection or None, fraction in view after it or None)``."""
-    speed, assume, seed = args
+
+def episode(args: tuple[float, str, bool, int]) -> Result:
+    """``(time to the first true detection or None, fraction in view after it or None, CPU s
+    of the episode, mean ms of a blocking computation)``."""
+    import teamsearch.session.pursuit as pursuit
+
+    speed, assume, block, seed = args
+    timings: list[float] = []
+    inner = pursuit.escape_goals
+
+    def timed(*a, **k):  # type: ignore[no-untyped-def]
+        t0 = time.perf_counter()
+        out = inner(*a, **k)
+        timings.append(time.perf_counter() - t0)
+        return out
+
+    pursuit.escape_goals = timed  # type: ignore[assignment]
     spec = get_scenario(SCENARIO)
-    spec = dataclasses.replace(spec, target=dataclasses.replace(spec.target, speed_mps=speed))
+    spec = dataclasses.replace(spec, target=dataclasses.replace(spec.target, speed_mps=speed),
+                               search=dataclasses.replace(spec.search, block_escapes=block))
     if assume == "static":
         spec = dataclasses.replace(spec, belief_motion=MotionSpec("static"))
     else:
         spec = dataclasses.replace(spec, belief_motion=MotionSpec("random-walk",
                                                                   speed_sigma_mps=speed))
+    c0 = time.process_time()
     sim = Simulator(spec, "hierarchical", seed)
     first: float | None = None
     after = seen = 0
@@ -53,7 +81,53 @@ def episode(args: tuple[float, str, int]) -> tuple[float | None, float | None]:
             after += 1
             seen += any(bool(np.any((o.cells[:, 0] == cell[0]) & (o.cells[:, 1] == cell[1])))
                         for o in sim.last_observations)
-    return first, (seen / after if after else None)
+    pursuit.escape_goals = inner  # type: ignore[assignment]
+    ms = 1000.0 * statistics.mean(timings) if timings else math.nan
+    return first, (seen / after if after else None), time.process_time() - c0, ms
+
+
+def _row(label: str, res: list[Result]) -> str:
+    found = [t for t, _, _, _ in res if t is not None]
+    kept = [f for _, f, _, _ in res if f is not None]
+    ms = [m for *_, m in res if math.isfinite(m)]
+    nan = float("nan")
+    return (f"| {label} | {len(found)}/{len(res)} | "
+            f"{statistics.mean(found) if found else nan:.1f} s | "
+            f"{statistics.mean(kept) if kept else nan:.1%}, {min(kept) if kept else nan:.1%} | "
+            f"{statistics.mean(r[2] for r in res):.2f} s | "
+            f"{statistics.mean(ms) if ms else nan:.2f} ms |")
+
+
+def _paired(on: list[Result], off: list[Result]) -> str:
+    a = [r[1] if r[1] is not None else math.nan for r in on]
+    b = [r[1] if r[1] is not None else math.nan for r in off]
+    d = paired_bootstrap(a, b, seed=0)
+    if d.mean_diff_s is None:
+        return "paired in-view difference: no episode detected in both"
+    lo = "n/a" if d.diff_low_s is None else f"{d.diff_low_s:+.1%}"
+    hi = "n/a" if d.diff_high_s is None else f"{d.diff_high_s:+.1%}"
+    return (f"paired in-view fraction, block - converge: {d.mean_diff_s:+.1%} "
+            f"[{lo}, {hi}] over {d.n} episodes detected in both")
+
+
+def _figure(curves: dict[float, list[float]], limit_s: float, path: Path) -> None:
+    from teamsearch.viz._io import new_figure, save_figure
+    from teamsearch.viz.palette import series_color
+
+    fig = new_figure(5.6, 3.8)
+    ax = fig.subplots()
+    grid = np.linspace(0.0, limit_s, 601)
+    for i, (speed, times) in enumerate(sorted(curves.items())):
+        ax.step(grid, survival_curve(times, grid), where="post", color=series_color(i),
+                linewidth=1.5, label=f"evader {speed:g}x the robots' speed (n={len(times)})")
+    ax.set_xlabel("simulated time t (s)")
+    ax.set_ylabel("P(evader not yet detected by t)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlim(0.0, limit_s)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{SCENARIO}: 3 robots at 1 m/s, escape-route blocking", fontsize=9)
+    save_figure(fig, path)
 
 
 def main(argv: list[str]) -> int:
@@ -62,23 +136,55 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--speeds", default="0.25,0.5,1.0")
     parser.add_argument("--assume", choices=["random-walk", "static"], default="random-walk")
+    parser.add_argument("--compare", default="",
+                        help="speeds (comma-separated) at which every seed also runs "
+                             "converging, paired with blocking")
+    parser.add_argument("--no-block", action="store_true",
+                        help="converge every robot on the mean instead of blocking")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="append every episode to this JSON-lines file")
+    parser.add_argument("--figure", type=Path, default=None,
+                        help="write the survival curves (blocking on) to this PNG, from this "
+                             "run and the episodes already in --out")
     args = parser.parse_args(argv)
     print("\n".join(machine_lines()))
     print(f"{SCENARIO}, team assumes {args.assume}, {args.episodes} episodes per speed")
-    print("| evader speed (x robots') | found within 300 s | mean time to find | "
-          "in view after the find (mean, min) | wall |")
-    print("|---|---|---|---|---|")
+    print("| evader speed (x robots'), tracking | found within 300 s | mean time to find | "
+          "in view after the find (mean, min) | CPU per episode | blocking plan |")
+    print("|---|---|---|---|---|---|")
+    compare = {float(v) for v in args.compare.split(",") if v}
+    rows: list[dict[str, object]] = []
+    if args.out is not None and args.out.exists():
+        rows = [json.loads(line) for line in args.out.read_text().splitlines() if line]
     with ProcessPoolExecutor(args.workers) as pool:
         for speed in (float(v) for v in args.speeds.split(",")):
-            t0 = time.perf_counter()
-            res = list(pool.map(episode, [(speed, args.assume, s) for s in range(args.episodes)]))
-            found = [t for t, _ in res if t is not None]
-            kept = [f for _, f in res if f is not None]
-            print(f"| {speed:g} | {len(found)}/{len(res)} | "
-                  f"{statistics.mean(found) if found else float('nan'):.1f} s | "
-                  f"{statistics.mean(kept) if kept else float('nan'):.0%}, "
-                  f"{min(kept) if kept else float('nan'):.0%} | "
-                  f"{time.perf_counter() - t0:.0f} s |", flush=True)
+            by: dict[bool, list[Result]] = {}
+            for block in [True, False] if speed in compare else [not args.no_block]:
+                tasks = [(speed, args.assume, block, s) for s in range(args.episodes)]
+                by[block] = []
+                for seed, r in enumerate(pool.map(episode, tasks)):
+                    by[block].append(r)
+                    row = {"speed": speed, "assume": args.assume, "block": block,
+                           "seed": seed, "first_s": r[0], "in_view": r[1], "cpu_s": r[2],
+                           "block_ms": None if math.isnan(r[3]) else r[3]}
+                    rows.append(row)
+                    if args.out is not None:
+                        with args.out.open("a") as f:
+                            f.write(json.dumps(row) + "\n")
+                label = f"{speed:g}, {'block' if block else 'converge'}"
+                print(_row(label, by[block]), flush=True)
+            if len(by) == 2:
+                print(_paired(by[True], by[False]), flush=True)
+    if args.figure is not None:
+        curves: dict[float, dict[int, float]] = {}
+        for row in rows:
+            if row["block"] and row["assume"] == args.assume:
+                t = row["first_s"]
+                curves.setdefault(float(row["speed"]), {})[int(row["seed"])] = (  # type: ignore[arg-type]
+                    math.inf if t is None else float(t))  # type: ignore[arg-type]
+        _figure({k: list(v.values()) for k, v in curves.items()},
+                get_scenario(SCENARIO).max_time_s, args.figure)
+        print(f"wrote {args.figure}")
     return 0
 
 

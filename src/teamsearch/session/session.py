@@ -22,9 +22,10 @@ inputs come from:
   is planned at once, once;
 - **plan application**: each robot's path and goal (goal commitment), with a guard that no
   path crosses a known wall of the map it was planned on (checked on the dense path);
-- **tracking**: in continuous search, once the target is localised (the ``found`` event), the
-  team converges on the belief's mean (:func:`~teamsearch.planning.track.plan_to_point`), as
-  the paper's robots do, for as long as the belief stays concentrated.
+- **tracking**: in continuous search, once the target is localised (the ``found`` event), and
+  for as long as the belief stays concentrated, the robot nearest the mean tracks it and the
+  others block its escape routes, or every robot converges on the mean as the paper's robots
+  do (``block_escapes``; :mod:`teamsearch.session.pursuit`).
 
 The simulator (:class:`teamsearch.sim.simulator.Simulator`) feeds it ray-sensor observations
 of its true world; the ROS nodes (:mod:`teamsearch.ros.core`) feed it observations cast on the
@@ -46,8 +47,8 @@ from teamsearch.geometry.frame import Frame
 from teamsearch.geometry.proximity import any_within
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.maps.logodds import OccupancyGridMap
+from teamsearch.planning.escape import EscapeGoals
 from teamsearch.planning.reparam import densify
-from teamsearch.planning.track import plan_to_point
 from teamsearch.planning.types import (
     Planner,
     PlannerConfig,
@@ -65,6 +66,7 @@ from teamsearch.session.layers import (
     mark_new_obstacles,
     resample_to_frame,
 )
+from teamsearch.session.pursuit import pursue
 from teamsearch.session.replanlimit import ReplanLimiter
 from teamsearch.session.tracking import IdentityTracker
 
@@ -120,6 +122,9 @@ class SessionConfig:
             are served at once, whatever ``min_replan_interval_s``: ``joined`` (a robot with no
             path yet); a decentralised agent adds ``position-changed``
             (:class:`~teamsearch.session.replanlimit.ReplanLimiter`).
+        block_escapes: tracking: the robot nearest the mean tracks, the others block the
+            escape routes the belief predicted ``escape_horizon_s`` ahead leaks into (> 0 s;
+            :mod:`teamsearch.session.pursuit`); False: every robot converges on the mean.
     """
 
     replan_period_s: float = 2.0
@@ -132,6 +137,8 @@ class SessionConfig:
     unobservable_looks: int = 10
     sweep_floor: float = 0.5
     replan_at_once: frozenset[str] = frozenset({"joined"})
+    block_escapes: bool = True
+    escape_horizon_s: float = 4.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -143,6 +150,7 @@ class SessionConfig:
             "exhausted_rounds": self.exhausted_rounds >= 1,
             "unobservable_looks": self.unobservable_looks >= 1,
             "sweep_floor": 0 < self.sweep_floor <= 1,
+            "escape_horizon_s": self.escape_horizon_s > 0,
             "decay_half_life_s": self.decay_half_life_s is None or self.decay_half_life_s > 0,
         }
         for key, ok in checks.items():
@@ -284,6 +292,7 @@ class SearchSession:
                                       immediate=self.config.replan_at_once)
         self._joined_served: set[str] = set()
         self.last_plan: TeamPlan | None = None
+        self.last_escape: EscapeGoals | None = None  # the last tracking plan's blocking cells
         self.plan_ms: list[float] = []
         self._no_plan_rounds = 0
         self.found_s: float | None = None
@@ -596,30 +605,21 @@ class SearchSession:
         states = self.robot_states(poses, reasons)
         plan = self.planner.plan(view, states, self.rng)
         if self.tracking():
-            plan = self._converge(view, states, plan)
+            config = getattr(self.planner, "config", None)
+            plan, self.last_escape = pursue(
+                view, states, plan, self.belief.probabilities, self.motion,
+                config if isinstance(config, PlannerConfig) else PlannerConfig(),
+                block_escapes=self.config.block_escapes, horizon_s=self.config.escape_horizon_s)
         self.plan_ms.append((time.perf_counter() - t0) * 1000.0)
         return self.apply(plan, now_s, view.known)
 
     def tracking(self) -> bool:
         """Continuous search (``decay_half_life_s`` set) with the target localised: the
         ``found`` event has fired and the belief still holds ``found_probability / 2``
-        within ``found_radius_m`` of its mean. The team then converges on the target."""
+        within ``found_radius_m`` of its mean. The team then tracks the target."""
         if self.config.decay_half_life_s is None or self.found_s is None:
             return False
         return self.estimate().probability_within_radius >= 0.5 * self.config.found_probability
-
-    def _converge(self, view: PlanningView, states: Sequence[RobotState], plan: TeamPlan
-                  ) -> TeamPlan:
-        """Every robot's shortest path to the belief's mean (the planner's plan where none)."""
-        mean = self.estimate().mean_xy
-        config = getattr(self.planner, "config", None)
-        config = config if isinstance(config, PlannerConfig) else PlannerConfig()
-        by_name = {p.robot: p for p in plan.plans}
-        for state in states:
-            to_target = plan_to_point(view, state, mean, config)
-            if to_target.ok:
-                by_name[state.name] = to_target
-        return replace(plan, plans=tuple(by_name.values()))
 
     def checked(self, plan: RobotPlan, known: OccupancyMap) -> RobotPlan:
         """``plan``, or ``no-plan`` when its dense path crosses a known wall of ``known`` (the

@@ -238,7 +238,8 @@ class Simulator:
                 decay_half_life_s=(spec.decay_half_life_s if spec.mode == "continuous"
                                    else None),
                 found_radius_m=search.found_radius_m,
-                found_probability=search.found_probability),
+                found_probability=search.found_probability,
+                block_escapes=search.block_escapes),
             prior_mask=np.asarray(spec.search_mask),
             known_map=spec.true_map if search.known_map else None)
         if self._identity is not None:
