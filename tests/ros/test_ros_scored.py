@@ -4,6 +4,7 @@ tracks — ``found`` names the person sought, never the look-alike seen first.""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -107,3 +108,69 @@ def test_a_look_that_saw_nobody_rules_the_view_out() -> None:
     cell = (4, 5)  # (2.25, 2.75): in r1's view
     assert p[cell] < 0.5 * before[cell]
     assert core.confirmed() is None
+
+
+class _Publisher:
+    def __init__(self) -> None:
+        self.msgs: list[object] = []
+
+    def publish(self, msg: object) -> None:
+        self.msgs.append(msg)
+
+
+def _node_state(core: SearchCore, events: list[dict[str, object]]) -> SimpleNamespace:
+    """The state the server's and the agent's estimate step read (no rclpy node)."""
+    logger = SimpleNamespace(info=lambda *_: None)
+    return SimpleNamespace(core=core, params=core.params, found_emitted=False, bytes_sent=0,
+                           _estimate_pub=_Publisher(), _emit=lambda **e: events.append(e),
+                           node=SimpleNamespace(get_logger=lambda: logger))
+
+
+def test_the_agents_and_the_server_name_the_confirmed_track_alike() -> None:
+    """Issue 16 §1: ``found`` and ``target_estimate`` name the confirmed track, in the server
+    and in every agent: nothing while only the look-alike is seen (even where the grid belief
+    is concentrated on it), then the person sought's track, the same in both."""
+    from teamsearch.ros.agent import SearchAgent
+    from teamsearch.ros.server import SearchServer
+
+    core = _core()
+    server_events: list[dict[str, object]] = []
+    agent_events: list[dict[str, object]] = []
+    server, agent = _node_state(core, server_events), _node_state(core, agent_events)
+    rng = np.random.default_rng(3)
+    for k in range(8):
+        score = float(np.clip(rng.normal(0.5, 0.15), 0, 1))
+        core.on_scored_look(ScoredLook("r1", ((3.0, 2.0, score),), 0.1 * k), 0.1 * k)
+        core.sense(0.1 * k)
+        SearchServer._publish_estimate(server, 0.1 * k)  # type: ignore[arg-type]
+        SearchAgent._estimate(agent, 0.1 * k)  # type: ignore[arg-type]
+    assert core.reported() is None
+    assert not server._estimate_pub.msgs and not agent._estimate_pub.msgs
+    assert not server_events and not agent_events
+    for k in range(8, 16):
+        core.on_scored_look(ScoredLook("r1", ((3.0, 2.0, 0.45), (6.0, 3.0, 0.85)), 0.1 * k),
+                            0.1 * k)
+        core.sense(0.1 * k)
+        SearchServer._publish_estimate(server, 0.1 * k)  # type: ignore[arg-type]
+        SearchAgent._estimate(agent, 0.1 * k)  # type: ignore[arg-type]
+    track = core.confirmed()
+    assert track is not None
+    assert server_events == agent_events
+    assert len(agent_events) == 1 and agent_events[0]["track"] == track.track_id
+    assert agent_events[0]["xy"] == pytest.approx([6.0, 3.0], abs=0.2)
+    for pub in (server._estimate_pub, agent._estimate_pub):
+        assert pub.msgs
+        last = pub.msgs[-1].pose.pose.position  # type: ignore[attr-defined]
+        assert (last.x, last.y) == pytest.approx((track.x_m, track.y_m))
+
+
+def test_without_identity_the_report_is_the_belief() -> None:
+    robots = {"r1": {"rank": 1, "max_speed_mps": 1.0, "fov_half_width_m": 2.0}}
+    core = SearchCore(RosParams.model_validate({"robots": robots}), make_planner("hierarchical"),
+                      np.random.default_rng(0))
+    assert core.reported() is None  # no map yet
+    frame = Frame(0.0, 0.0, 0.5, 20, 20)
+    core.on_map(OccupancyMap(frame, np.zeros(frame.shape, np.int8)))
+    rep, est = core.reported(), core.estimate()
+    assert rep is not None and est is not None and rep.track is None
+    assert rep.xy == est.mean_xy and rep.found == est.found

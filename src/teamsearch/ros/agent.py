@@ -8,7 +8,9 @@ its own robot, and it sends only these:
   stamp: the time the acting leader started the replanning cycle this plan belongs to.
 * with ``agent_goal_pose``, ``/<name>/goal_pose`` (the path's end, for an on-board Nav2);
 * with ``agent_estimate``, ``/<name>/target_estimate`` (geometry_msgs/PoseWithCovarianceStamped,
-  latched): its own belief's mean and covariance, every sensing cycle;
+  latched): its own belief's mean and covariance, every sensing cycle; with ``identity``, as
+  the server's, the track confirmed as the person sought (nothing before) — the ``found``
+  event names it (``track``);
 * ``/teamsearch/heartbeat`` (std_msgs/Header): ``frame_id = "<name> <rank> <position>"``,
   ``stamp`` = its clock, every ``heartbeat_period_s``.
 
@@ -61,6 +63,7 @@ from teamsearch.ros.messages import (
     stamp_to_s,
 )
 from teamsearch.ros.params import AGENT_NODE, RosParams
+from teamsearch.ros.report import found_event
 from teamsearch.ros.runtime import (
     ClockWatch,
     latched_qos,
@@ -319,16 +322,16 @@ class SearchAgent:
         self.replan(t, cycle, higher, reasons)
 
     def _estimate(self, t_s: float) -> None:
-        """The ``found`` event once; with ``agent_estimate``, this agent's target estimate."""
-        est = self.core.estimate()
-        if est is None:
+        """The ``found`` event once; with ``agent_estimate``, this agent's target estimate (as
+        the server's: with ``identity``, the confirmed track, nothing before)."""
+        rep = self.core.reported()
+        if rep is None:
             return
-        if est.found and not self.found_emitted:
+        if rep.found and not self.found_emitted:
             self.found_emitted = True
-            self._emit(event="found", t_s=t_s, xy=[round(v, 3) for v in est.mean_xy],
-                       probability=round(est.probability_within_radius, 4))
+            self._emit(**found_event(rep, t_s))
         if self._estimate_pub is not None:
-            msg = pose_with_covariance_msg(*est.mean_xy, est.covariance,
+            msg = pose_with_covariance_msg(*rep.xy, rep.covariance,
                                            frame_id=self.params.global_frame, t_s=t_s)
             self._estimate_pub.publish(msg)
             self.bytes_sent += len(serialize_message(msg))

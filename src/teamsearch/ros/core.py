@@ -65,6 +65,7 @@ from teamsearch.planning.types import (
 )
 from teamsearch.ros.messages import Detection, DetectorLook, Pose2D
 from teamsearch.ros.params import BeliefParams, RobotParams, RosParams
+from teamsearch.ros.report import Reported
 from teamsearch.ros.scored import ScoredLook
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session import (
@@ -341,6 +342,19 @@ class SearchCore:
         """With ``identity``: the track confirmed as the person sought (None: not yet)."""
         identity = None if self._session is None else self._session.identity
         return None if identity is None else identity.confirmed
+
+    def reported(self) -> Reported | None:
+        """What ``target_estimate`` and ``found`` say, the same in the server and the agents:
+        with ``identity``, the confirmed track (None before it is confirmed); otherwise the
+        belief's estimate (None before the first map)."""
+        if self.params.identity is not None:
+            t = self.confirmed()
+            return None if t is None else Reported(
+                (t.x_m, t.y_m), np.diag([t.variance_m2, t.variance_m2]), t.posterior, True,
+                t.track_id)
+        est = self.estimate()
+        return None if est is None else Reported(
+            est.mean_xy, est.covariance, est.probability_within_radius, est.found, None)
 
     def set_goal(self, robot: str, waypoints_xy: NDArray[np.float64]) -> None:
         """Record the path a robot now follows (for goal-reached / path-blocked events)."""

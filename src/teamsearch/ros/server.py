@@ -69,6 +69,7 @@ from teamsearch.ros.messages import (
 )
 from teamsearch.ros.params import SERVER_NODE, RobotParams, RosParams
 from teamsearch.ros.ratelimit import RateLimitedLogger
+from teamsearch.ros.report import found_event
 from teamsearch.ros.runtime import (
     ClockWatch,
     latched_qos,
@@ -317,40 +318,22 @@ class SearchServer:
         self._progress(t)
 
     def _publish_estimate(self, t_s: float) -> None:
-        """``target_estimate`` every sensing cycle; the ``found`` event once."""
-        est = self.core.estimate()
-        if est is None:
-            return
-        if self.params.identity is not None:
-            self._publish_confirmed(t_s)
+        """``target_estimate`` every sensing cycle (with ``identity``: the confirmed track,
+        nothing before); the ``found`` event once (naming the track)."""
+        rep = self.core.reported()
+        if rep is None:
             return
         self._estimate_pub.publish(pose_with_covariance_msg(
-            *est.mean_xy, est.covariance, frame_id=self.params.global_frame, t_s=t_s))
-        if est.found and not self.found_emitted:
+            *rep.xy, rep.covariance, frame_id=self.params.global_frame, t_s=t_s))
+        if rep.found and not self.found_emitted:
             self.found_emitted = True
+            x, y = rep.xy
             self.node.get_logger().info(
-                f"target found near ({est.mean_xy[0]:.2f}, {est.mean_xy[1]:.2f}) m "
-                f"(p = {est.probability_within_radius:.2f} within "
-                f"{self.params.found_radius_m:g} m)")
-            self._emit(event="found", t_s=t_s, xy=[round(v, 3) for v in est.mean_xy],
-                       probability=round(est.probability_within_radius, 4))
-
-    def _publish_confirmed(self, t_s: float) -> None:
-        """With ``identity``: ``target_estimate`` is the confirmed track (nothing before), and
-        ``found`` names it once."""
-        track = self.core.confirmed()
-        if track is None:
-            return
-        cov = np.diag([track.variance_m2, track.variance_m2])
-        self._estimate_pub.publish(pose_with_covariance_msg(
-            track.x_m, track.y_m, cov, frame_id=self.params.global_frame, t_s=t_s))
-        if not self.found_emitted:
-            self.found_emitted = True
-            self.node.get_logger().info(
-                f"person sought confirmed: track {track.track_id} at ({track.x_m:.2f}, "
-                f"{track.y_m:.2f}) m (p = {track.posterior:.3f})")
-            self._emit(event="found", t_s=t_s, xy=[round(track.x_m, 3), round(track.y_m, 3)],
-                       probability=round(track.posterior, 4), track=track.track_id)
+                f"target found near ({x:.2f}, {y:.2f}) m (p = {rep.probability:.2f} within "
+                f"{self.params.found_radius_m:g} m)" if rep.track is None else
+                f"person sought confirmed: track {rep.track} at ({x:.2f}, {y:.2f}) m "
+                f"(p = {rep.probability:.3f})")
+            self._emit(**found_event(rep, t_s))
 
     def _progress(self, t_s: float) -> None:
         """The periodic ``progress`` event: plans per robot per minute since the last one."""
