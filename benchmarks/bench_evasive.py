@@ -16,6 +16,7 @@ by t)`` per speed (blocking on) to a PNG, from the run and the episodes already 
 
 Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--workers W] [--speeds 0.25,0.5,1]
 [--compare 0.5] [--out runs/evasive.jsonl] [--figure docs/images/evasive-survival.png]``
+(``--episodes 0 --out FILE --figure PNG`` redraws the figure from the file alone).
 """
 
 from __future__ import annotations
@@ -110,23 +111,39 @@ def _paired(on: list[Result], off: list[Result]) -> str:
             f"[{lo}, {hi}] over {d.n} episodes detected in both")
 
 
-def _figure(curves: dict[float, list[float]], limit_s: float, path: Path) -> None:
+def _figure(curves: dict[float, list[tuple[float, float | None]]], limit_s: float,
+            path: Path) -> None:
+    """Left: ``P(not yet detected by t)`` per speed; right: the share of episodes whose
+    evader stayed in view at least a fraction ``f`` of the time after its first detection."""
     from teamsearch.viz._io import new_figure, save_figure
     from teamsearch.viz.palette import series_color
 
-    fig = new_figure(5.6, 3.8)
-    ax = fig.subplots()
+    fig = new_figure(10.0, 3.8)
+    left, right = fig.subplots(1, 2)
     grid = np.linspace(0.0, limit_s, 601)
-    for i, (speed, times) in enumerate(sorted(curves.items())):
-        ax.step(grid, survival_curve(times, grid), where="post", color=series_color(i),
-                linewidth=1.5, label=f"evader {speed:g}x the robots' speed (n={len(times)})")
-    ax.set_xlabel("simulated time t (s)")
-    ax.set_ylabel("P(evader not yet detected by t)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_xlim(0.0, limit_s)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{SCENARIO}: 3 robots at 1 m/s, escape-route blocking", fontsize=9)
+    fractions = np.linspace(0.0, 1.0, 201)
+    for i, (speed, eps) in enumerate(sorted(curves.items())):
+        times = [t for t, _ in eps]
+        kept = np.array([f for _, f in eps if f is not None])
+        label = f"evader {speed:g}x the robots' speed (n={len(eps)})"
+        left.step(grid, survival_curve(times, grid), where="post", color=series_color(i),
+                  linewidth=1.5, label=label)
+        if kept.size:
+            share = [(kept >= f).mean() for f in fractions]
+            right.step(fractions, share, where="post", color=series_color(i), linewidth=1.5,
+                       label=f"{speed:g}x (n={kept.size} detected)")
+    left.set_xlabel("simulated time t (s)")
+    left.set_ylabel("P(evader not yet detected by t)")
+    left.set_xlim(0.0, limit_s)
+    right.set_xlabel("fraction f of the time after the first detection in some robot's view")
+    right.set_ylabel("share of episodes in view ≥ f")
+    right.axvline(0.8, color="0.5", linestyle=":", linewidth=1.0)
+    for ax in (left, right):
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{SCENARIO}: 3 robots at 1 m/s, continuous search, escape-route blocking",
+                 fontsize=10)
     save_figure(fig, path)
 
 
@@ -172,16 +189,17 @@ def main(argv: list[str]) -> int:
                         with args.out.open("a") as f:
                             f.write(json.dumps(row) + "\n")
                 label = f"{speed:g}, {'block' if block else 'converge'}"
-                print(_row(label, by[block]), flush=True)
-            if len(by) == 2:
+                if by[block]:
+                    print(_row(label, by[block]), flush=True)
+            if len(by) == 2 and by[True]:
                 print(_paired(by[True], by[False]), flush=True)
     if args.figure is not None:
-        curves: dict[float, dict[int, float]] = {}
+        curves: dict[float, dict[int, tuple[float, float | None]]] = {}
         for row in rows:
             if row["block"] and row["assume"] == args.assume:
-                t = row["first_s"]
+                t, f = row["first_s"], row["in_view"]
                 curves.setdefault(float(row["speed"]), {})[int(row["seed"])] = (  # type: ignore[arg-type]
-                    math.inf if t is None else float(t))  # type: ignore[arg-type]
+                    math.inf if t is None else float(t), None if f is None else float(f))  # type: ignore[arg-type]
         _figure({k: list(v.values()) for k, v in curves.items()},
                 get_scenario(SCENARIO).max_time_s, args.figure)
         print(f"wrote {args.figure}")
