@@ -16,7 +16,7 @@ by t)`` per speed (blocking on) to a PNG, from the run and the episodes already 
 
 Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--workers W] [--speeds 0.25,0.5,1]
 [--compare 0.5] [--out runs/evasive.jsonl] [--figure docs/images/evasive-survival.png]``
-(``--episodes 0 --out FILE --figure PNG`` redraws the figure from the file alone).
+(``--episodes 0 --out FILE [--figure PNG]`` summarises, and draws, the episodes of the file).
 """
 
 from __future__ import annotations
@@ -147,6 +147,32 @@ def _figure(curves: dict[float, list[tuple[float, float | None]]], limit_s: floa
     save_figure(fig, path)
 
 
+def _summarise(rows: list[dict[str, object]], assume: str) -> None:
+    """The table (and the paired comparison, on the seeds run both ways) of the episodes in
+    ``rows`` (the ``--out`` file), per speed."""
+    by: dict[tuple[float, bool], dict[int, Result]] = {}
+    for row in rows:
+        if row["assume"] == assume:
+            key = (float(row["speed"]), bool(row["block"]))  # type: ignore[arg-type]
+            ms = row["block_ms"]
+            by.setdefault(key, {})[int(row["seed"])] = (  # type: ignore[call-overload]
+                row["first_s"], row["in_view"], row["cpu_s"],
+                math.nan if ms is None else ms)
+    for speed in sorted({k[0] for k in by}):
+        for block in (True, False):
+            if (speed, block) in by:
+                label = f"{speed:g}, {'block' if block else 'converge'}"
+                print(_row(label, list(by[speed, block].values())))
+        if (speed, True) in by and (speed, False) in by:
+            seeds = sorted(set(by[speed, True]) & set(by[speed, False]))
+            print(f"{speed:g}: on the {len(seeds)} seeds run both ways:")
+            for block in (True, False):
+                label = f"{speed:g}, {'block' if block else 'converge'}, paired seeds"
+                print(_row(label, [by[speed, block][s] for s in seeds]))
+            print(_paired([by[speed, True][s] for s in seeds],
+                          [by[speed, False][s] for s in seeds]))
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--episodes", type=int, default=20)
@@ -193,6 +219,8 @@ def main(argv: list[str]) -> int:
                     print(_row(label, by[block]), flush=True)
             if len(by) == 2 and by[True]:
                 print(_paired(by[True], by[False]), flush=True)
+    if args.episodes == 0:
+        _summarise(rows, args.assume)
     if args.figure is not None:
         curves: dict[float, dict[int, tuple[float, float | None]]] = {}
         for row in rows:
