@@ -44,12 +44,13 @@ SCENARIO = "evasive-25m-3r-v1"
 Result = tuple[float | None, float | None, float, float]
 
 
-def episode(args: tuple[float, str, bool, int]) -> Result:
+def episode(args: tuple[float, str, bool, int, bool]) -> Result:
     """``(time to the first true detection or None, fraction in view after it or None, CPU s
-    of the episode, mean ms of a blocking computation)``."""
+    of the episode, mean ms of a blocking computation)``; ``until_detection``: the episode
+    stops at the first detection (no fraction)."""
     import teamsearch.session.pursuit as pursuit
 
-    speed, assume, block, seed = args
+    speed, assume, block, seed, until_detection = args
     timings: list[float] = []
     inner = pursuit.escape_goals
 
@@ -77,6 +78,8 @@ def episode(args: tuple[float, str, bool, int]) -> Result:
         info = sim.step()
         if first is None and info.detected:
             first = info.time_s
+            if until_detection:
+                break
         if first is not None:
             cell = frame.point_to_cell(*sim.target_xy)
             after += 1
@@ -176,6 +179,9 @@ def _summarise(rows: list[dict[str, object]], assume: str) -> None:
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--until-detection", action="store_true",
+                        help="stop each episode at the first detection (survival curves only)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--speeds", default="0.25,0.5,1.0")
     parser.add_argument("--assume", choices=["random-walk", "static"], default="random-walk")
@@ -203,9 +209,10 @@ def main(argv: list[str]) -> int:
         for speed in (float(v) for v in args.speeds.split(",")):
             by: dict[bool, list[Result]] = {}
             for block in [True, False] if speed in compare else [not args.no_block]:
-                tasks = [(speed, args.assume, block, s) for s in range(args.episodes)]
+                seeds = range(args.first_seed, args.first_seed + args.episodes)
+                tasks = [(speed, args.assume, block, s, args.until_detection) for s in seeds]
                 by[block] = []
-                for seed, r in enumerate(pool.map(episode, tasks)):
+                for seed, r in zip(seeds, pool.map(episode, tasks)):
                     by[block].append(r)
                     row = {"speed": speed, "assume": args.assume, "block": block,
                            "seed": seed, "first_s": r[0], "in_view": r[1], "cpu_s": r[2],
