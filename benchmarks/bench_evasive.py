@@ -6,17 +6,20 @@ Runs ``evasive-25m-3r-v1`` (the paper's 25 m world, 3 robots at 1 m/s, continuou
 300 s) with the evader's speed replaced, ``--episodes`` seeds each, on ``--workers`` processes,
 and prints per speed and tracking behaviour: episodes with a true detection within the limit,
 the mean time to the first one, and the fraction of the steps after it with the evader in
-some robot's view (mean and worst episode). ``--compare 0.5`` runs every seed at that speed twice,
-blocking escape routes (``search.block_escapes``, the default) and converging every robot on
-the belief's mean, and prints the paired difference of the in-view fractions with a 95 % paired
-bootstrap interval. ``--assume static`` replaces the team's assumed motion (random walk at the
-evader's speed) by a static target, to show what that assumption costs. ``--out FILE`` appends every
-episode to a JSON-lines file; ``--figure PATH`` draws the survival curves ``P(not yet detected
-by t)`` per speed (blocking on) to a PNG, from the run and the episodes already in ``--out``.
+some robot's view (mean and worst episode). ``--block`` blocks escape routes
+(``search.block_escapes: true``); the default converges every robot on the belief's mean, as
+the session does. ``--compare 0.5`` runs every seed at that speed both ways and prints the
+paired difference of the in-view fractions with a 95 % paired bootstrap interval.
+``--until-detection`` stops each episode at the first detection (survival curves only).
+``--assume static`` replaces the team's assumed motion (random walk at the evader's speed) by
+a static target, to show what that assumption costs. ``--out FILE`` appends every episode to
+a JSON-lines file; ``--figure PATH`` draws the survival curves ``P(not yet detected by t)`` per
+speed and the in-view fractions to a PNG, from the run and the episodes already in ``--out``;
+``--episodes 0 --out FILE`` summarises the file (pairing the seeds run both ways).
 
-Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--workers W] [--speeds 0.25,0.5,1]
-[--compare 0.5] [--out runs/evasive.jsonl] [--figure docs/images/evasive-survival.png]``
-(``--episodes 0 --out FILE [--figure PNG]`` summarises, and draws, the episodes of the file).
+Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--first-seed S] [--workers W]
+[--speeds 0.25,0.5,1] [--block] [--compare 0.5] [--until-detection] [--out FILE]
+[--figure docs/images/evasive-survival.png]``
 """
 
 from __future__ import annotations
@@ -114,39 +117,50 @@ def _paired(on: list[Result], off: list[Result]) -> str:
             f"[{lo}, {hi}] over {d.n} episodes detected in both")
 
 
-def _figure(curves: dict[float, list[tuple[float, float | None]]], limit_s: float,
-            path: Path) -> None:
-    """Left: ``P(not yet detected by t)`` per speed; right: the share of episodes whose
-    evader stayed in view at least a fraction ``f`` of the time after its first detection."""
+def _figure(rows: list[dict[str, object]], assume: str, limit_s: float, path: Path) -> None:
+    """Left: ``P(not yet detected by t)`` per speed (one episode per seed: before the first
+    detection blocking changes nothing); right: per speed and tracking behaviour, the share of
+    episodes whose evader stayed in view at least a fraction ``f`` of the time after it."""
     from teamsearch.viz._io import new_figure, save_figure
     from teamsearch.viz.palette import series_color
 
+    first: dict[float, dict[int, float]] = {}
+    kept: dict[tuple[float, bool], dict[int, float]] = {}
+    for row in rows:
+        if row["assume"] != assume:
+            continue
+        speed, seed, t, f = (float(row["speed"]), int(row["seed"]),  # type: ignore[arg-type]
+                             row["first_s"], row["in_view"])
+        first.setdefault(speed, {})[seed] = math.inf if t is None else float(t)  # type: ignore[arg-type]
+        if f is not None:
+            kept.setdefault((speed, bool(row["block"])), {})[seed] = float(f)  # type: ignore[arg-type]
     fig = new_figure(10.0, 3.8)
     left, right = fig.subplots(1, 2)
     grid = np.linspace(0.0, limit_s, 601)
-    fractions = np.linspace(0.0, 1.0, 201)
-    for i, (speed, eps) in enumerate(sorted(curves.items())):
-        times = [t for t, _ in eps]
-        kept = np.array([f for _, f in eps if f is not None])
-        label = f"evader {speed:g}x the robots' speed (n={len(eps)})"
+    speeds = sorted(first)
+    for i, speed in enumerate(speeds):
+        times = list(first[speed].values())
         left.step(grid, survival_curve(times, grid), where="post", color=series_color(i),
-                  linewidth=1.5, label=label)
-        if kept.size:
-            share = [(kept >= f).mean() for f in fractions]
-            right.step(fractions, share, where="post", color=series_color(i), linewidth=1.5,
-                       label=f"{speed:g}x (n={kept.size} detected)")
+                  linewidth=1.5, label=f"evader {speed:g}x the robots' speed (n={len(times)})")
+    fractions = np.linspace(0.0, 1.0, 201)
+    for (speed, block), by_seed in sorted(kept.items()):
+        f = np.array(list(by_seed.values()))
+        right.step(fractions, [(f >= x).mean() for x in fractions], where="post",
+                   color=series_color(speeds.index(speed)), linewidth=1.5,
+                   linestyle="-" if block else "--",
+                   label=f"{speed:g}x, {'blocking' if block else 'converging'} (n={f.size})")
     left.set_xlabel("simulated time t (s)")
     left.set_ylabel("P(evader not yet detected by t)")
     left.set_xlim(0.0, limit_s)
     right.set_xlabel("fraction f of the time after the first detection in some robot's view")
     right.set_ylabel("share of episodes in view ≥ f")
     right.axvline(0.8, color="0.5", linestyle=":", linewidth=1.0)
+    right.set_xlim(0.5, 1.0)
     for ax in (left, right):
         ax.set_ylim(-0.02, 1.02)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"{SCENARIO}: 3 robots at 1 m/s, continuous search, escape-route blocking",
-                 fontsize=10)
+    fig.suptitle(f"{SCENARIO}: 3 robots at 1 m/s, continuous search, 300 s", fontsize=10)
     save_figure(fig, path)
 
 
@@ -188,8 +202,9 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--compare", default="",
                         help="speeds (comma-separated) at which every seed also runs "
                              "converging, paired with blocking")
-    parser.add_argument("--no-block", action="store_true",
-                        help="converge every robot on the mean instead of blocking")
+    parser.add_argument("--block", action=argparse.BooleanOptionalAction, default=False,
+                        help="block escape routes (default --no-block: converge every robot "
+                             "on the mean, as the session does); without --compare")
     parser.add_argument("--out", type=Path, default=None,
                         help="append every episode to this JSON-lines file")
     parser.add_argument("--figure", type=Path, default=None,
@@ -208,7 +223,7 @@ def main(argv: list[str]) -> int:
     with ProcessPoolExecutor(args.workers) as pool:
         for speed in (float(v) for v in args.speeds.split(",")):
             by: dict[bool, list[Result]] = {}
-            for block in [True, False] if speed in compare else [not args.no_block]:
+            for block in [True, False] if speed in compare else [args.block]:
                 seeds = range(args.first_seed, args.first_seed + args.episodes)
                 tasks = [(speed, args.assume, block, s, args.until_detection) for s in seeds]
                 by[block] = []
@@ -229,14 +244,7 @@ def main(argv: list[str]) -> int:
     if args.episodes == 0:
         _summarise(rows, args.assume)
     if args.figure is not None:
-        curves: dict[float, dict[int, tuple[float, float | None]]] = {}
-        for row in rows:
-            if row["block"] and row["assume"] == args.assume:
-                t, f = row["first_s"], row["in_view"]
-                curves.setdefault(float(row["speed"]), {})[int(row["seed"])] = (  # type: ignore[arg-type]
-                    math.inf if t is None else float(t), None if f is None else float(f))  # type: ignore[arg-type]
-        _figure({k: list(v.values()) for k, v in curves.items()},
-                get_scenario(SCENARIO).max_time_s, args.figure)
+        _figure(rows, args.assume, get_scenario(SCENARIO).max_time_s, args.figure)
         print(f"wrote {args.figure}")
     return 0
 

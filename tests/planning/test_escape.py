@@ -157,7 +157,7 @@ def test_a_non_positive_escape_horizon_is_refused() -> None:
 
 
 def test_the_scenario_key_reaches_the_session(tmp_path: Path) -> None:
-    """``search.block_escapes`` (default true) is the session's ``block_escapes``; a value
+    """``search.block_escapes`` (default false) is the session's ``block_escapes``; a value
     that is not a boolean is refused naming the key."""
     from teamsearch.errors import InputError
     from teamsearch.sim.loading import load_scenario
@@ -167,9 +167,9 @@ def test_the_scenario_key_reaches_the_session(tmp_path: Path) -> None:
     base = ("world: {builtin: paper-25m}\nagents_count: 2\nmode: continuous\n"
             "decay_half_life_s: 30\ntarget: {motion: evasive, speed_mps: 0.5}\n")
     path.write_text(base)
-    assert load_scenario(path).search.block_escapes and SessionConfig().block_escapes
-    path.write_text(base + "search: {block_escapes: false}\n")
-    assert not Simulator(load_scenario(path), "hierarchical", 0).session.config.block_escapes
+    assert not load_scenario(path).search.block_escapes and not SessionConfig().block_escapes
+    path.write_text(base + "search: {block_escapes: true}\n")
+    assert Simulator(load_scenario(path), "hierarchical", 0).session.config.block_escapes
     path.write_text(base + "search: {block_escapes: sometimes}\n")
     with pytest.raises(InputError, match="block_escapes"):
         load_scenario(path)

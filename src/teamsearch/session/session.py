@@ -23,9 +23,9 @@ inputs come from:
 - **plan application**: each robot's path and goal (goal commitment), with a guard that no
   path crosses a known wall of the map it was planned on (checked on the dense path);
 - **tracking**: in continuous search, once the target is localised (the ``found`` event), and
-  for as long as the belief stays concentrated, the robot nearest the mean tracks it and the
-  others block its escape routes, or every robot converges on the mean as the paper's robots
-  do (``block_escapes``; :mod:`teamsearch.session.pursuit`).
+  for as long as the belief stays concentrated, every robot converges on the mean as the
+  paper's robots do, or (``block_escapes``) the robot nearest the mean tracks it and the others
+  block its escape routes (:mod:`teamsearch.session.pursuit`).
 
 The simulator (:class:`teamsearch.sim.simulator.Simulator`) feeds it ray-sensor observations
 of its true world; the ROS nodes (:mod:`teamsearch.ros.core`) feed it observations cast on the
@@ -124,7 +124,8 @@ class SessionConfig:
             (:class:`~teamsearch.session.replanlimit.ReplanLimiter`).
         block_escapes: tracking: the robot nearest the mean tracks, the others block the
             escape routes the belief predicted ``escape_horizon_s`` ahead leaks into (> 0 s;
-            :mod:`teamsearch.session.pursuit`); False: every robot converges on the mean.
+            :mod:`teamsearch.session.pursuit`); False (the default: it measured no better on
+            the paper's 25 m world, BENCHMARKS.md): every robot converges on the mean.
     """
 
     replan_period_s: float = 2.0
@@ -137,7 +138,7 @@ class SessionConfig:
     unobservable_looks: int = 10
     sweep_floor: float = 0.5
     replan_at_once: frozenset[str] = frozenset({"joined"})
-    block_escapes: bool = True
+    block_escapes: bool = False
     escape_horizon_s: float = 4.0
 
     def __post_init__(self) -> None:

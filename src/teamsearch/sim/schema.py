@@ -258,7 +258,7 @@ class SearchModel(_Strict):
     found_probability: float = Field(default=0.9, gt=0, le=1)
     confirm_probability: float = Field(default=0.998, gt=0.5, le=1)
     confirm_score: float | None = Field(default=None, ge=0, le=1)
-    block_escapes: bool = True
+    block_escapes: bool = False
 
 
 class ScenarioModel(_Strict):

@@ -98,7 +98,7 @@ class SearchSpec:
         confirm_score: None, or the detector-triggered baseline: the find is the first
             report whose identity score reaches this (no tracks weighed).
         block_escapes: continuous search, tracking: the robot nearest the target tracks it,
-            the others block its escape routes; False: all converge on it.
+            the others block its escape routes; False (the default): all converge on it.
     """
 
     known_map: bool = False
@@ -107,7 +107,7 @@ class SearchSpec:
     found_probability: float = 0.9
     confirm_probability: float = 0.998
     confirm_score: float | None = None
-    block_escapes: bool = True
+    block_escapes: bool = False
 
 
 @dataclass(frozen=True)
