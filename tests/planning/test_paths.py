@@ -603,3 +603,31 @@ def test_a_grid_changed_in_place_is_searched_as_it_is_now() -> None:
     assert second is not None and second.length == pytest.approx(ref, abs=TOL)
     assert second.length > first.length
     assert_valid_path(second, passable, (2, 0), (2, 69))
+
+
+def test_a_soft_inflation_keeps_the_path_in_the_middle_of_a_corridor() -> None:
+    """A 3 m corridor (0.1 m cells) from a start near one wall to a goal near the same wall:
+    without the clearance cost the shortest path runs along that wall; with it the middle of
+    the path keeps at least the band from both walls, and its cost grid falls from +k at the
+    inflation's edge to nothing a band farther out."""
+    rows, cols = 32, 120
+    occ = np.zeros((rows, cols), np.int8)
+    occ[0, :] = occ[-1, :] = 100
+    known = OccupancyMap(Frame(0.0, 0.0, 0.1, rows, cols), occ)
+    plain = traversal_cost(known, inflation_radius_m=0.25)
+    soft = traversal_cost(known, inflation_radius_m=0.25, clearance_cost=2.0,
+                          clearance_band_m=0.8)
+    first = int(np.flatnonzero(np.isfinite(plain[:, 60]))[0])  # the inflation's edge
+    assert soft[first, 60] == pytest.approx(3.0, abs=0.15)
+    assert np.all(np.diff(soft[first: first + 9, 60]) < 0)  # falling over the band
+    assert np.all(soft[first + 9: rows // 2, 60] == 1.0)  # nothing beyond it
+    passable = occ != 100
+    start, goal = (first, 5), (first, cols - 6)
+    near = shortest_path(passable, start, goal, cost=plain)
+    mid = shortest_path(passable, start, goal, cost=soft)
+    assert near is not None and mid is not None
+    centre_rows = mid.cells[len(mid.cells) // 3: 2 * len(mid.cells) // 3, 0]
+    assert centre_rows.min() >= first + 8 and centre_rows.max() <= rows - 1 - first - 8
+    assert near.cells[:, 0].max() <= first + 1
+    with pytest.raises(ValueError, match="clearance_cost"):
+        traversal_cost(known, inflation_radius_m=0.25, clearance_cost=-1.0)

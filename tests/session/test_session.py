@@ -327,7 +327,8 @@ def test_a_cell_robots_keep_missing_stays_to_search_while_a_robot_could_see_it()
     keeps passing) where a wall hides it gathers FAR_LOOKS_FACTOR·unobservable_looks misses
     in seconds. While a cell the team can reach sees it, it stays to search (the corridor
     behind a wall that willow_garage's robots drove past for 600 s); given up on only once
-    no reachable cell sees it, or after BACKSTOP_LOOKS_FACTOR·unobservable_looks misses."""
+    no reachable cell sees it, or after BACKSTOP_LOOKS_FACTOR·unobservable_looks misses
+    (a cell beside a known obstacle: after unobservable_looks, as before)."""
     frame = Frame(0.0, 0.0, 0.25, 8, 8)
     session = _session(frame, unobservable_looks=3)
     wall = np.array([[r, 3] for r in range(0, 6)])  # a wall the robot stands beside
@@ -336,14 +337,16 @@ def test_a_cell_robots_keep_missing_stays_to_search_while_a_robot_could_see_it()
     for _ in range(3 * FAR_LOOKS_FACTOR):
         session.integrate([look], 0.0)
     # (2, 4) touches the wall and (6, 6) does not: both missed 15 times, both visible from
-    # the unknown cells past the wall's end, which the robot can reach
+    # the unknown cells past the wall's end, which the robot can reach. The cell beside the
+    # wall is given up on (the near rule, 3 looks); the open one stays.
     assert session.searched.missed_looks[2, 4] == session.searched.missed_looks[6, 6] == 15
     view = session.planning_view()
-    assert view.unsearched_mask[2, 4] and view.unsearched_mask[6, 6]
-    for _ in range(3 * (BACKSTOP_LOOKS_FACTOR - FAR_LOOKS_FACTOR)):
+    assert not view.unsearched_mask[2, 4] and view.unsearched_mask[6, 6]
+    for _ in range(3 * (BACKSTOP_LOOKS_FACTOR - FAR_LOOKS_FACTOR) - 1):
         session.integrate([look], 0.0)
-    view = session.planning_view()
-    assert not view.unsearched_mask[2, 4] and not view.unsearched_mask[6, 6]
+    assert session.planning_view().unsearched_mask[6, 6]
+    session.integrate([look], 0.0)
+    assert not session.planning_view().unsearched_mask[6, 6]
 
 
 def test_a_cell_the_team_can_no_longer_reach_a_view_of_is_given_up() -> None:

@@ -181,6 +181,21 @@ def _predict_with_walls() -> None:
         belief.predict(0.2, motion, walls)
 
 
+def _views_with_walls() -> None:
+    """The planning view's consistency check (which far cells a reachable cell still sees):
+    its kernel runs only once cells have been missed many times, which no warm-up episode
+    lasts long enough for."""
+    import numpy as np
+
+    from teamsearch.planning.views import has_view
+
+    reach = np.zeros((8, 8), dtype=bool)
+    reach[:, :3] = True
+    walls = np.zeros((8, 8), dtype=bool)
+    walls[:, 4] = True
+    has_view(np.array([[1, 6], [2, 3]]), reach, walls, 2, 3.0)
+
+
 class _CompileCounter:
     """Counts numba compilations while installed (numba's event API)."""
 
@@ -250,6 +265,7 @@ def warm_up(scope: WarmUpScope | None = None) -> WarmUpReport:
                 _WARMED.update(("walls", p) for p in walls)
             if ("walls", "predict") not in _WARMED:
                 _predict_with_walls()
+                _views_with_walls()
                 _WARMED.add(("walls", "predict"))
         report = WarmUpReport(time.perf_counter() - t0, counter.count, episodes)
         if scope is None:

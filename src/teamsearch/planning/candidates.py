@@ -284,9 +284,11 @@ class PlanContext:
         key = (float(inflation_m), f)
         if key not in self._grids:
             known = self.view.known
-            cost = traversal_cost(known, inflation_radius_m=key[0],
-                                  unknown_cost=self.config.unknown_cost,
-                                  frame_is_wall=self.config.frame_is_wall)
+            cfg = self.config
+            cost = traversal_cost(known, inflation_radius_m=key[0], unknown_cost=cfg.unknown_cost,
+                                  frame_is_wall=cfg.frame_is_wall,
+                                  clearance_cost=cfg.clearance_cost,
+                                  clearance_band_m=cfg.clearance_band_m)
             passable = known.passable(unknown_is_free=True)
             enterable = passable & np.isfinite(cost)
             frame = self.frame

@@ -19,7 +19,7 @@ __all__ = ["inflated_mask", "traversal_cost"]
 
 def traversal_cost(
     known: OccupancyMap, *, inflation_radius_m: float, unknown_cost: float = 2.0,
-    frame_is_wall: bool = False,
+    frame_is_wall: bool = False, clearance_cost: float = 0.0, clearance_band_m: float = 0.0,
 ) -> NDArray[np.float64]:
     """Per-cell multiplier grid for cost-aware planning on a partially known map.
 
@@ -35,6 +35,11 @@ def traversal_cost(
 
     Use it with ``passable = known.passable(unknown_is_free=True)``: the cells that are passable but
     of infinite cost are the inflation band that ``start_escape`` lets a robot leave.
+
+    With ``clearance_cost`` k > 0 the cells just outside the blocked band cost more, falling
+    linearly from ``+k`` at its edge to nothing ``clearance_band_m`` farther out (a soft
+    inflation, as Nav2's costmap decays its cost away from walls): shortest paths keep to the
+    middle of corridors and doorways, where the controller drives at speed.
 
     Args:
         known: the robots' current map.
@@ -61,11 +66,21 @@ def traversal_cost(
         raise ValueError(f"inflation_radius_m must be finite and >= 0, got {inflation_radius_m}")
     if math.isnan(unknown_cost) or unknown_cost < 1:
         raise ValueError(f"unknown_cost must be >= 1, got {unknown_cost}")
+    if not (math.isfinite(clearance_cost) and clearance_cost >= 0
+            and math.isfinite(clearance_band_m) and clearance_band_m >= 0):
+        raise ValueError(f"clearance_cost and clearance_band_m must be finite and >= 0, got "
+                         f"{clearance_cost}, {clearance_band_m}")
     occupied = known.occupied_mask
     cost = np.ones(known.shape, dtype=np.float64)
     cost[known.unknown_mask] = unknown_cost
     if occupied.any():
         cost[inflated_mask(occupied, known.frame.resolution_m, inflation_radius_m)] = np.inf
+        if clearance_cost > 0 and clearance_band_m > 0:
+            res = known.frame.resolution_m
+            beyond = (ndimage.distance_transform_edt(~occupied) * res
+                      - (inflation_radius_m + 0.5 * res))
+            ramp = np.clip(1.0 - beyond / clearance_band_m, 0.0, 1.0)
+            cost += clearance_cost * np.where(beyond >= 0, ramp, 0.0)
     if frame_is_wall:
         res = known.frame.resolution_m
         limit = inflation_radius_m + 0.5 * res

@@ -112,10 +112,11 @@ def has_view(
     >>> has_view(np.array([[1, 3], [1, 5], [1, 6]]), reach, occ, 3, 10.0).tolist()
     [True, False, False]
     """
-    c = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
+    c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    # writable C arrays whatever comes in: one compiled specialisation (a read-only map's
+    # mask would be another type to numba, compiled again on a warm cache)
+    rs, cs = np.require(c[:, 0], np.int64, ("C", "W")), np.require(c[:, 1], np.int64, ("C", "W"))
     out: NDArray[np.bool_] = _has_view(
-        np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1]),
-        np.ascontiguousarray(reach, dtype=np.bool_),
-        np.ascontiguousarray(occupied, dtype=np.bool_), int(half_width_cells),
-        float(range_cells) ** 2)
+        rs, cs, np.require(reach, np.bool_, ("C", "W")), np.require(occupied, np.bool_, ("C", "W")),
+        int(half_width_cells), float(range_cells) ** 2)
     return out

@@ -217,24 +217,28 @@ class SearchedLayer:
         ``obstacles`` (the insides of walls and the cells behind their corners, which no
         field of view resolves), and any cell missed by ``FAR_LOOKS_FACTOR · min_looks``
         looks (hidden behind walls the map does not know yet, e.g. from where robots keep
-        standing). A room behind a wall keeps its value (its cells next to the wall aside)
-        and is searched once a robot goes in."""
-        out = np.zeros(self._frame.shape, dtype=bool)
-        out[self._missed >= FAR_LOOKS_FACTOR * min_looks] = True
-        cells = np.argwhere((self._missed >= min_looks) & ~obstacles & ~out)  # few
-        if not cells.shape[0]:
-            out &= ~obstacles
-            return out
-        rows, cols = obstacles.shape
-        touch = np.zeros(cells.shape[0], dtype=bool)
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                r, c = cells[:, 0] + dr, cells[:, 1] + dc
-                ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
-                touch[ok] |= obstacles[r[ok], c[ok]]
-        out[cells[touch, 0], cells[touch, 1]] = True
-        out &= ~obstacles
-        return out
+        standing): the union of :meth:`unobservable_parts`. A room behind a wall keeps its
+        value (its cells next to the wall aside) and is searched once a robot goes in."""
+        near, far = self.unobservable_parts(obstacles, min_looks)
+        return near | far
+
+    def unobservable_parts(self, obstacles: NDArray[np.bool_], min_looks: int
+                           ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """``(near, far)``: the cells :meth:`unobservable` gives up on beside ``obstacles``,
+        and the other ones, missed ``FAR_LOOKS_FACTOR`` times as often (disjoint)."""
+        far = (self._missed >= FAR_LOOKS_FACTOR * min_looks) & ~obstacles
+        near = np.zeros(self._frame.shape, dtype=bool)
+        cells = np.argwhere((self._missed >= min_looks) & ~obstacles)
+        if cells.shape[0]:
+            rows, cols = obstacles.shape
+            touch = np.zeros(cells.shape[0], dtype=bool)
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    r, c = cells[:, 0] + dr, cells[:, 1] + dc
+                    ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+                    touch[ok] |= obstacles[r[ok], c[ok]]
+            near[cells[touch, 0], cells[touch, 1]] = True
+        return near, far & ~near
 
     def decay(self, dt_s: float, half_life_s: float) -> None:
         """Searched cells become unsearched again with the given half-life (a moving target

@@ -109,9 +109,9 @@ class SessionConfig:
             field of view without observing it (the inside of a wall, a cell behind a wall
             corner), or any cell missed five times as often, no longer counts as still to
             search (≥ 1; see
-            :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`) — unless a cell
-            the team can reach sees it (:class:`~teamsearch.session.hidden.HiddenCells`;
-            ``BACKSTOP_LOOKS_FACTOR`` times as many misses give it up all the same).
+            :meth:`~teamsearch.session.layers.SearchedLayer.unobservable`) — the latter
+            only once no cell the team can reach sees it (or after ``BACKSTOP_LOOKS_FACTOR``
+            times the looks: :class:`~teamsearch.session.hidden.HiddenCells`).
         sweep_floor: planning with a detector weaker than this Pd counts each look as if it
             had this Pd (:class:`~teamsearch.session.layers.SweepLayer`), and sweeps again when
             the sweep is done but the target not found, in (0, 1]; the belief keeps the true
@@ -459,8 +459,9 @@ class SearchSession:
         return HiddenCells(frame, BACKSTOP_LOOKS_FACTOR * self.config.unobservable_looks)
 
     def _unobservable(self, known: OccupancyMap) -> NDArray[np.bool_]:
-        flagged = self.searched.unobservable(known.occupied_mask, self.config.unobservable_looks)
-        return self._hidden.hidden(flagged, self.searched.missed_looks, known,
+        near, far = self.searched.unobservable_parts(known.occupied_mask,
+                                                     self.config.unobservable_looks)
+        return self._hidden.hidden(near, far, self.searched.missed_looks, known,
                                    [t.spec for t in self._tracks.values()])
 
     def _unsearched(self, known: OccupancyMap, hidden: NDArray[np.bool_]) -> NDArray[np.bool_]:
