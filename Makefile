@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 BASE := $(VENV)/.teamsearch-base
 STAMP := $(VENV)/.teamsearch-installed
-PYTEST_WORKERS ?= 2
+PYTEST_WORKERS ?= 3
 
 .PHONY: demo test test-fast lint typecheck unit bench clean
 
@@ -35,7 +35,10 @@ typecheck: $(STAMP)
 
 # One xdist group per test file (conftest.py; --dist loadgroup): a file's module fixtures are
 # built once, and every ROS netns test is in the one group "ros", so two never run beside each
-# other. Coverage: a summary, no threshold.
+# other (the whole-README run, in its own namespace, is a group of its own). Three workers on
+# two cores: the ROS tests spend most of their time waiting on real-time nodes, so a third
+# worker fills the idle core (on an idle machine two workers kept 1.2 cores busy).
+# Coverage: a summary, no threshold.
 unit: $(STAMP)
 	$(BIN)/python -m pytest -n $(PYTEST_WORKERS) --dist loadgroup \
 		--cov=teamsearch --cov-report=term:skip-covered

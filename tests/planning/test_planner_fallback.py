@@ -87,3 +87,22 @@ def test_a_fallback_view_must_see_the_cell_not_only_be_near_it() -> None:
     cells, _ = visible_cells(occ == 100, view.frame, gx, gy, ROBOT.fov_half_width_m,
                              ROBOT.range_m)
     assert (cells == [10, 17]).all(axis=1).any()
+
+
+def test_a_robot_shut_in_by_its_full_inflation_squeezes_out_through_the_door() -> None:
+    """A robot drove through a 0.6 m door while its jambs were unknown; now they are seen and
+    its footprint (0.27 m: radius, margin and (√2 − 1)·res/2, as the simulator gives it)
+    closes the door behind it. The fallback's last grid, 0.75 of the inflation, plans it out
+    (on a held-out house all three robots were shut in a room like this until the end)."""
+    occ = np.full((30, 60), -1, np.int8)
+    occ[:, :30] = 0
+    occ[:, 30] = 100
+    occ[10:16, 30] = 0  # 6 cells: no cell centre keeps 0.27 m + res/2 from both jambs
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 60), occ,
+                                    unsearched=occ == -1)
+    robot = RobotState(RobotSpec("a", 1.0, 1.0, 2.0, 0.2707, rank=1), 1.0, 1.5)
+    assert HierarchicalPlanner(PlannerConfig.paper()).plan(view, [robot], RNG).plans[0].status \
+        == "no-plan"
+    plan = HierarchicalPlanner().plan(view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    assert plan.waypoints_xy[:, 0].max() >= 3.1  # through the door, into the unknown room

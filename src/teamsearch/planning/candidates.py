@@ -90,23 +90,6 @@ _FALLBACK_VIEWS_TRIED = 64
 an unsearched cell."""
 
 
-GOAL_VIEW = False
-
-
-def with_goal_views(cells: NDArray[np.int64], offsets: NDArray[np.int64],
-                    goals: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Each path's view cells (``cells[offsets[k]:offsets[k+1]]``) followed by its goal's
-    cell, so the view at the goal counts even when the horizon ends before it.
-
-    >>> c, o = with_goal_views(np.array([[0, 0], [0, 1], [5, 5]]), np.array([0, 2, 3]),
-    ...                        np.array([[0, 9], [7, 7]]))
-    >>> c.tolist(), o.tolist()
-    ([[0, 0], [0, 1], [0, 9], [5, 5], [7, 7]], [0, 3, 5])
-    """
-    out = np.insert(cells, offsets[1:], goals.astype(np.int64), axis=0)
-    return out, offsets + np.arange(len(offsets), dtype=offsets.dtype)
-
-
 TURN_PROBE_M = 0.5
 """A path's heading is the bearing from its start to its first point this far (m) from it."""
 
@@ -503,24 +486,20 @@ class PlanContext:
         if goals.shape[0] == 0:
             return ()
         b = self.geometry(robot, goals) if batch is None else batch
-        view_cells, view_offsets = b.sample_cells, b.sample_offsets
-        if GOAL_VIEW:
-            view_cells, view_offsets = with_goal_views(view_cells, view_offsets, goals)
-        ig, cost = self._price(robot, ledger.gains(view_cells, view_offsets,
+        ig, cost = self._price(robot, ledger.gains(b.sample_cells, b.sample_offsets,
                                                    self.half_width(robot)), b.length_m,
                                self.turn_s(robot, b.waypoints_xy, b.waypoint_offsets))
         util = self.utilities(robot, ig, cost, b.length_m)
         keep = np.flatnonzero(b.reached)
         ks = keep.tolist()
         po, wo, so = b.path_offsets.tolist(), b.waypoint_offsets.tolist(), b.sample_offsets.tolist()
-        vo = view_offsets.tolist()
-        pc, wp, sp = b.path_cells, b.waypoints_xy, b.samples_xy
+        pc, wp, sp, scs = b.path_cells, b.waypoints_xy, b.samples_xy, b.sample_cells
         return Candidate.trusted_many(
             [kinds[k] for k in ks], [tuple(g) for g in goals[keep].tolist()],
             [pc[po[k] : po[k + 1]] for k in ks], [wp[wo[k] : wo[k + 1]] for k in ks],
             [sp[so[k] : so[k + 1]] for k in ks], ig[keep].tolist(), cost[keep].tolist(),
-            util[keep].tolist(), b.length_m[keep].tolist(),
-            [view_cells[vo[k] : vo[k + 1]] for k in ks], b.search_cost[keep].tolist(),
+            util[keep].tolist(), b.length_m[keep].tolist(), [scs[so[k] : so[k + 1]] for k in ks],
+            b.search_cost[keep].tolist(),
         )
 
     def claim(self, robot: RobotState, candidate: Candidate, ledger: ClaimLedger) -> None:
