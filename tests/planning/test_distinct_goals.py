@@ -98,3 +98,25 @@ def test_no_follower_goal_in_a_leader_view(seed: int, n: int, together: bool) ->
                 PlannerConfig(distinct_goals=True, allocation_share=0.3)):
         plan = HierarchicalPlanner(cfg).plan(view, robots, RNG)
         assert _taken_violations(view, robots, plan) == []
+
+
+def test_in_the_tail_a_follower_left_nothing_goes_to_another_pocket() -> None:
+    """The tail of a search: two small unsearched pockets at the two ends of a known 20 m
+    corridor, two robots side by side near the west one. The leader takes the west pocket;
+    its claims leave the follower nothing new there. Without ``tail_spread`` the follower's
+    every candidate is worth 0 bits and it follows the leader to the nearest goal; with it,
+    it heads for the east pocket."""
+    occ = np.zeros((10, 200), np.int8)
+    occ[[0, -1], :] = 100
+    unsearched = np.zeros(occ.shape, dtype=bool)
+    unsearched[3:7, 2:6] = True  # 4 m from the robots
+    unsearched[3:7, 194:198] = True  # 15 m from them
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 10, 200), occ, unsearched=unsearched)
+    team = [RobotState(RobotSpec(n, 1.0, 1.0, 2.0, 0.1, rank=k + 1), 4.5, 0.5)
+            for k, n in enumerate(("lead", "follow"))]
+    for spread, east in ((False, False), (True, True)):
+        plan = HierarchicalPlanner(PlannerConfig(tail_spread=spread)).plan(view, team, RNG)
+        lead, follow = plan.for_robot("lead"), plan.for_robot("follow")
+        assert lead.ok and follow.ok
+        assert lead.goal_xy[0] < 1.0  # the west pocket
+        assert (follow.goal_xy[0] > 15.0) == east, (spread, follow.goal_xy)

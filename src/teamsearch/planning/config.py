@@ -105,6 +105,9 @@ class PlannerConfig:
             ``clearance_band_m`` beyond the inflation cost up to ``clearance_cost`` more per
             cell (:func:`~teamsearch.planning.costgrid.traversal_cost`), so paths keep to the
             middle of corridors and doors. 0: off (the paper). Our addition.
+        tail_spread: a follower left nothing new by its leaders' claims goes to the best goal
+            (valued without the claims) that no leader's goal zone holds, instead of following
+            them to the nearest goal. Our addition.
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -139,6 +142,7 @@ class PlannerConfig:
     turn_cost: bool = False
     clearance_cost: float = 0.0
     clearance_band_m: float = 0.5
+    tail_spread: bool = False
 
     def __post_init__(self) -> None:
         if self.objective not in ("occupancy", "target"):
@@ -181,7 +185,8 @@ class PlannerConfig:
             raise ValueError(
                 f"PlannerConfig.utility must be 'difference' or 'rate', got {self.utility!r}"
             )
-        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion", "turn_cost"):
+        for key in ("distinct_goals", "fallback", "frame_is_wall", "occlusion", "turn_cost",
+                    "tail_spread"):
             if not isinstance(getattr(self, key), bool):
                 raise ValueError(f"PlannerConfig.{key} must be true or false, "
                                  f"got {getattr(self, key)!r}")
@@ -265,6 +270,7 @@ _PAPER_VALUES: dict[str, Any] = {
     "allocation_slack_s": 2.0,
     "clearance_cost": 0.0,
     "clearance_band_m": 0.5,
+    "tail_spread": False,
 }
 """The paper preset (:meth:`PlannerConfig.paper`): every field, at the values the default
 ``hierarchical`` planner had before this project's search-quality work (issue 8)."""

@@ -92,7 +92,10 @@ class HierarchicalPlanner:
             name = robot.spec.name
             led = ledger.reweighted(weights[name]) if name in weights else ledger
             goals, kinds = goal_sets[name]
-            cands = ctx.candidates(robot, led, goals, kinds, batch=batches.get(name))
+            batch = batches.get(name)
+            if cfg.tail_spread and self.coordinate and plans and batch is None and len(goals):
+                batch = ctx.geometry(robot, goals)
+            cands = ctx.candidates(robot, led, goals, kinds, batch=batch)
             if not cands and cfg.fallback:
                 cands = ctx.fallback_candidates(robot, led, goals, kinds)
             allowed = None
@@ -100,6 +103,17 @@ class HierarchicalPlanner:
                 taken = ledger.claimed | goal_zone
                 allowed = [not taken[c.goal_cell] for c in cands]
             best = ctx.choose(robot, cands, allowed)
+            if (cfg.tail_spread and self.coordinate and plans and best is not None
+                    and batch is not None and cands[best].information_gain_bits <= 0.0):
+                # nothing left for this robot once its leaders' claims are taken (the tail):
+                # rather than follow them to the nearest goal, it takes the best goal none of
+                # them is heading for, valued without their claims
+                own = ctx.candidates(robot, ctx.new_ledger(), goals, kinds, batch=batch)
+                free = [not goal_zone[c.goal_cell] for c in own]
+                if len(own) == len(cands) and any(free):
+                    spread = ctx.choose(robot, own, free)
+                    if spread is not None and own[spread].information_gain_bits > 0.0:
+                        cands, best = own, spread
             plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
             if best is not None and self.coordinate:
                 ctx.claim(robot, cands[best], ledger)
