@@ -11,10 +11,10 @@ planner plans on them), with the planner's own inflation (``traversal_cost``):
 
 :func:`has_view` decides it for a list of cells (the kernel scans each cell's square from the
 nearest ring out and stops at the first view); :func:`reachable_cells` gives ``reach``. The
-session asks it for the cells that its looks rules would give up on
-(:meth:`~teamsearch.session.layers.SearchedLayer.unobservable`), so a cell behind a corner
-that robots keep passing stays to search while a robot could still go and see it; and a
-consistent view is the invariant that no planner dead-ends on it (tests/planning/test_views.py).
+session asks it for the open cells its looks rule would give up on after many misses
+(:class:`~teamsearch.session.hidden.HiddenCells`), so a region behind a corner that robots
+keep driving past stays to search while a robot could still go and see it
+(tests/planning/test_views.py checks the kernel against the sensor itself).
 """
 
 from __future__ import annotations
