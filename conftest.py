@@ -81,6 +81,7 @@ def load_factor() -> float:
     return min(10.0, max(1.0, load))
 
 
+@pytest.hookimpl(trylast=True)  # after -m / -k have deselected: "selected" means what runs
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Every test's time limit (its ``timeout`` mark, else the ini's) times :func:`load_factor`;
     and one xdist group per test file (``--dist loadgroup`` then runs a file on one worker, so
