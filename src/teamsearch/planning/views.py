@@ -11,10 +11,10 @@ planner plans on them), with the planner's own inflation (``traversal_cost``):
 
 :func:`has_view` decides it for a list of cells (the kernel scans each cell's square from the
 nearest ring out and stops at the first view); :func:`reachable_cells` gives ``reach``. The
-session asks it for the cells that its looks rules would give up on
-(:meth:`~teamsearch.session.layers.SearchedLayer.unobservable`), so a cell behind a corner
-that robots keep passing stays to search while a robot could still go and see it; and a
-consistent view is the invariant that no planner dead-ends on it (tests/planning/test_views.py).
+session asks it for the open cells its looks rule would give up on after many misses
+(:class:`~teamsearch.session.hidden.HiddenCells`), so a region behind a corner that robots
+keep driving past stays to search while a robot could still go and see it
+(tests/planning/test_views.py checks the kernel against the sensor itself).
 """
 
 from __future__ import annotations
@@ -112,10 +112,11 @@ def has_view(
     >>> has_view(np.array([[1, 3], [1, 5], [1, 6]]), reach, occ, 3, 10.0).tolist()
     [True, False, False]
     """
-    c = np.ascontiguousarray(np.asarray(cells, dtype=np.int64).reshape(-1, 2))
+    c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    # writable C arrays whatever comes in: one compiled specialisation (a read-only map's
+    # mask would be another type to numba, compiled again on a warm cache)
+    rs, cs = np.require(c[:, 0], np.int64, ("C", "W")), np.require(c[:, 1], np.int64, ("C", "W"))
     out: NDArray[np.bool_] = _has_view(
-        np.ascontiguousarray(c[:, 0]), np.ascontiguousarray(c[:, 1]),
-        np.ascontiguousarray(reach, dtype=np.bool_),
-        np.ascontiguousarray(occupied, dtype=np.bool_), int(half_width_cells),
-        float(range_cells) ** 2)
+        rs, cs, np.require(reach, np.bool_, ("C", "W")), np.require(occupied, np.bool_, ("C", "W")),
+        int(half_width_cells), float(range_cells) ** 2)
     return out
