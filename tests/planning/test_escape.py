@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from teamsearch.belief.motion import RandomWalkMotion, StaticMotion
+from teamsearch.belief.target import TargetBelief
 from teamsearch.geometry import Frame
 from teamsearch.planning.costgrid import traversal_cost
 from teamsearch.planning.escape import escape_goals
@@ -126,8 +127,8 @@ def test_nothing_leaks_from_a_closed_room_so_the_blocker_converges() -> None:
     team = [RobotState(_spec("tracker"), 9.0, 5.1), RobotState(_spec("blocker"), 11.0, 5.1)]
     got = escape_goals(view, team, p, RandomWalkMotion(0.5), PlannerConfig(), horizon_s=8.0)
     assert got.leak_mass == 0.0 and got.goal_of("blocker") is None
-    plan, _ = pursue(view, team, TeamPlan("test", ()), p, RandomWalkMotion(0.5), PlannerConfig(),
-                     block_escapes=True, horizon_s=8.0)
+    plan, _ = pursue(view, team, TeamPlan("test", ()), TargetBelief(view.frame, p),
+                     RandomWalkMotion(0.5), PlannerConfig(), block_escapes=True, horizon_s=8.0)
     assert {rp.robot: rp.goal_xy for rp in plan.plans} == {
         "tracker": (10.125, 5.125), "blocker": (10.125, 5.125)}
 
@@ -137,7 +138,8 @@ def test_pursuit_without_blocking_converges_everyone_and_with_it_splits_the_team
     ``True`` gives the second robot a goal of its own, beyond the far door."""
     view, p = _room()
     team = [RobotState(_spec("tracker"), 8.4, 5.1), RobotState(_spec("blocker"), 2.0, 5.1)]
-    args = (view, team, TeamPlan("test", ()), p, RandomWalkMotion(0.5), PlannerConfig())
+    args = (view, team, TeamPlan("test", ()), TargetBelief(view.frame, p), RandomWalkMotion(0.5),
+            PlannerConfig())
     converge, none = pursue(*args, block_escapes=False, horizon_s=8.0)
     assert none is None
     assert {rp.goal_xy for rp in converge.plans} == {(10.125, 5.125)}

@@ -18,9 +18,8 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
-from numpy.typing import NDArray
 
-from teamsearch.belief import MotionModel
+from teamsearch.belief import MotionModel, TargetBelief
 from teamsearch.planning.escape import EscapeGoals, escape_goals
 from teamsearch.planning.track import plan_to_point
 from teamsearch.planning.types import PlannerConfig, PlanningView, RobotState, TeamPlan
@@ -32,7 +31,7 @@ def pursue(
     view: PlanningView,
     states: Sequence[RobotState],
     plan: TeamPlan,
-    probabilities: NDArray[np.float64],
+    belief: TargetBelief,
     motion: MotionModel,
     config: PlannerConfig,
     *,
@@ -44,13 +43,10 @@ def pursue(
 
     ``plan`` is the planner's plan, kept for the robots that can reach no tracking goal.
     """
-    p = np.asarray(probabilities, dtype=np.float64)
     frame = view.frame
-    xs, ys = frame.cell_centers()
-    total = float(p.sum())
-    mean = ((float((p * xs).sum() / total), float((p * ys).sum() / total)) if total > 0
-            else (float(xs.mean()), float(ys.mean())))
-    blocks = (escape_goals(view, states, p, motion, config, horizon_s=horizon_s)
+    mean = belief.mean_xy()
+    blocks = (escape_goals(view, states, belief.probabilities, motion, config,
+                           horizon_s=horizon_s)
               if block_escapes and len(states) > 1 else None)
     by_name = {rp.robot: rp for rp in plan.plans}
     for state in states:

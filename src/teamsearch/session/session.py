@@ -609,7 +609,7 @@ class SearchSession:
         if self.tracking():
             config = getattr(self.planner, "config", None)
             plan, self.last_escape = pursue(
-                view, states, plan, self.belief.probabilities, self.motion,
+                view, states, plan, self.belief, self.motion,
                 config if isinstance(config, PlannerConfig) else PlannerConfig(),
                 block_escapes=self.config.block_escapes, horizon_s=self.config.escape_horizon_s)
         self.plan_ms.append((time.perf_counter() - t0) * 1000.0)
