@@ -449,7 +449,7 @@ class SearchSession:
         """Mean, covariance and concentration of the belief."""
         p = self.belief.probabilities
         xs, ys = self._frame.cell_centers()
-        mx, my = float((p * xs).sum()), float((p * ys).sum())
+        mx, my = self.belief.mean_xy()
         dx, dy = xs - mx, ys - my
         cov = np.array([[(p * dx * dx).sum(), (p * dx * dy).sum()],
                         [(p * dx * dy).sum(), (p * dy * dy).sum()]], dtype=np.float64)
