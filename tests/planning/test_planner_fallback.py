@@ -4,6 +4,7 @@ cell is left to look at."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from teamsearch.geometry import Frame
 from teamsearch.planning import (
@@ -12,6 +13,7 @@ from teamsearch.planning import (
     PlanningView,
     RobotSpec,
     RobotState,
+    make_planner,
 )
 from teamsearch.sensing import visible_cells
 
@@ -106,3 +108,41 @@ def test_a_robot_shut_in_by_its_full_inflation_squeezes_out_through_the_door() -
     plan = HierarchicalPlanner().plan(view, [robot], RNG).plans[0]
     assert plan.ok, plan.reason
     assert plan.waypoints_xy[:, 0].max() >= 3.1  # through the door, into the unknown room
+
+
+BASELINES = ("nearest-frontier", "coordinated-frontier", "random-frontier", "lawnmower")
+
+
+@pytest.mark.parametrize("name", BASELINES[:3])  # the lawnmower sweeps the slot's own cell
+def test_a_baseline_does_not_give_up_on_a_pocket_seen_only_from_afar(name: str) -> None:
+    """The slot of the test above: a baseline's frontier goals are all too small a cluster,
+    and with the fallback (the default) it still heads for a view of the slot."""
+    occ = np.zeros((30, 30), np.int8)
+    occ[:, 25:] = 100
+    occ[15, 25] = -1
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 30), occ)
+    robot = RobotState(ROBOT, 0.5, 0.5)
+    off = make_planner(name, PlannerConfig(fallback=False, min_frontier_cells=3))
+    assert off.plan(view, [robot], RNG).plans[0].status == "no-plan"  # it would give up
+    plan = make_planner(name, PlannerConfig(min_frontier_cells=3)).plan(
+        view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    gx, gy = plan.goal_xy or (0.0, 0.0)
+    h = ROBOT.fov_half_width_m
+    assert abs(gx - 2.55) <= h + 0.1 and abs(gy - 1.55) <= h + 0.1
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_a_baseline_shut_in_squeezes_out_through_the_door(name: str) -> None:
+    occ = np.full((30, 60), -1, np.int8)
+    occ[:, :30] = 0
+    occ[:, 30] = 100
+    occ[10:16, 30] = 0
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.1, 30, 60), occ,
+                                    unsearched=occ == -1)
+    robot = RobotState(RobotSpec("a", 1.0, 1.0, 2.0, 0.2707, rank=1), 1.0, 1.5)
+    assert make_planner(name, PlannerConfig(fallback=False)).plan(
+        view, [robot], RNG).plans[0].status == "no-plan"
+    plan = make_planner(name, PlannerConfig()).plan(view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    assert plan.waypoints_xy[:, 0].max() >= 3.1

@@ -17,6 +17,13 @@ their plans are comparable); only the choice differs:
   zig-zags through it in lanes 2h+1 cells apart (h the FOV half-width), staying inside the cell.
 - ``independent`` is :class:`~teamsearch.planning.hierarchical.HierarchicalPlanner` with
   ``coordinate=False``.
+
+Like the default planner, every baseline never gives up early (``PlannerConfig.fallback``, on
+by default): a robot whose goals are all unreachable takes the default planner's fallback
+candidates (its goals on finer, less inflated grids, else a view of an unsearched cell next to
+a frontier), chosen by the baseline's own rule. So a baseline ends ``exhausted`` only when no
+reachable view of an unsearched cell is left, as the default does, and the benchmarks compare
+choices, not which planner gives up first.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teamsearch.planning.candidates import PlanContext, plan_from_candidate
+from teamsearch.planning.information import ClaimLedger
 from teamsearch.planning.decomposition import DecompCell
 from teamsearch.planning.types import (
     Candidate,
@@ -62,6 +70,18 @@ def _frontier_goals(
     return ctx.global_goals[idx], ["global"] * idx.size
 
 
+def _candidates(ctx: PlanContext, robot: RobotState, ledger: ClaimLedger) -> tuple[Candidate, ...]:
+    """The robot's frontier candidates; when none is reachable and ``PlannerConfig.fallback``
+    is on (the default), the same fallback the default planner uses (its goals on finer,
+    less inflated grids, else a view of an unsearched cell next to a frontier), so a baseline
+    does not end ``exhausted`` while a reachable view is left."""
+    goals, kinds = _frontier_goals(ctx, robot)
+    cands = ctx.candidates(robot, ledger, goals, kinds)
+    if not cands and ctx.config.fallback:
+        cands = ctx.fallback_candidates(robot, ledger, goals, kinds)
+    return cands
+
+
 class _FrontierPlanner:
     """Shared loop: per robot, score frontier candidates and let :meth:`choose` pick one."""
 
@@ -84,8 +104,7 @@ class _FrontierPlanner:
         ledger = ctx.new_ledger()  # never claimed: these baselines ignore IG overlap
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
-            goals, kinds = _frontier_goals(ctx, robot)
-            cands = ctx.candidates(robot, ledger, goals, kinds)
+            cands = _candidates(ctx, robot, ledger)
             best = self.choose(ctx, robot, cands, rng) if cands else None
             plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
         return TeamPlan(self.name, tuple(plans))
@@ -131,8 +150,7 @@ class CoordinatedFrontierPlanner(_FrontierPlanner):
         taken: list[tuple[NDArray[np.float64], float]] = []  # (goal cell, range in cells)
         plans: list[RobotPlan] = []
         for robot in ctx.robots:
-            goals, kinds = _frontier_goals(ctx, robot)
-            cands = ctx.candidates(robot, ledger, goals, kinds)
+            cands = _candidates(ctx, robot, ledger)
             if not cands:
                 plans.append(plan_from_candidate(robot, cands, None, ctx.no_plan_reason(robot)))
                 continue
@@ -265,7 +283,12 @@ class LawnmowerPlanner:
             order = [i for i in range(len(cells)) if i not in taken] + sorted(taken)
             chosen = next((i for i in order if batch.reached[i]), None)
             if chosen is None:
-                plans.append(plan_from_candidate(robot, (), None, ctx.no_plan_reason(robot)))
+                # no lane is reachable: the fallback (finer, less inflated grids for the lane
+                # entries, else a view of an unsearched cell), nearest first
+                cands = (ctx.fallback_candidates(robot, ledger, entries, ["global"] * len(cells))
+                         if self.config.fallback else ())
+                best = int(np.argmin([c.length_m for c in cands])) if cands else None
+                plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
                 continue
             taken.add(chosen)
             sweep = _enterable_sweep(cells[chosen], boustrophedon_cells(cells[chosen], lane), ok)
