@@ -299,24 +299,25 @@ def test_a_cell_looked_at_is_searched_even_when_the_map_still_calls_it_unknown()
     assert view.unsearched_mask[0, 7] and view.entropy_bits[0, 7] > 0  # never looked at
 
 
-def test_cells_no_look_resolves_next_to_a_wall_stop_counting_as_unsearched() -> None:
-    """A cell walled in on every side is in the field of view of a robot standing beside it
-    and is never observed; after ``unobservable_looks`` such looks it is no longer a place to
-    search. A cell missed as often that touches no known obstacle stays to search."""
+def test_a_cell_walled_in_on_every_side_stops_counting_as_unsearched_once_seen_so() -> None:
+    """A cell inside a ring of known walls has no view from anywhere the robot can go: it is
+    given up as soon as the ring is known (no planner could ever look at it), while a cell
+    missed as often that lies in the open stays to search."""
     frame = Frame(0.0, 0.0, 0.25, 8, 8)
     session = _session(frame, unobservable_looks=3)
     # seen as walls: the ring around (2, 5); (2, 5) inside it and (6, 6) are never seen
     ring = np.array([[r, c] for r in (1, 2, 3) for c in (4, 5, 6) if (r, c) != (2, 5)])
     look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), ring,
                        np.ones(len(ring), bool), detected=False)
-    for k in range(3):
-        assert session.planning_view().unsearched_mask[2, 5], k
-        session.integrate([look], 0.0)
+    assert session.planning_view().unsearched_mask[2, 5]
+    session.integrate([look], 0.0)
     view = session.planning_view()
     assert not view.unsearched_mask[2, 5] and view.entropy_bits[2, 5] == 0.0
-    assert view.unsearched_mask[6, 6]  # as often missed, but no wall next to it
+    assert view.unsearched_mask[6, 6]  # as often missed, but in the open
     assert not view.unsearched_mask[2, 4]  # the wall itself is known
     # the count goes with the layer when the map grows
+    for _ in range(2):
+        session.integrate([look], 0.0)
     grown = session.searched.reframed(Frame(0.0, 0.0, 0.25, 8, 10))
     walls = np.pad(session.known_map().occupied_mask, ((0, 0), (0, 2)))
     assert grown.unobservable(walls, 3)[2, 5] and not grown.unobservable(walls, 3)[6, 6]
@@ -350,18 +351,21 @@ def test_a_cell_robots_keep_missing_stays_to_search_while_a_robot_could_see_it()
 
 
 def test_a_cell_the_team_can_no_longer_reach_a_view_of_is_given_up() -> None:
-    """The same missed cell, once the wall is known to close its side of the map off (the
-    robot is walled in), has no view left: it is given up at FAR_LOOKS_FACTOR times the
-    looks, and a wall that disappears from the map again brings it back."""
+    """The same open cell, once the wall is known to close its side of the map off (the
+    robot is walled in), has no view left: it is given up at once, missed or not, and a wall
+    that disappears from the map again brings it back."""
     frame = Frame(0.0, 0.0, 0.25, 8, 8)
     session = _session(frame, unobservable_looks=3)
+    half = np.array([[r, 3] for r in range(6)])  # the wall's lower part: a way round is left
+    look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), half,
+                       np.ones(len(half), bool), detected=False)
+    session.integrate([look], 0.0)
+    assert session.planning_view().unsearched_mask[6, 6]
     wall = np.array([[r, 3] for r in range(8)])  # wall to wall: the right side is closed
     look = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), wall,
                        np.ones(len(wall), bool), detected=False)
-    for _ in range(3 * FAR_LOOKS_FACTOR - 1):
-        session.integrate([look], 0.0)
-    assert session.planning_view().unsearched_mask[6, 6]
     session.integrate([look], 0.0)
+    assert session.searched.missed_looks[6, 6] == 2
     assert not session.planning_view().unsearched_mask[6, 6]
     # the wall's middle turns out free (say, a door that opened): the cell is back
     door = Observation("r1", 0.625, 0.625, SensorSpec(2.0, 3.0, 0.9), np.array([[4, 3]]),

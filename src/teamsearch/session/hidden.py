@@ -1,19 +1,21 @@
-"""Which of the cells the looks rules give up on really are out of every robot's sight.
+"""Which cells the team can no longer look at: the planning view's consistency (no dead ends).
 
-:meth:`~teamsearch.session.layers.SearchedLayer.unobservable_parts` flags cells that many looks
-had in their field of view without observing them: beside a known obstacle (the inside of a
-wall, a cell behind a corner) after ``unobservable_looks`` misses, anywhere after
-``FAR_LOOKS_FACTOR`` times as many. Looks are counted per sensing step, so an open corridor
-behind a wall that robots keep driving past gathers the far count in seconds although a robot
-that turned into it would see it at once; given up on, such a corridor is never searched (on
-willow_garage 5 of 100 episodes ran to the time limit with the target in one, on arena2 one
-ended ``exhausted``). :class:`HiddenCells` keeps such a far cell to search while
-:func:`~teamsearch.planning.views.has_view` finds a cell the team can reach that sees it (on
-the known map, with the planner's most permissive clearance), and gives it up otherwise, or
-once it has been missed ``backstop`` times whatever the geometry says (the sensor, casting from
-the robot's exact pose, may never resolve a cell that a ray between centres reaches). The cells
-beside obstacles are given up on as before: at 1 m cells a robot standing at a view that the
-centres say sees one of them may never observe it, and would stand there until the backstop.
+A cell stays to search only while some robot could still look at it. :class:`HiddenCells`
+gives up on
+
+- every free or unknown cell that no cell the team can reach sees
+  (:func:`~teamsearch.planning.views.has_view`, on the known map with the planner's most
+  permissive clearance): a pocket behind a known wall, the unknown outside a closed building.
+  So every unsearched cell of the planning view has a view some robot can drive to, and no
+  planner heads for what it can never see (issue 14, item 5);
+- the cells the looks rules flag
+  (:meth:`~teamsearch.session.layers.SearchedLayer.unobservable_parts`): beside a known
+  obstacle after ``unobservable_looks`` misses (at 1 m cells a robot standing at a view that
+  the centres say sees such a cell may never observe it from its real pose); anywhere else
+  only after ``backstop`` misses, whatever the geometry says. Looks are counted per sensing
+  step, so an open corridor behind a wall that robots keep driving past gathers many misses in
+  seconds although a robot that turned into it would see it at once (given up on after 50, on
+  willow_garage 5 of 100 episodes ran to the time limit with the target in one).
 
 A cell without a view keeps none as the team learns more (walls only appear, and the reachable
 cells only shrink), so that verdict is kept; it is dropped when a wall cell disappears from the
@@ -26,6 +28,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import ndimage
 
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
@@ -42,7 +45,7 @@ reachable cell still sees it (the session's ``backstop_looks``)."""
 
 
 class HiddenCells:
-    """The session's record of the flagged cells that no reachable cell sees.
+    """The session's record of the cells that no reachable cell sees.
 
     Args:
         frame: the session's grid.
@@ -65,32 +68,31 @@ class HiddenCells:
     def hidden(self, near: NDArray[np.bool_], far: NDArray[np.bool_],
                missed: NDArray[np.int32], known: OccupancyMap,
                robots: Sequence[RobotSpec]) -> NDArray[np.bool_]:
-        """The cells given up on: all of ``near``, and those of ``far`` that no robot could
-        see from where it can go or that were missed ``backstop_looks`` times."""
+        """The cells given up on: every free or unknown cell no robot could see from where it
+        can go, all of ``near``, and those of ``far`` missed ``backstop_looks`` times."""
         occ = known.occupied_mask
         if np.any(self._occupied & ~occ):
             self._no_view[:] = False
             self._reach = None
         self._occupied = occ.copy()
-        backstop = far & (missed >= self.backstop_looks)
-        todo = far & ~self._no_view & ~backstop
+        given_up = near | (far & (missed >= self.backstop_looks))
         if not self._observers or not robots:
             return np.asarray(near | far)
-        if not todo.any():
-            return np.asarray(near | (far & (self._no_view | backstop)))
         xy = np.array(list(self._observers.values()), dtype=np.float64)
         starts, inside = self._frame.world_to_cell_masked(xy)
-        res = self._frame.resolution_m
         reach = reachable_cells(known, SQUEEZE * min(r.radius_m for r in robots),
                                 starts[inside])
         if self._reach is not None and np.any(reach & ~self._reach):
             self._no_view[:] = False
-            todo = far & ~backstop
         self._reach = reach
-        cells = np.argwhere(todo)
+        res = self._frame.resolution_m
         h = max(fov_half_width_cells(r.fov_half_width_m, res) for r in robots)
+        todo = ~occ & ~reach & ~self._no_view
+        # a cell farther than h from every reachable cell lies in no robot's square
+        near_reach = ndimage.maximum_filter(reach.view(np.uint8), size=2 * h + 1) > 0
+        self._no_view |= todo & ~near_reach
+        cells = np.argwhere(todo & near_reach)
         rng = max(r.range_m for r in robots) / res
-        seen = has_view(cells, reach, occ, h, rng)
-        blind = cells[~seen]
+        blind = cells[~has_view(cells, reach, occ, h, rng)]
         self._no_view[blind[:, 0], blind[:, 1]] = True
-        return np.asarray(near | (far & (self._no_view | backstop)))
+        return np.asarray(given_up | self._no_view)
