@@ -34,8 +34,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teamsearch.planning.candidates import PlanContext, plan_from_candidate
-from teamsearch.planning.information import ClaimLedger
 from teamsearch.planning.decomposition import DecompCell
+from teamsearch.planning.information import ClaimLedger
 from teamsearch.planning.types import (
     Candidate,
     CandidateKind,
