@@ -33,13 +33,29 @@ def _cases(draw: st.DrawFn) -> tuple[OccupancyMap, np.ndarray, RobotSpec]:
     return OccupancyMap(Frame(0.0, 0.0, RES, rows, cols), occ), xy, spec
 
 
+def _brute_force_seen(known: OccupancyMap, xy: np.ndarray, spec: RobotSpec) -> np.ndarray:
+    """The cells the sensor sees from the centre of some cell the robots can reach."""
+    frame = known.frame
+    reach = reachable_cells(known, SQUEEZE * spec.radius_m, frame.world_to_cell_unchecked(xy))
+    seen = reach.copy()
+    h = fov_half_width_cells(spec.fov_half_width_m, RES)
+    for x, y in frame.cell_to_world(np.argwhere(reach)):
+        cells, _ = visible_cells(known.occupied_mask, frame, float(x), float(y), h * RES,
+                                 spec.range_m)
+        seen[cells[:, 0], cells[:, 1]] = True
+    return seen
+
+
 @settings(max_examples=120, deadline=None)
-@given(_cases())
+@given(_cases(), st.lists(st.tuples(st.integers(0, 13), st.integers(0, 13),
+                                    st.sampled_from([-1, 0, 100])), max_size=12))
 def test_every_cell_left_to_search_has_a_reachable_view_and_no_other_is_given_up(
-        case: tuple[OccupancyMap, np.ndarray, RobotSpec]) -> None:
+        case: tuple[OccupancyMap, np.ndarray, RobotSpec],
+        edits: list[tuple[int, int, int]]) -> None:
     """On random maps, with no cell flagged by the looks rules: a free or unknown cell is
     given up exactly when the sensor, placed at the centre of each cell the robots can reach
-    in turn, never has it in view (brute force over the reachable cells)."""
+    in turn, never has it in view (brute force) — on a first map, and on the same map after
+    walls appear and disappear (the verdicts kept from the first call must still hold)."""
     known, xy, spec = case
     frame = known.frame
     hidden = HiddenCells(frame, backstop_looks=10)
@@ -47,20 +63,16 @@ def test_every_cell_left_to_search_has_a_reachable_view_and_no_other_is_given_up
     hidden.note([Observation(f"r{k}", float(x), float(y), sensor, np.zeros((0, 2)),
                              np.zeros(0, bool), detected=False) for k, (x, y) in enumerate(xy)])
     none = np.zeros(frame.shape, bool)
-    got = hidden.hidden(none, none, np.zeros(frame.shape, np.int32), known, [spec])
-    starts = frame.world_to_cell_unchecked(xy)
-    reach = reachable_cells(known, SQUEEZE * spec.radius_m, starts)
-    occupied = known.occupied_mask
-    seen = reach.copy()
-    h = fov_half_width_cells(spec.fov_half_width_m, RES)
-    for x, y in frame.cell_to_world(np.argwhere(reach)):
-        cells, _ = visible_cells(occupied, frame, float(x), float(y), h * RES, spec.range_m)
-        seen[cells[:, 0], cells[:, 1]] = True
-    free = ~occupied
-    assert np.array_equal(got[free], ~seen[free])
-    # asked again on the same map (the verdicts are cached): the same answer
-    assert np.array_equal(hidden.hidden(none, none, np.zeros(frame.shape, np.int32), known,
-                                        [spec]), got)
+    missed = np.zeros(frame.shape, np.int32)
+    occ = known.occupancy.copy()
+    for step in range(2):
+        if step:
+            for r, c, v in edits:
+                occ[r % frame.rows, c % frame.cols] = v
+            known = OccupancyMap(frame, occ)
+        got = hidden.hidden(none, none, missed, known, [spec])
+        free = ~known.occupied_mask
+        assert np.array_equal(got[free], ~_brute_force_seen(known, xy, spec)[free]), step
 
 
 def test_the_looks_rules_still_give_up_on_cells_that_have_a_view() -> None:

@@ -24,6 +24,7 @@ known map or the reachable cells grow (a robot squeezed into another part of the
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -71,28 +72,33 @@ class HiddenCells:
         """The cells given up on: every free or unknown cell no robot could see from where it
         can go, all of ``near``, and those of ``far`` missed ``backstop_looks`` times."""
         occ = known.occupied_mask
-        if np.any(self._occupied & ~occ):
-            self._no_view[:] = False
-            self._reach = None
-        self._occupied = occ.copy()
         given_up = near | (far & (missed >= self.backstop_looks))
         if not self._observers or not robots:
+            self._occupied = occ.copy()
             return np.asarray(near | far)
+        res = self._frame.resolution_m
+        rng = max(r.range_m for r in robots) / res
+        h = max(fov_half_width_cells(r.fov_half_width_m, res) for r in robots)
         xy = np.array(list(self._observers.values()), dtype=np.float64)
         starts, inside = self._frame.world_to_cell_masked(xy)
         reach = reachable_cells(known, SQUEEZE * min(r.radius_m for r in robots),
                                 starts[inside])
-        if self._reach is not None and np.any(reach & ~self._reach):
-            self._no_view[:] = False
+        # a wall cell that disappears opens only the rays through it, and a cell that joins
+        # the reachable ones sees only cells within the sensor's reach of it: the verdicts
+        # around them are asked again, the others kept
+        changed = self._occupied & ~occ
+        if self._reach is not None:
+            changed |= reach & ~self._reach
+        if changed.any():
+            k = 2 * max(h, math.ceil(rng)) + 1
+            self._no_view &= ~(ndimage.maximum_filter(changed.view(np.uint8), size=k) > 0)
+        self._occupied = occ.copy()
         self._reach = reach
-        res = self._frame.resolution_m
-        h = max(fov_half_width_cells(r.fov_half_width_m, res) for r in robots)
         todo = ~occ & ~reach & ~self._no_view
         # a cell farther than h from every reachable cell lies in no robot's square
         near_reach = ndimage.maximum_filter(reach.view(np.uint8), size=2 * h + 1) > 0
         self._no_view |= todo & ~near_reach
         cells = np.argwhere(todo & near_reach)
-        rng = max(r.range_m for r in robots) / res
         blind = cells[~has_view(cells, reach, occ, h, rng)]
         self._no_view[blind[:, 0], blind[:, 1]] = True
         return np.asarray(given_up | self._no_view)
