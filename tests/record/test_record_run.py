@@ -44,9 +44,9 @@ def _read(bag: Path) -> dict[str, list[tuple[int, str, Any]]]:
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     out = tmp_path_factory.mktemp("rec") / "run"
-    # seed 27: the team covers 95 % (24.4 s) before it finds the target (33.4 s), so both
+    # seed 35: the team covers 95 % (15.6 s) before it finds the target (26.8 s), so both
     # times are there to compare
-    assert main(["run", SCENARIO, "--seed", "27", "--max-time", "40", "--no-animation",
+    assert main(["run", SCENARIO, "--seed", "35", "--max-time", "40", "--no-animation",
                  "--record", "--out", str(out)]) == 0
     return out, json.loads((out / "summary.json").read_text())
 

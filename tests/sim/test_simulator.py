@@ -351,17 +351,19 @@ def test_apply_plan_drives_the_planned_robots_and_leaves_the_others_on_their_pat
             break
     assert math.dist(_xy(sim)["r1"], goal) <= 0.3, _xy(sim)
     assert math.dist(_xy(sim)["r2"], r2_moving) > 0.5  # r2 kept following its own path
-    # r1's arrival replans the team (r2 too); after it, a "no-plan" for r2 stops it where it is
-    def last_reasons() -> tuple[str, ...]:
+    # r1's arrival (or its approach, asked for before it: replan_ahead_s) replans the team,
+    # r2 too; after it, a "no-plan" for r2 stops it where it is
+    def r1_replanned() -> bool:
         history = sim.result().history
         assert history is not None
-        return history.plans[-1].reasons
+        return any(r in ("r1:arrived", "r1:approaching")
+                   for p in history.plans[len(h.plans):] for r in p.reasons)
 
-    for _ in range(20):
-        if "r1:arrived" in last_reasons():
+    for _ in range(40):
+        if r1_replanned():
             break
         sim.step()
-    assert "r1:arrived" in last_reasons()
+    assert r1_replanned()
     sim.apply_plan(TeamPlan("remote", (RobotPlan("r2", "no-plan", "told to stop"),)))
     for _ in range(10):  # braking
         sim.step()
@@ -405,12 +407,12 @@ def _goal_events(ahead_s: float) -> tuple[list[tuple[float, float]], int]:
     import dataclasses
 
     spec = get_scenario("paper-13m-1r-v1")
-    # the paper's 10 s horizon: goals near enough to reach several in 30 s
+    # the paper's 10 s horizon: goals near enough to reach several in 45 s
     spec = dataclasses.replace(spec, control=dataclasses.replace(spec.control,
                                                                  replan_ahead_s=ahead_s),
                                planner=dataclasses.replace(spec.planner, horizon_s=10.0))
-    sim = Simulator(spec, "hierarchical", 2, record_history=True)
-    res = sim.run(max_time_s=30.0)
+    sim = Simulator(spec, "hierarchical", 3, record_history=True)
+    res = sim.run(max_time_s=45.0)
     assert res.history is not None
     h = res.history
     v = np.hypot(*np.diff(h.poses[:, 0, :2], axis=0).T) / np.diff(h.times_s)

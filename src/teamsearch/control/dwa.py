@@ -63,7 +63,11 @@ class DWAConfig:
         max_yaw_accel_rps2: yaw acceleration limit, rad/s² (> 0).
         dt_s: control period, s (> 0).
         predict_time_s: rollout horizon, s; stretched internally to at least the braking time
-            ``v_max / v̇_b`` so that "no collision in the rollout" implies "can stop".
+            ``v_max / v̇_b`` so that "no collision in the rollout" implies "can stop". 1 s
+            by default: with the 1 m look-ahead a longer rollout credits full speed with no
+            more progress than a slower one, and its clearance term prefers the slower arc
+            (1.5 s before; 1 s needs 0.91× and, on fresh seeds, 0.94× the time to find on
+            the tune half of ``quality-v1``, speed 0.84 → 0.87, 0 collisions).
         v_samples: number of speed samples across the window (≥ 2).
         omega_samples: number of yaw-rate samples across the window (≥ 3, odd keeps ω = 0).
         heading_weight: α, weight of the heading term.
@@ -85,7 +89,7 @@ class DWAConfig:
     max_accel_mps2: float = 1.0
     max_yaw_accel_rps2: float = 3.0
     dt_s: float = 0.1
-    predict_time_s: float = 1.5
+    predict_time_s: float = 1.0
     v_samples: int = 7
     omega_samples: int = 15
     heading_weight: float = 0.4

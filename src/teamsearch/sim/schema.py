@@ -73,7 +73,7 @@ reachable free cells)::
     replan_period_s: 2.0
     decay_half_life_s: null      # continuous only; default 30
     planner: {}                  # PlannerConfig fields: objective, horizon_s, ...
-    control: {predict_time_s: 1.5, v_samples: 7, omega_samples: 15, heading_weight: 0.4,
+    control: {predict_time_s: 1.0, v_samples: 7, omega_samples: 15, heading_weight: 0.4,
               clearance_weight: 0.2, speed_weight: 0.2, progress_weight: 0.6,
               safety_margin_m: 0.05, lookahead_m: 1.0, goal_tolerance_m: 0.3,
               replan_ahead_s: 1.0}       # ask for the next plan this long before the goal
@@ -236,7 +236,7 @@ class BeliefMotionModel(_Strict):
 class ControlModel(_Strict):
     """DWA tuning shared by all robots."""
 
-    predict_time_s: float = Field(default=1.5, gt=0, le=20)
+    predict_time_s: float = Field(default=1.0, gt=0, le=20)
     v_samples: int = Field(default=7, ge=2, le=101)
     omega_samples: int = Field(default=15, ge=3, le=201)
     heading_weight: float = Field(default=0.4, ge=0)
