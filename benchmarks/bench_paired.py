@@ -12,7 +12,9 @@ Run: ``.venv/bin/python benchmarks/bench_paired.py --split tune --episodes 20 \\
     base "turn:planner.turn_cost=true"``
 Each variant is ``NAME`` (no overrides) or ``NAME:key=value[,key=value]`` with keys
 ``planner.<PlannerConfig field>``, ``control.<ControlSpec field>``, ``search.<SearchSpec
-field>`` or ``spec.<ScenarioSpec field>``; ``--planner`` names the planner (a variant may set
+field>``, ``spec.<ScenarioSpec field>`` or ``team.speed_factors=f1/f2/...`` (a mixed
+team: robot k at f_k of its top speed, to tune speed-aware allocation on the tune half);
+``--planner`` names the planner (a variant may set
 ``planner=NAME`` instead).
 """
 
@@ -57,6 +59,16 @@ def _episode(task: Task) -> tuple[str, str, int, dict[str, float]]:
             head, _, field = key.partition(".")
             groups[head][field] = value
     changes: dict[str, Any] = dict(groups.pop("spec", {}))
+    text = groups.pop("team", {}).get("speed_factors")
+    if text is not None:
+        # a mixed team: robot k drives at factors[k] of its top speed
+        factors = [float(f) for f in str(text).split("/")]
+        agents = spec.agents
+        if len(factors) != len(agents):
+            raise SystemExit(f"team.speed_factors: {len(factors)} factors for {len(agents)} "
+                             "robots")
+        changes["agents"] = tuple(dataclasses.replace(a, max_speed_mps=a.max_speed_mps * f)
+                                  for a, f in zip(agents, factors, strict=True))
     for head, fields in groups.items():
         changes[head] = dataclasses.replace(getattr(spec, head), **fields)
     spec = dataclasses.replace(spec, **changes)

@@ -12,7 +12,7 @@ from teamsearch.geometry import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.information import fov_half_width_cells
 from teamsearch.planning.types import RobotSpec
-from teamsearch.planning.views import SQUEEZE, reachable_cells
+from teamsearch.planning.views import reachable_cells
 from teamsearch.sensing import Observation, SensorSpec, visible_cells
 from teamsearch.session.hidden import HiddenCells
 
@@ -36,7 +36,11 @@ def _cases(draw: st.DrawFn) -> tuple[OccupancyMap, np.ndarray, RobotSpec]:
 def _brute_force_seen(known: OccupancyMap, xy: np.ndarray, spec: RobotSpec) -> np.ndarray:
     """The cells the sensor sees from the centre of some cell the robots can reach."""
     frame = known.frame
-    reach = reachable_cells(known, SQUEEZE * spec.radius_m, frame.world_to_cell_unchecked(xy))
+    own = frame.world_to_cell_unchecked(xy)
+    under = [(r, c) for r, c in np.ndindex(frame.shape)
+             if (((own - (r, c)) ** 2).sum(axis=1) * RES**2).min()
+             <= max(spec.radius_m, RES) ** 2 + 1e-9]
+    reach = reachable_cells(known, 0.0, np.array(under, dtype=np.int64).reshape(-1, 2))
     seen = reach.copy()
     h = fov_half_width_cells(spec.fov_half_width_m, RES)
     for x, y in frame.cell_to_world(np.argwhere(reach)):
@@ -53,8 +57,10 @@ def test_every_cell_left_to_search_has_a_reachable_view_and_no_other_is_given_up
         case: tuple[OccupancyMap, np.ndarray, RobotSpec],
         edits: list[tuple[int, int, int]]) -> None:
     """On random maps, with no cell flagged by the looks rules: a free or unknown cell is
-    given up exactly when the sensor, placed at the centre of each cell the robots can reach
-    in turn, never has it in view (brute force) — on a first map, and on the same map after
+    given up exactly when the sensor, placed at the centre of each cell connected to the cells
+    under the robots (their own and those within their radius, at least the 4-neighbours) in
+    turn, never has it in view
+    (brute force) — even when the robot's own cell is marked occupied; on a first map, and on the same map after
     walls appear and disappear (the verdicts kept from the first call must still hold)."""
     known, xy, spec = case
     frame = known.frame

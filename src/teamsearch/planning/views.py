@@ -2,18 +2,18 @@
 
 A cell is worth planning for only if some robot can look at it: some cell the robot can enter
 and reach sees it, through what the team knows. On the known map (unknown cells free, as the
-planner plans on them), with the planner's own inflation (``traversal_cost``):
+planner plans on them), with an inflation (``traversal_cost``; the session uses none):
 
-    reach  = the enterable cells 4-connected to some robot's cell
+    reach  = the enterable cells 4-connected to a cell under some robot
     view(x) ⇔ x ∈ reach, or some v ∈ reach has x in its square field of view (half-width h,
               range R) and the segment between the centres of v and x crosses no
               known-occupied cell (the sensor's own ray test)
 
 :func:`has_view` decides it for a list of cells (the kernel scans each cell's square from the
 nearest ring out and stops at the first view); :func:`reachable_cells` gives ``reach``. The
-session asks it for the open cells its looks rule would give up on after many misses
-(:class:`~teamsearch.session.hidden.HiddenCells`), so a region behind a corner that robots
-keep driving past stays to search while a robot could still go and see it
+session gives up on every cell without a view
+(:class:`~teamsearch.session.hidden.HiddenCells`), and keeps a region behind a corner that
+robots keep driving past to search while a robot could still go and see it
 (tests/planning/test_views.py checks the kernel against the sensor itself).
 """
 
@@ -32,8 +32,7 @@ __all__ = ["SQUEEZE", "has_view", "reachable_cells"]
 
 SQUEEZE = 0.75
 """The least clearance the planner tries, as a share of a robot's inflation (its fallback's
-last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`), and so
-the one the reachable cells are found with. A robot can drive through a doorway whose jambs
+last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot can drive through a doorway whose jambs
 were still unknown when it planned; once they are seen, the full inflation (the radius, the
 controller's safety margin and ``(√2 − 1)·res/2`` on top) can close that doorway behind it, and
 the robot would be shut in (3 of 100 episodes on one held-out house)."""

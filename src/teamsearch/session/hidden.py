@@ -4,10 +4,14 @@ A cell stays to search only while some robot could still look at it. :class:`Hid
 gives up on
 
 - every free or unknown cell that no cell the team can reach sees
-  (:func:`~teamsearch.planning.views.has_view`, on the known map with the planner's most
-  permissive clearance): a pocket behind a known wall, the unknown outside a closed building.
-  So every unsearched cell of the planning view has a view some robot can drive to, and no
-  planner heads for what it can never see (issue 14, item 5);
+  (:func:`~teamsearch.planning.views.has_view`): the reachable cells are the known map's free
+  and unknown cells 4-connected to the cells under the robots, with no clearance (whether a
+  robot fits through a narrow gap is the planner's fallback's to judge: with the clearance
+  here, one spurious wall cell beside a robot in a doorway cut it off from the whole map, and
+  a lone robot gave up on willow_garage at 2 % coverage). A pocket behind a known wall, the
+  unknown outside a closed building, is given up; every other unsearched cell of the planning
+  view has a view some robot can drive to, and no planner heads for what it can never see
+  (issue 14, item 5);
 - the cells the looks rules flag
   (:meth:`~teamsearch.session.layers.SearchedLayer.unobservable_parts`): beside a known
   obstacle after ``unobservable_looks`` misses (at 1 m cells a robot standing at a view that
@@ -35,7 +39,7 @@ from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.information import fov_half_width_cells
 from teamsearch.planning.types import RobotSpec
-from teamsearch.planning.views import SQUEEZE, has_view, reachable_cells
+from teamsearch.planning.views import has_view, reachable_cells
 from teamsearch.sensing import Observation
 
 __all__ = ["BACKSTOP_LOOKS_FACTOR", "HiddenCells"]
@@ -80,9 +84,8 @@ class HiddenCells:
         rng = max(r.range_m for r in robots) / res
         h = max(fov_half_width_cells(r.fov_half_width_m, res) for r in robots)
         xy = np.array(list(self._observers.values()), dtype=np.float64)
-        starts, inside = self._frame.world_to_cell_masked(xy)
-        reach = reachable_cells(known, SQUEEZE * min(r.radius_m for r in robots),
-                                starts[inside])
+        reach = reachable_cells(known, 0.0,
+                                _under(self._frame, xy, max(r.radius_m for r in robots)))
         # a wall cell that disappears opens only the rays through it, and a cell that joins
         # the reachable ones sees only cells within the sensor's reach of it: the verdicts
         # around them are asked again, the others kept
@@ -102,3 +105,17 @@ class HiddenCells:
         blind = cells[~has_view(cells, reach, occ, h, rng)]
         self._no_view[blind[:, 0], blind[:, 1]] = True
         return np.asarray(given_up | self._no_view)
+
+
+def _under(frame: Frame, xy: NDArray[np.float64], radius_m: float) -> NDArray[np.int64]:
+    """The cell of each point of ``xy`` ``(N, 2)`` and the cells whose centres lie within
+    ``radius_m`` of its centre (at least its 4-neighbours), inside the frame: where the robots
+    are, whatever the map says of one cell."""
+    res = frame.resolution_m
+    k = max(1, math.ceil(radius_m / res))
+    dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
+    keep = (dr**2 + dc**2) * res**2 <= max(radius_m, res) ** 2
+    disc = np.stack([dr[keep], dc[keep]], axis=1)
+    cells = (frame.world_to_cell_unchecked(xy)[:, None, :] + disc[None]).reshape(-1, 2)
+    out: NDArray[np.int64] = cells[frame.contains_cell(cells)]
+    return out
