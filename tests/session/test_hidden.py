@@ -59,9 +59,9 @@ def test_every_cell_left_to_search_has_a_reachable_view_and_no_other_is_given_up
     """On random maps, with no cell flagged by the looks rules: a free or unknown cell is
     given up exactly when the sensor, placed at the centre of each cell connected to the cells
     under the robots (their own and those within their radius, at least the 4-neighbours) in
-    turn, never has it in view
-    (brute force) — even when the robot's own cell is marked occupied; on a first map, and on the same map after
-    walls appear and disappear (the verdicts kept from the first call must still hold)."""
+    turn, never has it in view (brute force), even where the robot's own cell is marked
+    occupied: on a first map, and on the same map after walls appear and disappear (the
+    verdicts kept from the first call must still hold)."""
     known, xy, spec = case
     frame = known.frame
     hidden = HiddenCells(frame, backstop_looks=10)

@@ -32,10 +32,11 @@ __all__ = ["SQUEEZE", "has_view", "reachable_cells"]
 
 SQUEEZE = 0.75
 """The least clearance the planner tries, as a share of a robot's inflation (its fallback's
-last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot can drive through a doorway whose jambs
-were still unknown when it planned; once they are seen, the full inflation (the radius, the
-controller's safety margin and ``(√2 − 1)·res/2`` on top) can close that doorway behind it, and
-the robot would be shut in (3 of 100 episodes on one held-out house)."""
+last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot
+can drive through a doorway whose jambs were still unknown when it planned; once they are
+seen, the full inflation (the radius, the controller's safety margin and ``(√2 − 1)·res/2`` on
+top) can close that doorway behind it, and the robot would be shut in (3 of 100 episodes on
+one held-out house)."""
 
 
 def reachable_cells(
