@@ -13,6 +13,7 @@ from teamsearch.planning import (
     PlanningView,
     RobotSpec,
     RobotState,
+    candidates,
     make_planner,
 )
 from teamsearch.sensing import visible_cells
@@ -146,3 +147,24 @@ def test_a_baseline_shut_in_squeezes_out_through_the_door(name: str) -> None:
     plan = make_planner(name, PlannerConfig()).plan(view, [robot], RNG).plans[0]
     assert plan.ok, plan.reason
     assert plan.waypoints_xy[:, 0].max() >= 3.1
+
+
+def test_a_45_degree_corridor_cut_by_its_inflation_is_driven_on_the_last_squeeze(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A 45° corridor five cells wide along the diagonal at 0.2 m (about 0.7 m across): the
+    inflated walls leave a staircase of cells linked only diagonally, which no path may take
+    (no corner cutting), up to 0.75 of the inflation; the last squeeze, 0.5, opens it (a lone
+    robot on willow_garage gave up at 2–10 % coverage in 9 of 20 episodes)."""
+    n = 40
+    occ = np.full((n, n), 100, np.int8)
+    r, c = np.indices((n, n))
+    occ[np.abs(r - c) <= 2] = 0
+    occ[(r + c > n + 10) & (np.abs(r - c) <= 2)] = -1  # the corridor's far end is unknown
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.2, n, n), occ, unsearched=occ == -1)
+    robot = RobotState(RobotSpec("a", 1.0, 1.0, 2.0, 0.2914, rank=1), 1.1, 1.1)
+    monkeypatch.setattr(candidates, "SQUEEZES", (0.75,))
+    assert HierarchicalPlanner().plan(view, [robot], RNG).plans[0].status == "no-plan"
+    monkeypatch.undo()
+    plan = HierarchicalPlanner().plan(view, [robot], RNG).plans[0]
+    assert plan.ok, plan.reason
+    assert plan.waypoints_xy[:, 0].max() >= 5.0  # up the corridor, into the unknown

@@ -172,19 +172,31 @@ def test_record_refuses_an_existing_bag(recorded: tuple[Path, dict[str, Any]],
 
 
 def test_a_bag_cut_off_mid_write_is_read_up_to_the_cut(
-        recorded: tuple[Path, dict[str, Any]], tmp_path: Path,
-        capsys: pytest.CaptureFixture[str]) -> None:
-    out, run = recorded
+        tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # its own short run, with a chunk flushed after every message (the default flushes every
+    # wall second, and a fast machine records a short run in one chunk)
+    import functools
+
+    from teamsearch.record import recorder
+
+    monkeypatch.setattr(recorder.Outputs, "__init__",
+                        functools.partialmethod(recorder.Outputs.__init__, flush_period_s=0.0))
+    out = tmp_path / "run"
+    assert main(["run", SCENARIO, "--seed", "35", "--max-time", "8", "--no-animation",
+                 "--record", "--out", str(out)]) == 0
+    run = json.loads((out / "summary.json").read_text())
+    capsys.readouterr()
     bag = tmp_path / "bag"
     bag.mkdir()
     (bag / "metadata.yaml").write_bytes((out / "bag" / "metadata.yaml").read_bytes())
     data = (out / "bag" / "bag.mcap").read_bytes()
-    with (out / "bag" / "bag.mcap").open("rb") as f:  # where the chunks lie (wall-timed)
+    with (out / "bag" / "bag.mcap").open("rb") as f:  # where the chunks lie
         chunks = sorted(make_reader(f).get_summary().chunk_indexes,  # type: ignore[union-attr]
                         key=lambda c: c.chunk_start_offset)
     assert len(chunks) >= 2, "the run flushed too few chunks to cut one off"
-    last = chunks[-1]  # cut inside the last chunk: no index, no footer, the rest complete
-    (bag / "bag.mcap").write_bytes(data[: last.chunk_start_offset + last.chunk_length // 2])
+    mid = chunks[len(chunks) // 2]  # cut inside a chunk half-way: no index, no footer
+    (bag / "bag.mcap").write_bytes(data[: mid.chunk_start_offset + mid.chunk_length // 2])
     assert main(["evaluate", str(bag), "--out", str(tmp_path / "ev")]) == 0
     warning = [line for line in capsys.readouterr().err.splitlines() if "warning" in line]
     assert len(warning) == 1 and "read up to the cut" in warning[0]

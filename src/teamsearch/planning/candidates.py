@@ -69,7 +69,7 @@ from teamsearch.planning.types import (
     RobotPlan,
     RobotState,
 )
-from teamsearch.planning.views import SQUEEZE
+from teamsearch.planning.views import SQUEEZES
 from teamsearch.sensing.raycast import visible_cells
 
 __all__ = [
@@ -557,16 +557,17 @@ class PlanContext:
         """Candidates of a robot whose regular goals (``goals``, ``kinds``: its
         :meth:`goal_set`) are all unreachable (see ``PlannerConfig.fallback``): those goals on
         the full-resolution grid (a coarsened grid closes narrow doorways) with the clearance
-        reduced to the robot's radius, else one view of an unsearched cell next to a frontier
-        (any cluster size): within half the robot's FOV half-width of the cell, the first by
-        path cost plus nearness to the cell that sees it past the known walls. Empty: no
-        unsearched cell is left that the robot can reach or see."""
+        reduced to the robot's radius, then to the shares ``SQUEEZES`` of it, else one view of
+        an unsearched cell next to a frontier (any cluster size): within half the robot's FOV
+        half-width of the cell, the first by path cost plus nearness to the cell that sees it
+        past the known walls. Empty: no unsearched cell is left that the robot can reach or
+        see."""
         inflation = self.inflation_m(robot)
         # an inflation of the radius keeps every cell centre at least the radius from the
         # nearest obstacle's edge: where the robot fits (the simulator's placement rule)
         least = min(inflation, robot.spec.radius_m)
         grids = [self.grid(infl, f)
-                 for infl in dict.fromkeys((inflation, least, SQUEEZE * least))
+                 for infl in dict.fromkeys((inflation, least, *(k * least for k in SQUEEZES)))
                  for f in dict.fromkeys((self.factor, 1))
                  if (infl, f) != (inflation, self.factor)]
         if goals.shape[0]:

@@ -28,15 +28,18 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.costgrid import traversal_cost
 from teamsearch.sensing.raycast import _ray_clear
 
-__all__ = ["SQUEEZE", "has_view", "reachable_cells"]
+__all__ = ["SQUEEZES", "has_view", "reachable_cells"]
 
-SQUEEZE = 0.75
-"""The least clearance the planner tries, as a share of a robot's inflation (its fallback's
+SQUEEZES = (0.75, 0.5)
+"""The clearances the planner tries last, as shares of a robot's inflation (its fallback's
 last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot
 can drive through a doorway whose jambs were still unknown when it planned; once they are
 seen, the full inflation (the radius, the controller's safety margin and ``(√2 − 1)·res/2`` on
 top) can close that doorway behind it, and the robot would be shut in (3 of 100 episodes on
-one held-out house)."""
+one held-out house). At 0.75 a 45° corridor of willow_garage at 0.2 m cells stayed cut: its
+inflated walls leave a staircase of cells linked only diagonally, and a diagonal step needs both
+orthogonal neighbours free (a lone robot gave up at 2–10 % coverage in 9 of 20 episodes); at
+0.5 the corridor is open. The controller keeps the robot's true clearance whatever the path."""
 
 
 def reachable_cells(
