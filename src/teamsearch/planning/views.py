@@ -32,7 +32,7 @@ __all__ = ["SQUEEZES", "has_view", "reachable_cells"]
 
 SQUEEZES = (0.75, 0.5)
 """The clearances the planner tries last, as shares of a robot's inflation (its fallback's
-last grid, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot
+last grids, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot
 can drive through a doorway whose jambs were still unknown when it planned; once they are
 seen, the full inflation (the radius, the controller's safety margin and ``(√2 − 1)·res/2`` on
 top) can close that doorway behind it, and the robot would be shut in (3 of 100 episodes on

@@ -22,8 +22,9 @@ gives up on
   willow_garage 5 of 100 episodes ran to the time limit with the target in one).
 
 A cell without a view keeps none as the team learns more (walls only appear, and the reachable
-cells only shrink), so that verdict is kept; it is dropped when a wall cell disappears from the
-known map or the reachable cells grow (a robot squeezed into another part of the building).
+cells only shrink), so that verdict is kept; the verdicts within the sensor's reach of a wall
+cell that disappears from the known map, or of a cell that joins the reachable ones (a robot
+squeezed into another part of the building), are asked again.
 """
 
 from __future__ import annotations
