@@ -351,19 +351,17 @@ def test_apply_plan_drives_the_planned_robots_and_leaves_the_others_on_their_pat
             break
     assert math.dist(_xy(sim)["r1"], goal) <= 0.3, _xy(sim)
     assert math.dist(_xy(sim)["r2"], r2_moving) > 0.5  # r2 kept following its own path
-    # r1's arrival (or its approach, asked for before it: replan_ahead_s) replans the team,
-    # r2 too; after it, a "no-plan" for r2 stops it where it is
-    def r1_replanned() -> bool:
+    # r1's arrival replans the team (r2 too); after it, a "no-plan" for r2 stops it where it is
+    def last_reasons() -> tuple[str, ...]:
         history = sim.result().history
         assert history is not None
-        return any(r in ("r1:arrived", "r1:approaching")
-                   for p in history.plans[len(h.plans):] for r in p.reasons)
+        return history.plans[-1].reasons
 
-    for _ in range(40):
-        if r1_replanned():
+    for _ in range(40):  # r2's own arrival replans r1 onto a new goal on the way
+        if "r1:arrived" in last_reasons():
             break
         sim.step()
-    assert r1_replanned()
+    assert "r1:arrived" in last_reasons()
     sim.apply_plan(TeamPlan("remote", (RobotPlan("r2", "no-plan", "told to stop"),)))
     for _ in range(10):  # braking
         sim.step()
