@@ -38,6 +38,7 @@ from scipy import ndimage
 
 from teamsearch.geometry.frame import Frame
 from teamsearch.maps.grid import OccupancyMap
+from teamsearch.maps.ops import disk_footprint
 from teamsearch.planning.information import fov_half_width_cells
 from teamsearch.planning.types import RobotSpec
 from teamsearch.planning.views import has_view, reachable_cells
@@ -112,11 +113,8 @@ def _under(frame: Frame, xy: NDArray[np.float64], radius_m: float) -> NDArray[np
     """The cell of each point of ``xy`` ``(N, 2)`` and the cells whose centres lie within
     ``radius_m`` of its centre (at least its 4-neighbours), inside the frame: where the robots
     are, whatever the map says of one cell."""
-    res = frame.resolution_m
-    k = max(1, math.ceil(radius_m / res))
-    dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
-    keep = (dr**2 + dc**2) * res**2 <= max(radius_m, res) ** 2
-    disc = np.stack([dr[keep], dc[keep]], axis=1)
+    disk = disk_footprint(max(radius_m, frame.resolution_m) / frame.resolution_m)
+    disc = np.argwhere(disk) - disk.shape[0] // 2
     cells = (frame.world_to_cell_unchecked(xy)[:, None, :] + disc[None]).reshape(-1, 2)
     out: NDArray[np.int64] = cells[frame.contains_cell(cells)]
     return out
