@@ -69,10 +69,10 @@ from teamsearch.planning.types import (
     RobotPlan,
     RobotState,
 )
-from teamsearch.planning.views import SQUEEZES
 from teamsearch.sensing.raycast import visible_cells
 
 __all__ = [
+    "SQUEEZES",
     "PathBatch",
     "PlanContext",
     "SearchGrid",
@@ -81,6 +81,17 @@ __all__ = [
     "plan_from_candidate",
 ]
 
+
+SQUEEZES = (0.75, 0.5)
+"""The clearances the planner tries last, as shares of a robot's inflation (the last grids
+of :meth:`PlanContext.fallback_candidates`). A robot can drive through a doorway whose jambs
+were still unknown when it planned; once they are seen, the full inflation (the radius, the
+controller's safety margin and ``(√2 − 1)·res/2`` on top) can close that doorway behind it, and
+the robot would be shut in (3 of 100 episodes on one held-out house). At 0.75 a 45° corridor
+of willow_garage at 0.2 m cells stayed cut: its inflated walls leave a staircase of cells
+linked only diagonally, and a diagonal step needs both orthogonal neighbours free (a lone
+robot gave up at 2–10 % coverage in 9 of 20 episodes); at 0.5 the corridor is open. The
+controller keeps the robot's true clearance whatever the path."""
 
 _FALLBACK_CLOSER_CELLS = 4.0
 """A robot that falls back (``PlannerConfig.fallback``) goes to the view minimising its path

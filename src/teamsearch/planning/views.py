@@ -28,18 +28,7 @@ from teamsearch.maps.grid import OccupancyMap
 from teamsearch.planning.costgrid import traversal_cost
 from teamsearch.sensing.raycast import _ray_clear
 
-__all__ = ["SQUEEZES", "has_view", "reachable_cells"]
-
-SQUEEZES = (0.75, 0.5)
-"""The clearances the planner tries last, as shares of a robot's inflation (its fallback's
-last grids, :meth:`~teamsearch.planning.candidates.PlanContext.fallback_candidates`). A robot
-can drive through a doorway whose jambs were still unknown when it planned; once they are
-seen, the full inflation (the radius, the controller's safety margin and ``(√2 − 1)·res/2`` on
-top) can close that doorway behind it, and the robot would be shut in (3 of 100 episodes on
-one held-out house). At 0.75 a 45° corridor of willow_garage at 0.2 m cells stayed cut: its
-inflated walls leave a staircase of cells linked only diagonally, and a diagonal step needs both
-orthogonal neighbours free (a lone robot gave up at 2–10 % coverage in 9 of 20 episodes); at
-0.5 the corridor is open. The controller keeps the robot's true clearance whatever the path."""
+__all__ = ["has_view", "reachable_cells"]
 
 
 def reachable_cells(
