@@ -11,6 +11,7 @@ from dataclasses import dataclass
 __all__ = ["UnicycleState", "unicycle_step"]
 
 _OMEGA_EPS = 1e-9
+_OMEGA_CHORD = 1e-3  # below it, the chord form of the arc (no cancellation)
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,13 @@ def unicycle_step(
     if abs(omega_rps) < _OMEGA_EPS:
         x = state.x_m + v_mps * math.cos(th) * dt_s
         y = state.y_m + v_mps * math.sin(th) * dt_s
+    elif abs(omega_rps) < _OMEGA_CHORD:
+        # the same arc as its chord, 2·(v/ω)·sin(ωΔt/2) along θ + ωΔt/2: the difference of
+        # sines below loses ~v/ω·1e-16 m to cancellation, 1e-7 m at ω = 1e-9
+        half = 0.5 * omega_rps * dt_s
+        chord = 2.0 * v_mps * math.sin(half) / omega_rps
+        x = state.x_m + chord * math.cos(th + half)
+        y = state.y_m + chord * math.sin(th + half)
     else:
         r = v_mps / omega_rps
         x = state.x_m + r * (math.sin(th + omega_rps * dt_s) - math.sin(th))
