@@ -428,14 +428,15 @@ def test_farthest_point_in_sight_is_the_former_loop_s(
             == _farthest_in_sight_loop(field, wp, 0, hi, x, y, need))
 
 
-def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> None:
+@pytest.mark.parametrize("predict", [False, True])
+def test_two_robots_started_closer_than_their_grown_discs_both_get_going(predict: bool) -> None:
     """The simulator grows the other robots' discs by a step of their motion (0.2 + 0.2 m
     here), so two robots that start 0.1 m apart (the entry formation) are already "too
     close". Each one's path runs through the other: before the escape rule accepted headings
     that never bring the robot closer, no heading was ever clear and both waited for ever
     (16 s of a 3-robot team idle in a HouseExpo house)."""
     field = _field(np.zeros(FRAME.shape, bool))
-    cfg = DWAConfig(robot_radius_m=0.2, dt_s=0.2)
+    cfg = DWAConfig(robot_radius_m=0.2, dt_s=0.2, predict_others=predict)
     grown = 0.2 + 1.0 * cfg.dt_s
     a = DWAController(cfg, others_radius_m=grown)
     b = DWAController(cfg, others_radius_m=grown)
@@ -443,11 +444,64 @@ def test_two_robots_started_closer_than_their_grown_discs_both_get_going() -> No
     a.set_path(np.array([[3.0, 2.25], [3.0, 0.5]]))  # straight through b
     b.set_path(np.array([[3.0, 1.75], [3.0, 3.5]]))  # straight through a
     for _ in range(300):
-        ca = a.command(sa, field, np.array([[sb.x_m, sb.y_m]]))
-        cb = b.command(sb, field, np.array([[sa.x_m, sa.y_m]]))
+        ca = a.command(sa, field, np.array([[sb.x_m, sb.y_m]]), others_velocity=_vel(sb))
         sa = unicycle_step(sa, ca.v_mps, ca.omega_rps, cfg.dt_s)
+        cb = b.command(sb, field, np.array([[sa.x_m, sa.y_m]]), others_velocity=_vel(sa))
         sb = unicycle_step(sb, cb.v_mps, cb.omega_rps, cfg.dt_s)
         assert math.hypot(sa.x_m - sb.x_m, sa.y_m - sb.y_m) >= 0.4 - 1e-9  # never touch
         if ca.mode == "arrived" and cb.mode == "arrived":
             break
     assert a.mode == "arrived" and b.mode == "arrived", (sa, sb, a.mode, b.mode)
+
+
+def _vel(s: UnicycleState) -> np.ndarray:
+    return np.array([[s.v_mps * math.cos(s.theta_rad), s.v_mps * math.sin(s.theta_rad)]])
+
+
+FREE_HALL = Frame(0.0, 0.0, 0.1, 40, 200)  # 20 m x 4 m
+
+
+@pytest.mark.parametrize("predict", [False, True])
+def test_a_follower_keeps_its_speed_behind_a_robot_driving_away_only_with_prediction(
+    predict: bool,
+) -> None:
+    """Two robots in line, both at top speed, 1.2 m apart, the leader driving straight on.
+    As still discs the leader blocks the follower's 1 s rollout, so it drops back to 0.7 m/s;
+    moved on along its velocity (braking, the cautious case), it keeps to about top speed."""
+    field = _field(np.zeros(FREE_HALL.shape, bool), FREE_HALL)
+    cfg = DWAConfig(robot_radius_m=0.2, predict_others=predict)
+    ctrl = DWAController(cfg, others_radius_m=0.3)
+    ctrl.set_path(np.array([[1.0, 2.0], [19.0, 2.0]]))
+    s = UnicycleState(1.0, 2.0, 0.0, 1.0, 0.0)
+    lead = UnicycleState(2.2, 2.0, 0.0, 1.0, 0.0)
+    speeds = []
+    for _ in range(30):
+        cmd = ctrl.command(s, field, np.array([[lead.x_m, lead.y_m]]), others_velocity=_vel(lead))
+        s = unicycle_step(s, cmd.v_mps, cmd.omega_rps, cfg.dt_s)
+        lead = unicycle_step(lead, 1.0, 0.0, cfg.dt_s)
+        speeds.append(s.v_mps)
+        assert lead.x_m - s.x_m >= 0.5 - 1e-9
+    gap = lead.x_m - s.x_m
+    if predict:
+        assert np.mean(speeds) >= 0.97 and min(speeds) >= 0.85 and gap < 1.3
+    else:
+        assert np.mean(speeds) < 0.9 and min(speeds) < 0.75 and gap > 1.4
+
+
+@settings(max_examples=60, deadline=None)
+@given(x=st.floats(0.5, 5.5), y=st.floats(0.5, 3.5), th=st.floats(-math.pi, math.pi),
+       v=st.floats(0.0, 1.0), ox=st.floats(0.5, 5.5), oy=st.floats(0.5, 3.5),
+       ovx=st.floats(-1.0, 1.0), ovy=st.floats(-1.0, 1.0))
+def test_prediction_changes_nothing_for_still_robots_and_is_ignored_when_off(
+    x: float, y: float, th: float, v: float, ox: float, oy: float, ovx: float, ovy: float,
+) -> None:
+    field = _field(_wall_at_x(3.0))
+    s = UnicycleState(x, y, th, v, 0.0)
+    other = np.array([[ox, oy]])
+    off = DWAConfig()
+    on = DWAConfig(predict_others=True)
+    base = dwa_step(s, (5.0, 2.0), field, off, other)
+    assert dwa_step(s, (5.0, 2.0), field, off, other,
+                    others_velocity=np.array([[ovx, ovy]])) == base
+    assert dwa_step(s, (5.0, 2.0), field, on, other, others_velocity=np.zeros((1, 2))) == base
+    assert dwa_step(s, (5.0, 2.0), field, on, other) == base

@@ -312,3 +312,64 @@ def test_planner_search_equals_the_public_tree_search(seed: int, f: int, radius:
             path = tree.path_to(gs[k])
             assert path is not None
             np.testing.assert_array_equal(batch.path_cells_of(k), path.cells)
+
+
+# ------------------------------------------------------------------ greedy assignment
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 4))
+def test_the_first_to_choose_is_the_robot_whose_path_is_worth_most(seed: int, n: int) -> None:
+    """The robot planned first sees no claims, so its plan is its plan alone; greedy picks
+    the robot whose plan alone is worth most, so the team's best utility equals the best of
+    the robots planning alone. No robot's utility exceeds its own plan alone (claims only
+    take value away), in either order. The plans come back in rank order."""
+    view, robots = _random_view(seed), _team(n, seed)
+    solo = HierarchicalPlanner(coordinate=False).plan(view, robots, RNG)
+    alone = {p.robot: p for p in solo.plans}
+    greedy = HierarchicalPlanner(PlannerConfig(assignment="greedy")).plan(view, robots, RNG)
+    rank = HierarchicalPlanner().plan(view, robots, RNG)
+    assert [p.robot for p in greedy.plans] == [r.spec.name for r in robots]
+    solo_ok = [p for p in alone.values() if p.ok]
+    if solo_ok:
+        best = max(p.utility for p in solo_ok)
+        assert max(p.utility for p in greedy.plans if p.ok) == pytest.approx(best, abs=1e-9)
+    for plan in (greedy, rank):
+        for p in plan.plans:
+            if p.ok and alone[p.robot].ok:
+                assert p.utility <= alone[p.robot].utility + 1e-9
+
+
+def test_one_robot_plans_the_same_in_either_order() -> None:
+    view, robots = _random_view(3), _team(1, 3)
+    a = HierarchicalPlanner(PlannerConfig(assignment="greedy")).plan(view, robots, RNG).plans[0]
+    b = HierarchicalPlanner().plan(view, robots, RNG).plans[0]
+    assert a.goal_xy == b.goal_xy and a.utility == b.utility
+
+
+def test_a_leader_does_not_take_the_room_beside_its_follower() -> None:
+    """A known 30 x 10 m hall with an unsearched room at each end: the east one (x 24-29.5 m)
+    3 m from the follower, the west one (x 0.5-4 m) 10 m from the leader, which stands 10 m
+    from the east one too. In rank order the leader takes the east room, worth more to it,
+    and the follower is left its leftovers (6 bits); greedy lets the follower, whose path to
+    the east room is worth most, choose first, the leader takes the west room, and the team
+    is worth more."""
+    occ = np.zeros((20, 60), np.int8)
+    occ[[0, -1], :] = 100
+    occ[:, [0, -1]] = 100
+    unsearched = np.zeros(occ.shape, dtype=bool)
+    unsearched[1:19, 1:8] = True
+    unsearched[1:19, 48:59] = True
+    view = PlanningView.from_arrays(Frame(0.0, 0.0, 0.5, 20, 60), occ, unsearched=unsearched)
+    team = [RobotState(RobotSpec("lead", 1.0, 1.0, 2.0, 0.1, rank=1), 14.0, 5.0),
+            RobotState(RobotSpec("follow", 1.0, 1.0, 2.0, 0.1, rank=2), 21.0, 5.0)]
+    rank = HierarchicalPlanner().plan(view, team, RNG)
+    greedy = HierarchicalPlanner(PlannerConfig(assignment="greedy")).plan(view, team, RNG)
+    assert rank.for_robot("lead").goal_xy[0] > 24.0  # the leader takes the east room
+    assert greedy.for_robot("follow").goal_xy[0] > 24.0
+    assert greedy.for_robot("lead").goal_xy[0] < 4.0
+    assert (sum(p.utility for p in greedy.plans)
+            > sum(p.utility for p in rank.plans) + 10.0)
+
+
+def test_assignment_is_validated() -> None:
+    with pytest.raises(ValueError, match="assignment"):
+        PlannerConfig(assignment="auction")  # type: ignore[arg-type]

@@ -125,7 +125,9 @@ class Controller(Protocol):
     Optional extras the simulator uses when present: ``remaining_waypoints_xy`` (the path
     still ahead, checked against newly seen obstacles to trigger a replan), ``remaining_m``
     (the path length left: the next plan is asked for before the goal, see
-    ``ControlSpec.replan_ahead_s``), ``mode`` and ``recoveries`` (reported in the metrics).
+    ``ControlSpec.replan_ahead_s``), ``mode`` and ``recoveries`` (reported in the metrics),
+    and ``predict_others``: when true, :meth:`command` also takes the keyword
+    ``others_velocity``, the other robots' ``(M, 2)`` velocities.
     """
 
     def set_path(self, waypoints_xy: NDArray[np.float64]) -> None:
@@ -340,12 +342,21 @@ class DWAController:
                 return
         self._enter("backup")
 
+    @property
+    def predict_others(self) -> bool:
+        """Whether :meth:`command` uses the other robots' velocities
+        (:attr:`DWAConfig.predict_others`)."""
+        return self.config.predict_others
+
     def command(
-        self, state: UnicycleState, clearance: ClearanceField, others_xy: NDArray[np.float64]
+        self, state: UnicycleState, clearance: ClearanceField, others_xy: NDArray[np.float64],
+        *, others_velocity: NDArray[np.float64] | None = None,
     ) -> ControlCommand:
-        """The next command (see the class docstring for the state machine)."""
+        """The next command (see the class docstring for the state machine); the other
+        robots' velocities ``others_velocity`` are used with ``predict_others``."""
         c = self.config
         others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
+        o_v = others_velocity
         if self._mode in ("idle", "arrived") or len(self._waypoints) == 0:
             self._anchor = None
             return self._brake(state, self._mode if len(self._waypoints) else "idle", False)
@@ -369,7 +380,8 @@ class DWAController:
             self._mode_steps += 1
             h = self._escape_heading
             goal = (state.x_m + math.cos(h), state.y_m + math.sin(h))
-            cmd = dwa_step(state, goal, clearance, c, others, others_radius_m=self._other_r)
+            cmd = dwa_step(state, goal, clearance, c, others, others_radius_m=self._other_r,
+                           others_velocity=o_v)
             if cmd.stuck:
                 self._enter("backup")
             elif self._mode_steps > self.escape_steps:
@@ -394,7 +406,7 @@ class DWAController:
                                       False, self._index)
         cap = turn_speed_cap(state, target, c.max_yaw_rate_rps) if self.turn_cap else None
         cmd = dwa_step(state, target, clearance, c, others, others_radius_m=self._other_r,
-                       speed_cap_mps=cap)
+                       speed_cap_mps=cap, others_velocity=o_v)
         self._stuck_count = self._stuck_count + 1 if cmd.stuck else 0
         if self._stuck_count >= self.stuck_steps or no_progress:
             self._start_recovery(state, target, clearance, others)

@@ -78,6 +78,9 @@ class DWAConfig:
         safety_margin_m: extra clearance every admissible rollout keeps, m (≥ 0).
         clearance_cap_m: clearance beyond which the clearance term saturates, m (> 0).
         rollout_step_s: time between rollout points checked for collision, s (> 0).
+        predict_others: move the other robots on along their velocity in the rollout,
+            braking at ``max_accel_mps2`` (the most cautious way they can go on), instead of
+            treating them as standing discs: a robot need not slow behind one driving away.
 
     >>> DWAConfig(max_speed_mps=1.0).dt_s
     0.1
@@ -100,6 +103,7 @@ class DWAConfig:
     safety_margin_m: float = 0.05
     clearance_cap_m: float = 1.0
     rollout_step_s: float = 0.1
+    predict_others: bool = False
 
     def __post_init__(self) -> None:
         positive = ("max_speed_mps", "max_yaw_rate_rps", "max_accel_mps2", "max_yaw_accel_rps2",
@@ -182,11 +186,17 @@ def _rollout_scores(
     vs: NDArray[np.float64], ws: NDArray[np.float64],
     gx: float, gy: float,
     lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
-    others: NDArray[np.float64], other_r: float,
+    others: NDArray[np.float64], others_v: NDArray[np.float64], other_r: float,
+    other_brake: float,
     radius: float, margin: float, cap: float, t_roll: float, step: float,
     v_max: float, wh: float, wc: float, wv: float, wp: float,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Score every ``(v, ω)`` pair; ``-inf`` marks an inadmissible one."""
+    """Score every ``(v, ω)`` pair; ``-inf`` marks an inadmissible one.
+
+    The other robots move on along their velocity ``others_v`` while braking at
+    ``other_brake`` (the distance ``min(s·t − ½·b·t², s²/(2b))`` at speed ``s``): the most
+    cautious forward motion they can make. Zero velocities keep them where they are.
+    """
     nv = vs.shape[0]
     nw = ws.shape[0]
     n_t = max(1, math.ceil(t_roll / step - 1e-9))
@@ -205,6 +215,24 @@ def _rollout_scores(
         if d < c0:
             c0 = d
     need = min(need_free, c0)
+    n_o = others.shape[0]
+    o_speed = np.empty(n_o)
+    for m in range(n_o):
+        o_speed[m] = math.hypot(others_v[m, 0], others_v[m, 1])
+    # where the others are at each rollout time (the same for every sample)
+    o_x = np.empty((n_t + 1, n_o))
+    o_y = np.empty((n_t + 1, n_o))
+    for k in range(n_t + 1):
+        t = k * t_roll / n_t
+        for m in range(n_o):
+            sp = o_speed[m]
+            if sp > 1e-9 and other_brake > 0.0:
+                t_s = min(t, sp / other_brake)
+                f = (sp * t_s - 0.5 * other_brake * t_s * t_s) / sp
+            else:
+                f = 0.0
+            o_x[k, m] = others[m, 0] + others_v[m, 0] * f
+            o_y[k, m] = others[m, 1] + others_v[m, 1] * f
     for i in range(nv):
         v = vs[i]
         # heading is judged when the robot would have covered the distance to the target
@@ -227,8 +255,8 @@ def _rollout_scores(
                 elif v != 0.0:
                     continue
                 cl = _clear_at(x, y, lb, occ, ox, oy, res, need_free)
-                for m in range(others.shape[0]):
-                    d = math.hypot(x - others[m, 0], y - others[m, 1]) - other_r
+                for m in range(n_o):
+                    d = math.hypot(x - o_x[k, m], y - o_y[k, m]) - other_r
                     if d < cl:
                         cl = d
                 if cl < min_clear:
@@ -259,6 +287,7 @@ def dwa_step(
     *,
     others_radius_m: float | None = None,
     speed_cap_mps: float | None = None,
+    others_velocity: ArrayLike | None = None,
 ) -> DWACommand:
     """One Dynamic Window Approach step: the best admissible ``(v, ω)`` toward ``goal_xy``.
 
@@ -277,6 +306,9 @@ def dwa_step(
         config: limits and weights.
         others_xy: ``(M, 2)`` positions of the other robots, treated as discs.
         others_radius_m: their radius; defaults to ``config.robot_radius_m``.
+        others_velocity: ``(M, 2)`` velocities of the other robots, m/s; with
+            :attr:`DWAConfig.predict_others` the rollout moves them on along it, braking
+            (module docstring of :func:`_rollout_scores`); else they stand still.
         speed_cap_mps: an extra upper bound on the forward speed (e.g. the speed at which the
             robot can still turn onto the goal, see :func:`turn_speed_cap`), clamped into
             the window (braking stays limited by the acceleration); with a cap below 5 % of
@@ -299,20 +331,30 @@ def dwa_step(
         v_hi = max(v_lo, min(v_hi, float(speed_cap_mps)))
         turning = speed_cap_mps < 0.05 * c.max_speed_mps
     others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
+    if c.predict_others and others_velocity is not None:
+        others_v = np.asarray(others_velocity, dtype=np.float64).reshape(-1, 2)
+        if others_v.shape != others.shape:
+            raise ValueError(f"others_velocity has shape {others_v.shape}, the positions "
+                             f"{others.shape}")
+    else:
+        others_v = np.zeros_like(others)
     other_r = c.robot_radius_m if others_radius_m is None else float(others_radius_m)
     if len(others):
-        # robots beyond the rollout's reach plus the scored clearance cannot matter
+        # robots beyond the rollout's reach (theirs and ours) plus the scored clearance
+        # cannot matter
+        o_reach = np.hypot(others_v[:, 0], others_v[:, 1]) * c.rollout_time_s
         reach = (max(abs(v_lo), abs(v_hi)) * c.rollout_time_s + other_r + c.robot_radius_m
                  + c.safety_margin_m + c.clearance_cap_m)
-        near = np.hypot(others[:, 0] - state.x_m, others[:, 1] - state.y_m) <= reach
+        near = np.hypot(others[:, 0] - state.x_m, others[:, 1] - state.y_m) <= reach + o_reach
         others = np.ascontiguousarray(others[near])
+        others_v = np.ascontiguousarray(others_v[near])
     f = clearance.frame
     v, w, score, n_ok, moving = _dwa_select(
         float(state.x_m), float(state.y_m), float(state.theta_rad), v_lo, v_hi, w_lo, w_hi,
         c.v_samples, c.omega_samples, float(goal_xy[0]), float(goal_xy[1]),
         clearance.lower_bound_m, clearance.occupied, f.origin_x_m, f.origin_y_m,
-        f.resolution_m, others, other_r, c.robot_radius_m, c.safety_margin_m,
-        c.clearance_cap_m, c.rollout_time_s, c.rollout_step_s, c.max_speed_mps,
+        f.resolution_m, others, others_v, other_r, c.max_accel_mps2, c.robot_radius_m,
+        c.safety_margin_m, c.clearance_cap_m, c.rollout_time_s, c.rollout_step_s, c.max_speed_mps,
         c.heading_weight, c.clearance_weight, c.speed_weight, c.progress_weight,
     )
     n = c.v_samples * c.omega_samples
@@ -366,7 +408,8 @@ def _dwa_select(
     x0: float, y0: float, th0: float, v_lo: float, v_hi: float, w_lo: float, w_hi: float,
     nv: int, nw: int, gx: float, gy: float,
     lb: NDArray[np.float64], occ: NDArray[np.bool_], ox: float, oy: float, res: float,
-    others: NDArray[np.float64], other_r: float,
+    others: NDArray[np.float64], others_v: NDArray[np.float64], other_r: float,
+    other_brake: float,
     radius: float, margin: float, cap: float, t_roll: float, step: float,
     v_max: float, wh: float, wc: float, wv: float, wp: float,
 ) -> tuple[float, float, float, int, bool]:
@@ -374,8 +417,8 @@ def _dwa_select(
     vs = _samples(v_lo, v_hi, nv)
     ws = _samples(w_lo, w_hi, nw)
     scores, clear = _rollout_scores(x0, y0, th0, vs, ws, gx, gy, lb, occ, ox, oy, res, others,
-                                    other_r, radius, margin, cap, t_roll, step, v_max,
-                                    wh, wc, wv, wp)
+                                    others_v, other_r, other_brake, radius, margin, cap,
+                                    t_roll, step, v_max, wh, wc, wv, wp)
     best = -np.inf
     bi, bj = 0, 0
     n_ok = 0

@@ -11,8 +11,9 @@ from typing import Any, Literal
 
 Objective = Literal["occupancy", "target"]
 Utility = Literal["difference", "rate"]
+Assignment = Literal["rank", "greedy"]
 
-__all__ = ["Objective", "PlannerConfig", "Utility"]
+__all__ = ["Assignment", "Objective", "PlannerConfig", "Utility"]
 
 
 def _positive(name: str, value: float) -> None:
@@ -108,6 +109,11 @@ class PlannerConfig:
         tail_spread: a follower left nothing new by its leaders' claims goes to the best goal
             (valued without the claims) that no leader's goal zone holds, instead of following
             them to the nearest goal. Our addition.
+        assignment: the order in which the robots choose: ``"rank"`` (the paper's hierarchy,
+            leader first) or ``"greedy"``: every round each robot not yet planned scores its
+            candidates against the claims so far and the one whose best path is worth most
+            (U) chooses next (ties by rank). Greedy scores ``N(N+1)/2`` candidate sets
+            instead of ``N`` (the paths are searched once). Our addition.
 
     >>> PlannerConfig(horizon_s=5.0).horizon_s
     5.0
@@ -143,8 +149,12 @@ class PlannerConfig:
     clearance_cost: float = 0.0
     clearance_band_m: float = 0.5
     tail_spread: bool = False
+    assignment: Assignment = "rank"
 
     def __post_init__(self) -> None:
+        if self.assignment not in ("rank", "greedy"):
+            raise ValueError(f"PlannerConfig.assignment must be 'rank' or 'greedy', "
+                             f"got {self.assignment!r}")
         if self.objective not in ("occupancy", "target"):
             raise ValueError(
                 f"PlannerConfig.objective must be 'occupancy' or 'target', got {self.objective!r}"

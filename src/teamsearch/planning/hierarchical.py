@@ -34,7 +34,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from teamsearch.planning.candidates import PathBatch, PlanContext, plan_from_candidate
-from teamsearch.planning.types import PlannerConfig, PlanningView, RobotPlan, RobotState, TeamPlan
+from teamsearch.planning.information import ClaimLedger
+from teamsearch.planning.types import (
+    Candidate,
+    CandidateKind,
+    PlannerConfig,
+    PlanningView,
+    RobotPlan,
+    RobotState,
+    TeamPlan,
+)
 
 __all__ = ["HierarchicalPlanner"]
 
@@ -81,43 +90,70 @@ class HierarchicalPlanner:
         goal_sets = {r.spec.name: ctx.goal_set(r) for r in ctx.robots}
         batches: dict[str, PathBatch] = {}
         weights: dict[str, NDArray[np.float64]] = {}
-        if self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1:
+        greedy = self.coordinate and cfg.assignment == "greedy" and len(ctx.robots) > 1
+        if greedy or (self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1):
+            # every robot's paths, searched once (the greedy order scores them every round)
             batches = {r.spec.name: ctx.geometry(r, goal_sets[r.spec.name][0])
                        for r in ctx.robots}
+        if self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1:
             weights = ctx.allocation_weights(batches)
         # distinct goals: the cells within the FOV half-width of the goals chosen above
         goal_zone = np.zeros(view.frame.shape, dtype=bool)
-        plans: list[RobotPlan] = []
-        for robot in ctx.robots:
-            name = robot.spec.name
-            led = ledger.reweighted(weights[name]) if name in weights else ledger
-            goals, kinds = goal_sets[name]
-            batch = batches.get(name)
-            if cfg.tail_spread and self.coordinate and plans and batch is None and len(goals):
-                batch = ctx.geometry(robot, goals)
-            cands = ctx.candidates(robot, led, goals, kinds, batch=batch)
-            if not cands and cfg.fallback:
-                cands = ctx.fallback_candidates(robot, led, goals, kinds)
-            allowed = None
-            if cfg.distinct_goals and self.coordinate and cands:
-                taken = ledger.claimed | goal_zone
-                allowed = [not taken[c.goal_cell] for c in cands]
-            best = ctx.choose(robot, cands, allowed)
-            if (cfg.tail_spread and self.coordinate and plans and best is not None
-                    and batch is not None and cands[best].information_gain_bits <= 0.0):
-                # nothing left for this robot once its leaders' claims are taken (the tail):
-                # rather than follow them to the nearest goal, it takes the best goal none of
-                # them is heading for, valued without their claims
-                own = ctx.candidates(robot, ctx.new_ledger(), goals, kinds, batch=batch)
-                free = [not goal_zone[c.goal_cell] for c in own]
-                if len(own) == len(cands) and any(free):
-                    spread = ctx.choose(robot, own, free)
-                    if spread is not None and own[spread].information_gain_bits > 0.0:
-                        cands, best = own, spread
-            plans.append(plan_from_candidate(robot, cands, best, ctx.no_plan_reason(robot)))
+        plans: dict[str, RobotPlan] = {}
+        remaining = list(ctx.robots)
+        while remaining:
+            trials = [(robot, self._choose(ctx, robot, ledger, weights, goal_sets, batches,
+                                           goal_zone, bool(plans)))
+                      for robot in (remaining if greedy else remaining[:1])]
+            # greedy: the robot whose best path is worth most goes first (ties: rank order)
+            k = max(range(len(trials)), key=lambda i: (_value(*trials[i][1]), -i))
+            robot, (cands, best) = trials[k]
+            remaining.remove(robot)
+            plans[robot.spec.name] = plan_from_candidate(robot, cands, best,
+                                                         ctx.no_plan_reason(robot))
             if best is not None and self.coordinate:
                 ctx.claim(robot, cands[best], ledger)
                 h = ctx.half_width(robot)
                 r, c = cands[best].goal_cell
                 goal_zone[max(r - h, 0): r + h + 1, max(c - h, 0): c + h + 1] = True
-        return TeamPlan(self.name, tuple(plans))
+        return TeamPlan(self.name, tuple(plans[r.spec.name] for r in ctx.robots))
+
+    def _choose(
+        self, ctx: PlanContext, robot: RobotState, ledger: ClaimLedger,
+        weights: dict[str, NDArray[np.float64]],
+        goal_sets: dict[str, tuple[NDArray[np.int64], list[CandidateKind]]],
+        batches: dict[str, PathBatch], goal_zone: NDArray[np.bool_], has_leaders: bool,
+    ) -> tuple[tuple[Candidate, ...], int | None]:
+        """The robot's candidates given the claims so far, and the index of its choice."""
+        cfg = self.config
+        name = robot.spec.name
+        led = ledger.reweighted(weights[name]) if name in weights else ledger
+        goals, kinds = goal_sets[name]
+        batch = batches.get(name)
+        if cfg.tail_spread and self.coordinate and has_leaders and batch is None and len(goals):
+            batch = batches[name] = ctx.geometry(robot, goals)
+        cands = ctx.candidates(robot, led, goals, kinds, batch=batch)
+        if not cands and cfg.fallback:
+            cands = ctx.fallback_candidates(robot, led, goals, kinds)
+        allowed = None
+        if cfg.distinct_goals and self.coordinate and cands:
+            taken = ledger.claimed | goal_zone
+            allowed = [not taken[c.goal_cell] for c in cands]
+        best = ctx.choose(robot, cands, allowed)
+        if (cfg.tail_spread and self.coordinate and has_leaders and best is not None
+                and batch is not None and cands[best].information_gain_bits <= 0.0):
+            # nothing left for this robot once its leaders' claims are taken (the tail):
+            # rather than follow them to the nearest goal, it takes the best goal none of
+            # them is heading for, valued without their claims
+            own = ctx.candidates(robot, ctx.new_ledger(), goals, kinds, batch=batch)
+            free = [not goal_zone[c.goal_cell] for c in own]
+            if len(own) == len(cands) and any(free):
+                spread = ctx.choose(robot, own, free)
+                if spread is not None and own[spread].information_gain_bits > 0.0:
+                    cands, best = own, spread
+        return cands, best
+
+
+def _value(cands: Sequence[Candidate], best: int | None) -> float:
+    """The utility of a robot's choice (−∞ without one)."""
+    return -np.inf if best is None else cands[best].utility

@@ -247,6 +247,7 @@ class ControlModel(_Strict):
     lookahead_m: float = Field(default=1.0, gt=0)
     goal_tolerance_m: float = Field(default=0.3, gt=0)
     replan_ahead_s: float = Field(default=1.0, ge=0, le=60)
+    predict_others: bool = False
 
 
 class SearchModel(_Strict):

@@ -29,6 +29,7 @@ def default_controller(agent: AgentSpec, spec: ScenarioSpec) -> Controller:
         progress_weight=c.progress_weight,
         robot_radius_m=agent.radius_m,
         safety_margin_m=c.safety_margin_m,
+        predict_others=c.predict_others,
         # Rollout points at most (r + margin) apart keep a thin wall from slipping between
         # two of them.
         rollout_step_s=max(spec.dt_s, min(0.25, (agent.radius_m + c.safety_margin_m)

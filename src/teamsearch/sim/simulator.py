@@ -32,7 +32,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numba import njit
@@ -337,9 +337,16 @@ class Simulator:
         collisions0, false0 = self.collisions, self.false_alarms
         reasons: list[str] = []
         xy = np.array([[r.state.x_m, r.state.y_m] for r in self.robots])
+        vel = np.array([[r.state.v_mps * math.cos(r.state.theta_rad),
+                         r.state.v_mps * math.sin(r.state.theta_rad)] for r in self.robots])
         for i, robot in enumerate(self.robots):
             others = np.delete(xy, i, axis=0)
-            cmd = robot.controller.command(robot.state, self._clearance, others)
+            if getattr(robot.controller, "predict_others", False):  # an optional extra
+                cmd = cast(Any, robot.controller).command(
+                    robot.state, self._clearance, others,
+                    others_velocity=np.delete(vel, i, axis=0))
+            else:
+                cmd = robot.controller.command(robot.state, self._clearance, others)
             if cmd.replan:
                 reasons.append(f"{robot.name}:{'arrived' if cmd.arrived else 'stuck'}")
             elif self._approaching(robot):
@@ -355,6 +362,8 @@ class Simulator:
                                                   nxt.y_m - robot.state.y_m)
                 robot.state = nxt
             xy[i] = (robot.state.x_m, robot.state.y_m)
+            vel[i] = (robot.state.v_mps * math.cos(robot.state.theta_rad),
+                      robot.state.v_mps * math.sin(robot.state.theta_rad))
         if len(self.robots) > 1:
             d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
             radii = np.array([r.spec.radius_m for r in self.robots])

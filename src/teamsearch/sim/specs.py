@@ -188,6 +188,7 @@ class ControlSpec:
     lookahead_m: float = 1.0
     goal_tolerance_m: float = 0.3
     replan_ahead_s: float = 1.0
+    predict_others: bool = DWAConfig.predict_others
 
 
 @dataclass(frozen=True)
