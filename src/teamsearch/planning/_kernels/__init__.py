@@ -10,8 +10,9 @@ cutting: a diagonal step is legal only if both orthogonally adjacent cells are e
 cost grid ``c`` the weight of the step ``u → v`` is ``|u v| · (c[u] + c[v]) / 2``.
 
 Queues: :func:`search` (A*, and Dijkstra with huge multipliers) and :func:`search_jps` use a
-binary min-heap of int64 rows ``(key, tie, cell)`` with lazy deletion (a cell may be pushed again
-when its tentative distance improves; stale entries are skipped because the cell is closed).
+binary min-heap of int64 ``(key, tie, cell)`` entries (a ``(3, capacity)`` array, one row per
+field) with lazy deletion (a cell may be pushed again when its tentative distance improves;
+stale entries are skipped because the cell is closed).
 Keys are quantised (:data:`KEY_QUANTUM`) so equal distances tie exactly, and A* breaks ``f``
 ties toward the smaller heuristic (the deeper node). :func:`dijkstra_buckets` uses a ring of
 unit-width buckets instead.

@@ -78,7 +78,7 @@ def search(
 
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
-    heap = np.empty((1024, 3), dtype=np.int64)
+    heap = np.empty((3, 1024), dtype=np.int64)
     size = 0
     # A* only: successors whose key equals the key just popped are minimal too, so they skip
     # the heap and go on a LIFO stack that is drained first (deepest first, like the tie-break).
@@ -133,7 +133,7 @@ def search(
                 stack[n_stack] = v
                 n_stack += 1
                 continue
-            if size == heap.shape[0]:
+            if size == heap.shape[1]:
                 heap = _heap_grown(heap, size)
             _heap_push(heap, size, key, _quantize(h), v)
             size += 1

@@ -1,5 +1,5 @@
 """What the path kernels share: the octile heuristic, the 8-connected moves (no corner
-cutting), the quantised binary min-heap of ``(key, tie, cell)`` rows and edge relaxation."""
+cutting), the quantised binary min-heap of ``(key, tie, cell)`` entries and edge relaxation."""
 from __future__ import annotations
 
 import numpy as np
@@ -88,64 +88,68 @@ def _quantize(x: float) -> int:
     return int(np.rint(x * 16777216.0))  # 1 / KEY_QUANTUM
 
 
-@njit(cache=True, inline="always")
-def _less(heap: NDArray[np.int64], i: int, key: int, tie: int) -> bool:
-    """Entry ``i`` orders before ``(key, tie)``."""
-    return bool(heap[i, 0] < key or (heap[i, 0] == key and heap[i, 1] < tie))
-
-
 @njit(cache=True)
 def _heap_push(heap: NDArray[np.int64], size: int, key: int, tie: int, cell: int) -> None:
-    """Insert at position ``size`` (capacity checked by the caller) and sift up."""
+    """Insert at position ``size`` (capacity checked by the caller) and sift up.
+
+    ``heap`` is ``(3, capacity)``: row 0 the keys, row 1 the ties, row 2 the cells (one row per
+    field, so a sift reads the keys it compares from one contiguous row)."""
     i = size
     while i > 0:
         p = (i - 1) >> 1
-        if not _less(heap, p, key, tie) and not (heap[p, 0] == key and heap[p, 1] == tie):
-            heap[i, 0] = heap[p, 0]
-            heap[i, 1] = heap[p, 1]
-            heap[i, 2] = heap[p, 2]
+        pk = heap[0, p]
+        if pk > key or (pk == key and heap[1, p] > tie):
+            heap[0, i] = pk
+            heap[1, i] = heap[1, p]
+            heap[2, i] = heap[2, p]
             i = p
         else:
             break
-    heap[i, 0] = key
-    heap[i, 1] = tie
-    heap[i, 2] = cell
+    heap[0, i] = key
+    heap[1, i] = tie
+    heap[2, i] = cell
 
 
 @njit(cache=True)
 def _heap_pop(heap: NDArray[np.int64], size: int) -> int:
     """Remove the minimum of a heap of ``size`` ≥ 1 entries and return its cell."""
-    top = int(heap[0, 2])
+    top = int(heap[2, 0])
     last = size - 1
-    key = heap[last, 0]
-    tie = heap[last, 1]
-    cell = heap[last, 2]
+    key = heap[0, last]
+    tie = heap[1, last]
+    cell = heap[2, last]
     i = 0
     while True:
         child = 2 * i + 1
         if child >= last:
             break
-        if child + 1 < last and _less(heap, child + 1, heap[child, 0], heap[child, 1]):
-            child += 1
-        if _less(heap, child, key, tie):
-            heap[i, 0] = heap[child, 0]
-            heap[i, 1] = heap[child, 1]
-            heap[i, 2] = heap[child, 2]
+        ck = heap[0, child]
+        ct = heap[1, child]
+        if child + 1 < last:
+            dk = heap[0, child + 1]
+            if dk < ck or (dk == ck and heap[1, child + 1] < ct):
+                child += 1
+                ck = dk
+                ct = heap[1, child]
+        if ck < key or (ck == key and ct < tie):
+            heap[0, i] = ck
+            heap[1, i] = ct
+            heap[2, i] = heap[2, child]
             i = child
         else:
             break
     if last > 0:
-        heap[i, 0] = key
-        heap[i, 1] = tie
-        heap[i, 2] = cell
+        heap[0, i] = key
+        heap[1, i] = tie
+        heap[2, i] = cell
     return top
 
 
 @njit(cache=True)
 def _heap_grown(heap: NDArray[np.int64], size: int) -> NDArray[np.int64]:
-    """A heap of twice the capacity holding the first ``size`` rows of ``heap``."""
-    grown = np.empty((2 * heap.shape[0], 3), dtype=np.int64)
-    grown[:size] = heap[:size]
+    """A heap of twice the capacity holding the first ``size`` entries of ``heap``."""
+    grown = np.empty((3, 2 * heap.shape[1]), dtype=np.int64)
+    grown[:, :size] = heap[:, :size]
     return grown
 
 

@@ -203,7 +203,7 @@ def _push_successor(
         return heap, size
     via[v] = x
     h = _octile(v // cols - gr, v % cols - gc)
-    if size == heap.shape[0]:
+    if size == heap.shape[1]:
         heap = _heap_grown(heap, size)
     _heap_push(heap, size, _quantize(gv + h), _quantize(h), v)
     return heap, size + 1
@@ -248,7 +248,7 @@ def search_jps(
     gr = goal // cols
     gc = goal % cols
     dirs = np.empty((8, 2), dtype=np.int64)
-    heap = np.empty((256, 3), dtype=np.int64)
+    heap = np.empty((3, 256), dtype=np.int64)
     size = 0
     n_closed = 0
     g[start] = 0.0
