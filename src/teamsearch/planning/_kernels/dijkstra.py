@@ -47,10 +47,11 @@ def dijkstra_buckets(
     while n_buckets < int(max_step) + 2:
         n_buckets *= 2
     ring = n_buckets - 1
-    head = np.full(n_buckets, -1, dtype=np.int64)
-    capacity = 1024
-    e_cell = np.empty(capacity, dtype=np.int64)
-    e_next = np.empty(capacity, dtype=np.int64)
+    head = np.full(n_buckets, -1, dtype=np.int32)
+    # int32 entries, as the flat cells of `parent`: half the memory traffic of int64
+    capacity = 16384
+    e_cell = np.empty(capacity, dtype=np.int32)
+    e_next = np.empty(capacity, dtype=np.int32)
     free = -1
     move_v = np.empty(8, dtype=np.int64)
     move_len = np.empty(8, dtype=np.float64)
@@ -109,8 +110,8 @@ def dijkstra_buckets(
                 else:
                     if used == capacity:
                         capacity *= 2
-                        grown_c = np.empty(capacity, dtype=np.int64)
-                        grown_n = np.empty(capacity, dtype=np.int64)
+                        grown_c = np.empty(capacity, dtype=np.int32)
+                        grown_n = np.empty(capacity, dtype=np.int32)
                         grown_c[:used] = e_cell[:used]
                         grown_n[:used] = e_next[:used]
                         e_cell, e_next = grown_c, grown_n
