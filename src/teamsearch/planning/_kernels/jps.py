@@ -195,18 +195,17 @@ def _push_successor(
     heap: NDArray[np.int64], size: int, g: NDArray[np.float64], parent: NDArray[np.int32],
     via: NDArray[np.int32], mark: NDArray[np.int32], u: int, v: int, x: int, length: float,
     gen: int, gr: int, gc: int, cols: int,
-) -> tuple[NDArray[np.int64], int]:
+) -> int:
     """Relax ``u → v`` (through the turning cell ``x``, or directly when ``x < 0``) and push
-    ``v`` if it improved; the heap (maybe grown) and its new size."""
+    ``v`` if it improved; the heap's new size. The caller keeps a free slot in ``heap``
+    (grown with :func:`_heap_grown` before the call), so no array is returned per push."""
     gv = _relax(g, parent, mark, _NO_COST, False, u, v, length, gen)
     if gv < 0:
-        return heap, size
+        return size
     via[v] = x
     h = _octile(v // cols - gr, v % cols - gc)
-    if size == heap.shape[1]:
-        heap = _heap_grown(heap, size)
     _heap_push(heap, size, _quantize(gv + h), _quantize(h), v)
-    return heap, size + 1
+    return size + 1
 
 
 _NO_COST = np.empty(0, dtype=np.float64)
@@ -279,7 +278,9 @@ def search_jps(
             if dr == 0 or dc == 0:
                 vr, vc = _jump_straight(hb, vb, ur, uc, dr, dc, gr, gc)
                 if vr >= 0:
-                    heap, size = _push_successor(
+                    if size == heap.shape[1]:
+                        heap = _heap_grown(heap, size)
+                    size = _push_successor(
                         heap, size, g, parent, via, mark, u, vr * cols + vc, -1,
                         float(abs(vr - ur) + abs(vc - uc)), gen, gr, gc, cols)
                 continue
@@ -296,18 +297,20 @@ def search_jps(
                 k += 1
                 x = r * cols + c
                 diag = k * SQRT2
+                if size + 2 > heap.shape[1]:  # room for this cell's (at most two) pushes
+                    heap = _heap_grown(heap, size)
                 if x == goal:
-                    heap, size = _push_successor(
+                    size = _push_successor(
                         heap, size, g, parent, via, mark, u, x, -1, diag, gen, gr, gc, cols)
                     break
                 vr, vc = _jump_straight(hb, vb, r, c, 0, dc, gr, gc)
                 if vr >= 0:
-                    heap, size = _push_successor(
+                    size = _push_successor(
                         heap, size, g, parent, via, mark, u, vr * cols + vc, x,
                         diag + abs(vc - c), gen, gr, gc, cols)
                 vr, vc = _jump_straight(hb, vb, r, c, dr, 0, gr, gc)
                 if vr >= 0:
-                    heap, size = _push_successor(
+                    size = _push_successor(
                         heap, size, g, parent, via, mark, u, vr * cols + vc, x,
                         diag + abs(vr - r), gen, gr, gc, cols)
     return n_closed
