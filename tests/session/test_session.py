@@ -146,6 +146,31 @@ def test_a_sensed_obstacle_blocks_a_path_only_when_it_is_new_and_on_it(
         assert session.blocked("r1", (0.5, 1.5)) == bool(near.any()), sorted(new)
 
 
+@settings(max_examples=60, deadline=None)
+@given(before=_cells_st, walls=_cells_st)
+def test_a_map_received_after_the_plan_blocks_it_only_with_walls_new_since_the_plan(
+    before: list[tuple[int, int]], walls: list[tuple[int, int]]
+) -> None:
+    """A map built by sensing until the plan, then a (SLAM) map arrives: a new obstacle epoch,
+    so the obstacles the path knew are rebuilt from the old epoch's log. The path along
+    y = 1.5 m is blocked iff a wall of the new map that was not sensed before the plan has its
+    centre within ¾ of a cell of it; the obstacles sensed before never block it."""
+    frame = Frame(0.0, 0.0, 0.25, 12, 40)
+    session = _session(frame)
+    arr = np.array(before, dtype=np.int64).reshape(-1, 2)
+    session.integrate([Observation("r1", 0.5, 1.5, SENSOR, arr, np.ones(len(arr), dtype=bool),
+                                   detected=False)], 0.1)
+    session.set_path("r1", np.array([[0.5, 1.5], [9.5, 1.5]]))
+    occ = np.zeros(frame.shape, np.int8)
+    for r, c in walls:
+        occ[r, c] = 100
+    session.set_map(OccupancyMap(frame, occ))
+    new = np.array(sorted(set(walls) - set(before)), dtype=np.int64).reshape(-1, 2)
+    centres = frame.cell_to_world(new)
+    near = (np.abs(centres[:, 1] - 1.5) < 0.1875) & (centres[:, 0] < 9.5 + 0.1875)
+    assert session.blocked("r1", (0.5, 1.5)) == bool(near.any()), sorted(map(tuple, new))
+
+
 def test_a_plan_that_crosses_a_known_wall_between_waypoints_is_rejected() -> None:
     frame, known = _corridor()
     walls = known.occupied_mask

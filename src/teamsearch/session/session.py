@@ -66,6 +66,7 @@ from teamsearch.session.layers import (
     mark_new_obstacles,
     resample_to_frame,
 )
+from teamsearch.session.pathcheck import dense_path_crosses
 from teamsearch.session.pursuit import pursue
 from teamsearch.session.replanlimit import ReplanLimiter
 from teamsearch.session.tracking import IdentityTracker
@@ -200,36 +201,13 @@ class _Track:
         self.spec = spec
         self.waypoints_xy: NDArray[np.float64] = np.zeros((0, 2))
         self.goal_xy: tuple[float, float] | None = None
-        self.obstacles_at_plan: NDArray[np.bool_] | None = None
+        # the obstacles the path was planned with: its epoch's first grid and log (shared, not
+        # copied per plan), their count and (epoch, length of the log) then
+        self.base_at_plan: NDArray[np.bool_] | None = None
+        self.epoch_log_at_plan: list[NDArray[np.int64]] = []
         self.obstacle_count_at_plan = 0
-        # (obstacle epoch, length of the sensed-obstacle log) when the path was planned
         self.log_at_plan: tuple[int, int] | None = None
         self.plans = 0
-
-
-def dense_path_crosses(
-    waypoints_xy: NDArray[np.float64], blocked: NDArray[np.bool_], frame: Frame
-) -> bool:
-    """Whether a path, sampled every quarter cell, enters a blocked cell (the first waypoint's
-    cell, where the robot stands, does not count; points off the map count as blocked).
-
-    >>> f = Frame(0, 0, 1.0, 1, 4); b = np.array([[False, False, True, False]])
-    >>> dense_path_crosses(np.array([[0.5, 0.5], [3.5, 0.5]]), b, f)
-    True
-    >>> dense_path_crosses(np.array([[0.5, 0.5], [1.5, 0.5]]), b, f)
-    False
-    """
-    wp = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2)
-    if len(wp) < 2:
-        return False
-    pts = densify(wp, 0.25 * frame.resolution_m)
-    cells, inside = frame.world_to_cell_masked(pts)
-    own = frame.world_to_cell_unchecked(wp[:1])[0]
-    away = ~((cells[:, 0] == own[0]) & (cells[:, 1] == own[1]))
-    if not np.all(inside[away]):
-        return True
-    cells = cells[away & inside]
-    return bool(np.any(blocked[cells[:, 0], cells[:, 1]]))
 
 
 class SearchSession:
@@ -275,9 +253,10 @@ class SearchSession:
         self._sensed_obstacles = np.zeros(frame.shape, dtype=bool)
         self.obstacles = np.zeros(frame.shape, dtype=bool)
         self._obstacle_count = 0
-        # Within one epoch obstacles only grow, by the sensed cells logged here, so the ones a
-        # path did not know are the log's tail; a new map starts a new epoch.
+        # Within one epoch obstacles only grow, from its first grid by the sensed cells logged
+        # here, so the ones a path did not know are the log's tail; a new map: a new epoch.
         self._obstacle_log: list[NDArray[np.int64]] = []
+        self._obstacle_base = self.obstacles.copy()
         self._obstacle_epoch = 0
         if known_map is not None:
             if known_map.frame != frame:
@@ -327,6 +306,7 @@ class SearchSession:
         self.obstacles = obstacles
         self._obstacle_count = int(obstacles.sum())
         self._obstacle_log = []
+        self._obstacle_base = obstacles.copy()
         self._obstacle_epoch += 1
 
     def set_map(self, occupancy_map: OccupancyMap) -> bool:
@@ -366,7 +346,7 @@ class SearchSession:
         self.belief = (TargetBelief(frame, p) if p.sum() > 0
                        else TargetBelief.uniform(frame, ~self.obstacles))
         for track in self._tracks.values():
-            track.obstacles_at_plan = None
+            track.base_at_plan = None
 
     # ------------------------------------------------------------------ sensing
     def integrate(self, observations: Sequence[Observation], dt_s: float, *,
@@ -528,16 +508,20 @@ class SearchSession:
         """Whether the rest of the robot's path, from its nearest waypoint on, passes within
         half its radius (at least ¾ of a cell) of an obstacle unknown when it was planned."""
         track = self._tracks[name]
-        at_plan = track.obstacles_at_plan
-        if at_plan is None or len(track.waypoints_xy) == 0:
+        mark = track.log_at_plan
+        if track.base_at_plan is None or mark is None or len(track.waypoints_xy) == 0:
             return False
         if self._obstacle_count == track.obstacle_count_at_plan:
             return False
-        mark = track.log_at_plan
-        if mark is not None and mark[0] == self._obstacle_epoch:
+        if mark[0] == self._obstacle_epoch:
             tail = self._obstacle_log[mark[1]:]
             new = np.concatenate(tail) if tail else np.zeros((0, 2), np.int64)
-        else:
+        else:  # planned in an earlier epoch: the obstacles then, from that epoch's log
+            at_plan = track.base_at_plan.copy()
+            logged = track.epoch_log_at_plan[:mark[1]]
+            if logged:
+                cells = np.concatenate(logged)
+                at_plan[cells[:, 0], cells[:, 1]] = True
             new = np.argwhere(self.obstacles & ~at_plan)
         if len(new) == 0:
             return False
@@ -642,16 +626,13 @@ class SearchSession:
         """
         known = self.known_map() if known is None else known
         plan = replace(plan, plans=tuple(self.checked(rp, known) for rp in plan.plans))
-        snapshot = self.obstacles.copy()
         for rp in plan.plans:
             track = self._tracks.get(rp.robot)
             if track is None:
                 continue
             track.waypoints_xy = np.asarray(rp.waypoints_xy, dtype=np.float64).reshape(-1, 2)
             track.goal_xy = rp.goal_xy if rp.ok else None
-            track.obstacles_at_plan = snapshot
-            track.obstacle_count_at_plan = self._obstacle_count
-            track.log_at_plan = (self._obstacle_epoch, len(self._obstacle_log))
+            self._note_obstacles_at_plan(track)
             track.plans += 1
         any_ok = any(rp.ok and len(rp.waypoints_xy) for rp in plan.plans)
         if not any_ok and self._sweep is not None and not self._sweep_restarted:
@@ -695,6 +676,11 @@ class SearchSession:
         track.waypoints_xy = np.asarray(waypoints_xy, dtype=np.float64).reshape(-1, 2)
         track.goal_xy = ((float(track.waypoints_xy[-1, 0]), float(track.waypoints_xy[-1, 1]))
                          if len(track.waypoints_xy) else None)
-        track.obstacles_at_plan = self.obstacles.copy()
+        self._note_obstacles_at_plan(track)
+
+    def _note_obstacles_at_plan(self, track: _Track) -> None:
+        """Remember the obstacles the track's new path was planned with (for :meth:`blocked`)."""
+        track.base_at_plan = self._obstacle_base
+        track.epoch_log_at_plan = self._obstacle_log
         track.obstacle_count_at_plan = self._obstacle_count
         track.log_at_plan = (self._obstacle_epoch, len(self._obstacle_log))
