@@ -171,6 +171,33 @@ def test_a_map_received_after_the_plan_blocks_it_only_with_walls_new_since_the_p
     assert session.blocked("r1", (0.5, 1.5)) == bool(near.any()), sorted(map(tuple, new))
 
 
+_xy_st = st.tuples(st.floats(-5, 5, allow_subnormal=False), st.floats(-5, 5, allow_subnormal=False))
+
+
+@settings(max_examples=150, deadline=None)
+@given(waypoints=st.lists(_xy_st, min_size=1, max_size=8), robots=st.lists(_xy_st, min_size=1,
+       max_size=4), step=st.sampled_from([0.01, 0.05, 0.125, 0.3]))
+def test_the_rest_of_a_path_is_the_densified_polyline_from_the_robot_bit_for_bit(
+    waypoints: list[tuple[float, float]], robots: list[tuple[float, float]], step: float
+) -> None:
+    """The blocked check's samples (made once per path, then sliced) are the very numbers of
+    ``densify([xy, w_i, …], step)[1:]`` with ``w_i`` the waypoint after the nearest one, for
+    every robot position along a path and after the path changes."""
+    from teamsearch.planning.reparam import densify
+    from teamsearch.session.session import _Track
+
+    track = _Track(SPEC)
+    for wps in (waypoints, waypoints[::-1]):
+        track.waypoints_xy = np.asarray(wps, dtype=np.float64).reshape(-1, 2)
+        wp = track.waypoints_xy
+        for xy in robots:
+            i = int(np.argmin(np.hypot(wp[:, 0] - xy[0], wp[:, 1] - xy[1]))) + 1
+            want = (densify(np.vstack([[xy], wp[i:]]), step)[1:] if i < len(wp)
+                    else np.zeros((0, 2)))
+            got = track.rest_of_path(xy, step)
+            assert got.shape == want.shape and np.array_equal(got, want)
+
+
 def test_a_plan_that_crosses_a_known_wall_between_waypoints_is_rejected() -> None:
     frame, known = _corridor()
     walls = known.occupied_mask

@@ -208,6 +208,23 @@ class _Track:
         self.obstacle_count_at_plan = 0
         self.log_at_plan: tuple[int, int] | None = None
         self.plans = 0
+        self._dense: tuple[NDArray[np.float64], float, NDArray[np.float64], NDArray[np.int64]]
+        self._dense = (self.waypoints_xy, 0.0, self.waypoints_xy, np.zeros(1, np.int64))
+
+    def rest_of_path(self, xy: tuple[float, float], step_m: float) -> NDArray[np.float64]:
+        """``densify([xy, w_i, …, w_last], step_m)[1:]`` (``w_i`` after the nearest waypoint;
+        empty if none), the same numbers: a segment's samples depend on its ends only."""
+        wp = self.waypoints_xy
+        i = int(np.argmin(np.hypot(wp[:, 0] - xy[0], wp[:, 1] - xy[1]))) + 1
+        if i >= len(wp):
+            return np.zeros((0, 2))
+        if self._dense[0] is not wp or self._dense[1] != step_m:
+            n = np.maximum(1, np.ceil(np.hypot(*np.diff(wp, axis=0).T) / step_m).astype(np.int64))
+            self._dense = (wp, step_m, densify(wp, step_m), np.concatenate([[0], np.cumsum(n)]))
+        here = np.array(xy, dtype=np.float64)
+        n0 = max(1, int(np.ceil(np.hypot(*(wp[i] - here)) / step_m)))
+        first = here + (np.arange(1, n0) / n0)[:, None] * (wp[i] - here)
+        return np.concatenate([first, self._dense[2][self._dense[3][i]:]])
 
 
 class SearchSession:
@@ -525,13 +542,10 @@ class SearchSession:
             new = np.argwhere(self.obstacles & ~at_plan)
         if len(new) == 0:
             return False
-        wp = track.waypoints_xy
-        d = np.hypot(wp[:, 0] - xy[0], wp[:, 1] - xy[1])
-        rest = np.vstack([[xy], wp[int(np.argmin(d)) + 1:]])
-        if len(rest) < 2:
-            return False
         res = self._frame.resolution_m
-        pts = densify(rest, 0.5 * res)[1:]
+        pts = track.rest_of_path(xy, 0.5 * res)
+        if len(pts) == 0:
+            return False
         centres = self._frame.cell_to_world(new)
         reach = max(0.5 * track.spec.radius_m, 0.75 * res)
         return any_within(pts, centres, reach)
