@@ -3,13 +3,15 @@ in view afterwards, escape-route blocking against converging, and survival curve
 evaders of 0.25 / 0.5 / 1.0 x the robots' speed.
 
 Runs ``evasive-25m-3r-v1`` (the paper's 25 m world, 3 robots at 1 m/s, continuous search,
-300 s) with the evader's speed replaced, ``--episodes`` seeds each, on ``--workers`` processes,
+300 s; ``--scenario`` another evasive scenario, e.g. ``evasive-houseexpo-1eb932-3r-v1``) with
+the evader's speed replaced, ``--episodes`` seeds each, on ``--workers`` processes,
 and prints per speed and tracking behaviour: episodes with a true detection within the limit,
 the mean time to the first one, and the fraction of the steps after it with the evader in
 some robot's view (mean and worst episode). ``--block`` blocks escape routes
 (``search.block_escapes: true``); the default converges every robot on the belief's mean, as
-the session does. ``--compare 0.5`` runs every seed at that speed both ways and prints the
-paired difference of the in-view fractions with a 95 % paired bootstrap interval.
+the session does. ``--compare 0.5`` runs every seed at that speed both ways (seed by seed, so
+that a run stopped early still pairs) and prints the paired difference of the in-view
+fractions with a 95 % paired bootstrap interval.
 ``--until-detection`` stops each episode at the first detection (survival curves only).
 ``--assume static`` replaces the team's assumed motion (random walk at the evader's speed) by
 a static target, to show what that assumption costs. ``--out FILE`` appends every episode to
@@ -17,8 +19,8 @@ a JSON-lines file; ``--figure PATH`` draws the survival curves ``P(not yet detec
 speed and the in-view fractions to a PNG, from the run and the episodes already in ``--out``;
 ``--episodes 0 --out FILE`` summarises the file (pairing the seeds run both ways).
 
-Usage: ``python benchmarks/bench_evasive.py [--episodes N] [--first-seed S] [--workers W]
-[--speeds 0.25,0.5,1] [--block] [--compare 0.5] [--until-detection] [--out FILE]
+Usage: ``python benchmarks/bench_evasive.py [--scenario ID] [--episodes N] [--first-seed S]
+[--workers W] [--speeds 0.25,0.5,1] [--block] [--compare 0.5] [--until-detection] [--out FILE]
 [--figure docs/images/evasive-survival.png]``
 """
 
@@ -47,13 +49,13 @@ SCENARIO = "evasive-25m-3r-v1"
 Result = tuple[float | None, float | None, float, float]
 
 
-def episode(args: tuple[float, str, bool, int, bool]) -> Result:
+def episode(args: tuple[str, float, str, bool, int, bool]) -> Result:
     """``(time to the first true detection or None, fraction in view after it or None, CPU s
     of the episode, mean ms of a blocking computation)``; ``until_detection``: the episode
     stops at the first detection (no fraction)."""
     import teamsearch.session.pursuit as pursuit
 
-    speed, assume, block, seed, until_detection = args
+    scenario, speed, assume, block, seed, until_detection = args
     timings: list[float] = []
     inner = pursuit.escape_goals
 
@@ -64,7 +66,7 @@ def episode(args: tuple[float, str, bool, int, bool]) -> Result:
         return out
 
     pursuit.escape_goals = timed  # type: ignore[assignment]
-    spec = get_scenario(SCENARIO)
+    spec = get_scenario(scenario)
     spec = dataclasses.replace(spec, target=dataclasses.replace(spec.target, speed_mps=speed),
                                search=dataclasses.replace(spec.search, block_escapes=block))
     if assume == "static":
@@ -117,7 +119,13 @@ def _paired(on: list[Result], off: list[Result]) -> str:
             f"[{lo}, {hi}] over {d.n} episodes detected in both")
 
 
-def _figure(rows: list[dict[str, object]], assume: str, limit_s: float, path: Path) -> None:
+def _scenario(row: dict[str, object]) -> str:
+    """The row's scenario (rows written before ``--scenario`` existed are ``SCENARIO``'s)."""
+    return str(row.get("scenario", SCENARIO))
+
+
+def _figure(rows: list[dict[str, object]], assume: str, scenario: str, limit_s: float,
+            path: Path) -> None:
     """Left: ``P(not yet detected by t)`` per speed (one episode per seed: before the first
     detection blocking changes nothing); right: per speed and tracking behaviour, the share of
     episodes whose evader stayed in view at least a fraction ``f`` of the time after it."""
@@ -127,7 +135,7 @@ def _figure(rows: list[dict[str, object]], assume: str, limit_s: float, path: Pa
     first: dict[float, dict[int, float]] = {}
     kept: dict[tuple[float, bool], dict[int, float]] = {}
     for row in rows:
-        if row["assume"] != assume:
+        if row["assume"] != assume or _scenario(row) != scenario:
             continue
         speed, seed, t, f = (float(row["speed"]), int(row["seed"]),  # type: ignore[arg-type]
                              row["first_s"], row["in_view"])
@@ -160,16 +168,16 @@ def _figure(rows: list[dict[str, object]], assume: str, limit_s: float, path: Pa
         ax.set_ylim(-0.02, 1.02)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle(f"{SCENARIO}: 3 robots at 1 m/s, continuous search, 300 s", fontsize=10)
+    fig.suptitle(f"{scenario}: 3 robots at 1 m/s, continuous search, 300 s", fontsize=10)
     save_figure(fig, path)
 
 
-def _summarise(rows: list[dict[str, object]], assume: str) -> None:
+def _summarise(rows: list[dict[str, object]], assume: str, scenario: str) -> None:
     """The table (and the paired comparison, on the seeds run both ways) of the episodes in
     ``rows`` (the ``--out`` file), per speed."""
     by: dict[tuple[float, bool], dict[int, Result]] = {}
     for row in rows:
-        if row["assume"] == assume:
+        if row["assume"] == assume and _scenario(row) == scenario:
             key = (float(row["speed"]), bool(row["block"]))  # type: ignore[arg-type]
             ms = row["block_ms"]
             by.setdefault(key, {})[int(row["seed"])] = (  # type: ignore[call-overload]
@@ -192,6 +200,7 @@ def _summarise(rows: list[dict[str, object]], assume: str) -> None:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser()
+    parser.add_argument("--scenario", default=SCENARIO)
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--until-detection", action="store_true",
@@ -212,7 +221,7 @@ def main(argv: list[str]) -> int:
                              "run and the episodes already in --out")
     args = parser.parse_args(argv)
     print("\n".join(machine_lines()))
-    print(f"{SCENARIO}, team assumes {args.assume}, {args.episodes} episodes per speed")
+    print(f"{args.scenario}, team assumes {args.assume}, {args.episodes} episodes per speed")
     print("| evader speed (x robots'), tracking | found within 300 s | mean time to find | "
           "in view after the find (mean, min) | CPU per episode | blocking plan |")
     print("|---|---|---|---|---|---|")
@@ -222,29 +231,32 @@ def main(argv: list[str]) -> int:
         rows = [json.loads(line) for line in args.out.read_text().splitlines() if line]
     with ProcessPoolExecutor(args.workers) as pool:
         for speed in (float(v) for v in args.speeds.split(",")):
-            by: dict[bool, list[Result]] = {}
-            for block in [True, False] if speed in compare else [args.block]:
-                seeds = range(args.first_seed, args.first_seed + args.episodes)
-                tasks = [(speed, args.assume, block, s, args.until_detection) for s in seeds]
-                by[block] = []
-                for seed, r in zip(seeds, pool.map(episode, tasks)):
-                    by[block].append(r)
-                    row = {"speed": speed, "assume": args.assume, "block": block,
-                           "seed": seed, "first_s": r[0], "in_view": r[1], "cpu_s": r[2],
-                           "block_ms": None if math.isnan(r[3]) else r[3]}
-                    rows.append(row)
-                    if args.out is not None:
-                        with args.out.open("a") as f:
-                            f.write(json.dumps(row) + "\n")
-                label = f"{speed:g}, {'block' if block else 'converge'}"
+            blocks = [True, False] if speed in compare else [args.block]
+            seeds = range(args.first_seed, args.first_seed + args.episodes)
+            tasks = [(args.scenario, speed, args.assume, block, s, args.until_detection)
+                     for s in seeds for block in blocks]
+            by: dict[bool, list[Result]] = {block: [] for block in blocks}
+            for task, r in zip(tasks, pool.map(episode, tasks)):
+                block, seed = task[3], task[4]
+                by[block].append(r)
+                row = {"scenario": args.scenario, "speed": speed, "assume": args.assume,
+                       "block": block, "seed": seed, "first_s": r[0], "in_view": r[1],
+                       "cpu_s": r[2], "block_ms": None if math.isnan(r[3]) else r[3]}
+                rows.append(row)
+                if args.out is not None:
+                    with args.out.open("a") as f:
+                        f.write(json.dumps(row) + "\n")
+            for block in blocks:
                 if by[block]:
-                    print(_row(label, by[block]), flush=True)
+                    print(_row(f"{speed:g}, {'block' if block else 'converge'}", by[block]),
+                          flush=True)
             if len(by) == 2 and by[True]:
                 print(_paired(by[True], by[False]), flush=True)
     if args.episodes == 0:
-        _summarise(rows, args.assume)
+        _summarise(rows, args.assume, args.scenario)
     if args.figure is not None:
-        _figure(rows, args.assume, get_scenario(SCENARIO).max_time_s, args.figure)
+        _figure(rows, args.assume, args.scenario, get_scenario(args.scenario).max_time_s,
+                args.figure)
         print(f"wrote {args.figure}")
     return 0
 
