@@ -144,3 +144,39 @@ def test_no_track_is_confirmed_by_eliminating_the_others() -> None:
         tracks.observe(float(i), [(0.0, 0.0, 0.85)], sigma_m=0.3)
     confirmed = tracks.confirmed(0.99)
     assert confirmed is not None and confirmed.track_id == first.track_id
+
+
+def test_a_frame_is_assigned_as_a_whole_not_nearest_first() -> None:
+    """Two people 1 m apart, tracked; in the next frame the first report (0.45 m from the
+    west track, 0.55 m from the east one) comes before the west person's own report (0.2 m
+    west of it). Nearest-first, the first report would take the west track and the west
+    person's report, 1.2 m from the east track, would start a third; the frame's best
+    assignment gives each report the track it belongs to."""
+    tracks = TrackSet(TARGET, LOOK_ALIKE, people=2)
+    assert tracks.observe(0.0, [(0.0, 0.0, 0.9), (1.0, 0.0, 0.3)], sigma_m=0.3) == [0, 1]
+    ids = tracks.observe(0.1, [(0.45, 0.0, 0.3), (-0.2, 0.0, 0.9)], sigma_m=0.3)
+    assert ids == [1, 0]
+    assert len(tracks.tracks) == 2
+    west = tracks.tracks[0]
+    assert west.looks == 2 and west.x_m < 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(people=st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=1, max_size=6,
+                       unique=True),
+       order=st.randoms(use_true_random=False))
+def test_the_assignment_does_not_depend_on_the_order_of_the_reports(people, order) -> None:
+    """Reports of tracked people, shuffled: every report goes to the same track whatever its
+    place in the frame (the least-cost assignment is one set of pairs)."""
+    far = [p for i, p in enumerate(people)
+           if all(math.dist(p, q) > 0.05 for q in people[:i])]
+    a, b = TrackSet(TARGET, LOOK_ALIKE), TrackSet(TARGET, LOOK_ALIKE)
+    first = [(x, y, 0.5) for x, y in far]
+    a.observe(0.0, first, sigma_m=0.3)
+    b.observe(0.0, first, sigma_m=0.3)
+    nxt = [(x + 0.1, y - 0.05, 0.7) for x, y in far]
+    perm = list(range(len(nxt)))
+    order.shuffle(perm)
+    ids_a = a.observe(1.0, nxt, sigma_m=0.3)
+    ids_b = b.observe(1.0, [nxt[k] for k in perm], sigma_m=0.3)
+    assert [ids_b[perm.index(k)] for k in range(len(nxt))] == ids_a

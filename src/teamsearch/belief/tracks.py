@@ -22,10 +22,11 @@ ratio ``Λ = Π L`` gives from its prior against "not this one". A track is neve
 merely because the others were ruled out (with duplicate tracks, elimination would name
 whoever is left).
 
-Association (one frame at a time): each report goes to the nearest unclaimed track within
-``gate_sigmas`` standard deviations of its predicted position (the position variance plus the
-report's), else it starts a new track. A track's position is a Kalman filter with a random-walk
-motion of ``speed_sigma_mps`` per √s.
+Association (one frame at a time): the frame's reports are assigned to the tracks within
+``gate_sigmas`` standard deviations of their predicted positions (the position variance plus
+the report's), at most one report per track, so that the summed squared distances (in those
+standard deviations) are least; a report left without a track starts a new one. A track's
+position is a Kalman filter with a random-walk motion of ``speed_sigma_mps`` per √s.
 
 >>> tracks = TrackSet(ScoreModel(0.8, 0.15), ScoreModel(0.5, 0.15), people=11)
 >>> tracks.observe(0.0, [(1.0, 1.0, 0.85), (5.0, 5.0, 0.45)], sigma_m=0.3)
@@ -44,6 +45,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 
+import numpy as np
+from scipy.optimize import linear_sum_assignment
 from scipy.special import ndtr
 
 __all__ = ["ScoreModel", "Track", "TrackSet"]
@@ -203,18 +206,11 @@ class TrackSet:
             if not (math.isfinite(x) and math.isfinite(y)):
                 raise ValueError(f"report position ({x}, {y}) is not finite")
             self.log_likelihood_ratio(score)  # validates before anything changes
-        claimed: set[int] = set()
-        out: list[int] = []
         r2 = sigma_m * sigma_m
-        for x, y, score in reports:
-            best, best_d2 = None, math.inf
-            for i, t in enumerate(self._tracks):
-                if i in claimed:
-                    continue
-                var = t.variance_m2 + self.speed_sigma_mps ** 2 * max(0.0, t_s - t.last_seen_s)
-                d2 = ((x - t.x_m) ** 2 + (y - t.y_m) ** 2) / (var + r2)
-                if d2 <= self.gate_sigmas ** 2 and d2 < best_d2:
-                    best, best_d2 = i, d2
+        match = self._associate(t_s, reports, r2)
+        out: list[int] = []
+        for j, (x, y, score) in enumerate(reports):
+            best = match.get(j)
             llr = self.log_likelihood_ratio(score)
             scored = int(score is not None)
             if best is None:
@@ -230,9 +226,31 @@ class TrackSet:
                     scored_looks=t.scored_looks + scored, last_seen_s=t_s,
                     log_bayes_factor=t.log_bayes_factor + llr)
                 self._log_w[best] += llr
-            claimed.add(best)
             out.append(self._tracks[best].track_id)
         return out
+
+    def _associate(self, t_s: float, reports: Sequence[tuple[float, float, float | None]],
+                   r2: float) -> dict[int, int]:
+        """Report index → track index: the assignment of the frame's reports to the tracks
+        within their gates that minimises the summed squared Mahalanobis distance (at most
+        one report per track). Nearest-first in report order would let the first of two
+        people passing each other take the other's track, and with it their scores."""
+        n_r, n_t = len(reports), len(self._tracks)
+        if n_r == 0 or n_t == 0:
+            return {}
+        d2 = np.full((n_r, n_t), np.inf)
+        for i, t in enumerate(self._tracks):
+            var = t.variance_m2 + self.speed_sigma_mps ** 2 * max(0.0, t_s - t.last_seen_s)
+            for j, (x, y, _) in enumerate(reports):
+                d2[j, i] = ((x - t.x_m) ** 2 + (y - t.y_m) ** 2) / (var + r2)
+        gate = self.gate_sigmas ** 2
+        inside = d2 <= gate
+        if not inside.any():
+            return {}
+        # outside the gate costs more than any set of gated pairs: those are left unmatched
+        cost = np.where(inside, d2, gate * (n_r + 1) + 1.0)
+        rows, cols = linear_sum_assignment(cost)
+        return {int(j): int(i) for j, i in zip(rows, cols) if inside[j, i]}
 
     def _new_track(self, t_s: float, x: float, y: float, variance_m2: float, llr: float,
                    scored: int) -> None:
