@@ -23,7 +23,8 @@ that reports the goal it follows (``RobotState.goal_xy``) keeps it unless anothe
 U is higher by more than ``goal_hysteresis · R_n · h`` (``goal_hysteresis=0`` is the paper's
 memoryless argmax). The default configuration also never gives up early (``fallback``: a
 robot with no candidate retries with less clearance, then goes to a view of what is left); the
-``paper`` preset does not.
+``paper`` preset does not. ``PlannerConfig.assignment="greedy"`` (off by default) replaces the
+rank order: every round the robot whose best path is worth most chooses next.
 """
 
 from __future__ import annotations
