@@ -91,12 +91,14 @@ class HierarchicalPlanner:
         goal_sets = {r.spec.name: ctx.goal_set(r) for r in ctx.robots}
         batches: dict[str, PathBatch] = {}
         weights: dict[str, NDArray[np.float64]] = {}
-        greedy = self.coordinate and cfg.assignment == "greedy" and len(ctx.robots) > 1
-        if greedy or (self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1):
+        team = self.coordinate and len(ctx.robots) > 1
+        greedy = team and cfg.assignment == "greedy"
+        allocate = team and cfg.allocation_share < 1.0
+        if greedy or allocate:
             # every robot's paths, searched once (the greedy order scores them every round)
             batches = {r.spec.name: ctx.geometry(r, goal_sets[r.spec.name][0])
                        for r in ctx.robots}
-        if self.coordinate and cfg.allocation_share < 1.0 and len(ctx.robots) > 1:
+        if allocate:
             weights = ctx.allocation_weights(batches)
         # distinct goals: the cells within the FOV half-width of the goals chosen above
         goal_zone = np.zeros(view.frame.shape, dtype=bool)
