@@ -218,7 +218,7 @@ class TrackSet:
                 best = len(self._tracks) - 1
             else:
                 t = self._tracks[best]
-                var = t.variance_m2 + self.speed_sigma_mps ** 2 * max(0.0, t_s - t.last_seen_s)
+                var = self._predicted_variance(t, t_s)
                 k = var / (var + r2)  # Kalman gain, both coordinates
                 self._tracks[best] = replace(
                     t, x_m=t.x_m + k * (x - t.x_m), y_m=t.y_m + k * (y - t.y_m),
@@ -240,7 +240,7 @@ class TrackSet:
             return {}
         d2 = np.full((n_r, n_t), np.inf)
         for i, t in enumerate(self._tracks):
-            var = t.variance_m2 + self.speed_sigma_mps ** 2 * max(0.0, t_s - t.last_seen_s)
+            var = self._predicted_variance(t, t_s)
             for j, (x, y, _) in enumerate(reports):
                 d2[j, i] = ((x - t.x_m) ** 2 + (y - t.y_m) ** 2) / (var + r2)
         gate = self.gate_sigmas ** 2
@@ -251,6 +251,11 @@ class TrackSet:
         cost = np.where(inside, d2, gate * (n_r + 1) + 1.0)
         rows, cols = linear_sum_assignment(cost)
         return {int(j): int(i) for j, i in zip(rows, cols) if inside[j, i]}
+
+    def _predicted_variance(self, track: Track, t_s: float) -> float:
+        """The track's position variance at ``t_s``: its filtered variance plus the random
+        walk since it was last seen, m²."""
+        return track.variance_m2 + self.speed_sigma_mps ** 2 * max(0.0, t_s - track.last_seen_s)
 
     def _new_track(self, t_s: float, x: float, y: float, variance_m2: float, llr: float,
                    scored: int) -> None:

@@ -356,7 +356,6 @@ class DWAController:
         robots' velocities ``others_velocity`` are used with ``predict_others``."""
         c = self.config
         others = np.asarray(others_xy, dtype=np.float64).reshape(-1, 2)
-        o_v = others_velocity
         if self._mode in ("idle", "arrived") or len(self._waypoints) == 0:
             self._anchor = None
             return self._brake(state, self._mode if len(self._waypoints) else "idle", False)
@@ -381,7 +380,7 @@ class DWAController:
             h = self._escape_heading
             goal = (state.x_m + math.cos(h), state.y_m + math.sin(h))
             cmd = dwa_step(state, goal, clearance, c, others, others_radius_m=self._other_r,
-                           others_velocity=o_v)
+                           others_velocity=others_velocity)
             if cmd.stuck:
                 self._enter("backup")
             elif self._mode_steps > self.escape_steps:
@@ -406,7 +405,7 @@ class DWAController:
                                       False, self._index)
         cap = turn_speed_cap(state, target, c.max_yaw_rate_rps) if self.turn_cap else None
         cmd = dwa_step(state, target, clearance, c, others, others_radius_m=self._other_r,
-                       speed_cap_mps=cap, others_velocity=o_v)
+                       speed_cap_mps=cap, others_velocity=others_velocity)
         self._stuck_count = self._stuck_count + 1 if cmd.stuck else 0
         if self._stuck_count >= self.stuck_steps or no_progress:
             self._start_recovery(state, target, clearance, others)

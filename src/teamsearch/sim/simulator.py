@@ -117,6 +117,11 @@ class StepInfo:
     done: bool
 
 
+def _velocity(state: UnicycleState) -> tuple[float, float]:
+    """The robot's velocity in the world frame, m/s."""
+    return (state.v_mps * math.cos(state.theta_rad), state.v_mps * math.sin(state.theta_rad))
+
+
 @njit(cache=True)
 def _mark_seen(seen: NDArray[np.bool_], region_free: NDArray[np.bool_],
                cells: NDArray[np.int64], target_r: int, target_c: int
@@ -337,8 +342,7 @@ class Simulator:
         collisions0, false0 = self.collisions, self.false_alarms
         reasons: list[str] = []
         xy = np.array([[r.state.x_m, r.state.y_m] for r in self.robots])
-        vel = np.array([[r.state.v_mps * math.cos(r.state.theta_rad),
-                         r.state.v_mps * math.sin(r.state.theta_rad)] for r in self.robots])
+        vel = np.array([_velocity(r.state) for r in self.robots])
         for i, robot in enumerate(self.robots):
             others = np.delete(xy, i, axis=0)
             if getattr(robot.controller, "predict_others", False):  # an optional extra
@@ -362,8 +366,7 @@ class Simulator:
                                                   nxt.y_m - robot.state.y_m)
                 robot.state = nxt
             xy[i] = (robot.state.x_m, robot.state.y_m)
-            vel[i] = (robot.state.v_mps * math.cos(robot.state.theta_rad),
-                      robot.state.v_mps * math.sin(robot.state.theta_rad))
+            vel[i] = _velocity(robot.state)
         if len(self.robots) > 1:
             d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
             radii = np.array([r.spec.radius_m for r in self.robots])
